@@ -1,0 +1,52 @@
+cmake_minimum_required(VERSION 3.25)
+project(qbal VERSION 0.1.0 DESCRIPTION "Charge-feasibility optimizer for Lorentz-force spacecraft" LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+
+option(QBAL_WERROR "Treat compiler warnings as errors (on in CI)" OFF)
+option(QBAL_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(QBAL_BUILD_TESTS "Build the test suite" ON)
+option(QBAL_BUILD_BENCH "Build the Google Benchmark programs" ON)
+
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+add_library(qbal_warnings INTERFACE)
+target_compile_options(qbal_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+if(QBAL_WERROR)
+  target_compile_options(qbal_warnings INTERFACE -Werror)
+endif()
+if(QBAL_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-sanitize-recover=all -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+# NLopt ships two CMake packages under the same name; the C++ one (nlopt_cxx) is the one with AGS.
+find_package(NLopt 2.7 REQUIRED CONFIG
+  HINTS /usr/lib/${CMAKE_LIBRARY_ARCHITECTURE}/cmake/nlopt_cxx /usr/lib/cmake/nlopt_cxx)
+if(NOT TARGET NLopt::nlopt_cxx)
+  message(FATAL_ERROR "NLopt's C++ package (libnlopt-cxx-dev) is needed: the plain library lacks GN_AGS")
+endif()
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(IPOPT REQUIRED IMPORTED_TARGET ipopt)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(fmt REQUIRED)
+find_package(Boost 1.74 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(tomlplusplus REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(src)
+
+if(QBAL_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+if(QBAL_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()

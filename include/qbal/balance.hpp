@@ -1,0 +1,71 @@
+#pragma once
+// The balance: the charge per unit mass q that makes the Lorentz rate cancel the SRP rate,
+// q = -<rate_SRP> / (<rate_Lorentz> / q), for the node (q_h) and the argument of perigee (q_g).
+// A constant q balances one of the two, not both.
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "qbal/averaged_rates.hpp"
+#include "qbal/orbit.hpp"
+#include "qbal/peak.hpp"
+
+namespace qbal {
+
+enum class ChargeStatus {
+  ok,
+  circular_orbit,    // e = 0: the argument of perigee is undefined and q_g is unbounded (~1/e)
+  equatorial_orbit,  // i = 0 or 180 deg: the node is undefined and SRP's h and g rates are unbounded (~1/sin i)
+  no_authority,      // the Lorentz rate per unit q vanishes: no charge can balance this element
+};
+
+// A short token for machines ("ok", "circular_orbit", "equatorial_orbit", "no_authority").
+std::string_view to_string(ChargeStatus status);
+// A sentence for people, naming the element concerned ("h" or "g").
+std::string describe(ChargeStatus status, std::string_view element);
+
+// A charge in C/kg, or the reason it cannot be defined. Never NaN.
+struct Charge {
+  std::optional<double> q_C_kg;
+  ChargeStatus status = ChargeStatus::ok;
+};
+
+// Where an orbit sits on a singular place of the balance (exact zeros: e = 0, sin i = 0).
+struct SingularPlaces {
+  bool circular = false;
+  bool equatorial = false;
+};
+SingularPlaces singular_places(const Orbit& orbit);
+
+// |Lorentz rate per q| below this fraction of B0 / a^3 counts as no authority.
+inline constexpr double no_authority_threshold = 1e-12;
+
+// Charges of both balances at one sun longitude, with statuses; the orbit must be valid.
+struct BalancingCharges {
+  Charge q_h;
+  Charge q_g;
+};
+BalancingCharges balancing_charges(const AveragedRates& rates, const Orbit& orbit, const Environment& env,
+                                   double theta_rad);
+
+// max over the window of |q_h| and |q_g|, raw: no status, infinite where a charge is unbounded.
+// The hot path for maps and solvers (one call is a few multiplications after the rates).
+struct PeakCharges {
+  double q_h;  // C/kg
+  double q_g;  // C/kg
+};
+inline PeakCharges peak_charges(const AveragedRates& rates, const SunWindow& window) {
+  return {peak_magnitude(rates.srp_hdot, window) / std::abs(rates.lorentz_hdot_per_q),
+          peak_magnitude(rates.srp_gdot, window) / std::abs(rates.lorentz_gdot_per_q)};
+}
+
+// Peaks with statuses (the same classification as balancing_charges).
+struct PeakBalancingCharges {
+  Charge q_h;
+  Charge q_g;
+  Charge q;  // the larger of the two; undefined when either is
+};
+PeakBalancingCharges peak_balancing_charges(const AveragedRates& rates, const Orbit& orbit,
+                                            const Environment& env, const SunWindow& window);
+
+}  // namespace qbal

@@ -1,0 +1,44 @@
+#pragma once
+// Secular (time-averaged) rates of h and g caused by the Lorentz force q (v - omega_E z x r) x B
+// in a non-tilted dipole field B = (B0 / r^3) [3 (m.r) r - m] co-rotating with the Earth.
+// With K = sigma B0 / a^3 (sigma = +1 for m = +z, -1 for m = -z), eta = sqrt(1 - e^2),
+// w = omega_E / n, c = cos i:
+//
+//   <hdot_L>/q = K [ -1/eta^3 + w (c/eta) (1 - ((1 - eta)/(1 + eta)) cos 2g) ]
+//   <gdot_L>/q = K [ 3c/eta^3 - (w/eta) (c^2 + ((c^2 (eta^2 - eta - 1) + eta)/(1 + eta)^2) cos 2g) ]
+//
+// Both are regular at e = 0 and at i = 0, 180 deg. They vanish on a surface of (a, e, i, g)
+// where co-rotation cancels the orbital motion; there the force has no authority over that
+// element (balance.hpp reports it).
+#include "qbal/orbit.hpp"
+
+namespace qbal {
+
+template <class T>
+struct LorentzRatesPerCharge {
+  T hdot;  // rad/s per C/kg
+  T gdot;  // rad/s per C/kg
+};
+
+template <class T>
+LorentzRatesPerCharge<T> secular_lorentz_rates_per_charge(const OrbitT<T>& o, const Environment& env) {
+  using std::sqrt;
+  using std::cos;
+  const T eta2 = 1.0 - o.e * o.e;
+  const T eta = sqrt(eta2);
+  const T eta3 = eta2 * eta;
+  const T n = mean_motion(o.a_m, env.mu_m3_s2);
+  const T w = env.earth_rotation_rad_s / n;
+  const T k = env.dipole_sign() * env.dipole_T_m3 / (o.a_m * o.a_m * o.a_m);
+  const T c = cos(o.i_rad);
+  const T c2 = c * c;
+  const T cos2g = cos(2.0 * o.g_rad);
+  const T one_plus_eta = 1.0 + eta;
+  LorentzRatesPerCharge<T> r;
+  r.hdot = k * (-1.0 / eta3 + w * (c / eta) * (1.0 - ((1.0 - eta) / one_plus_eta) * cos2g));
+  r.gdot = k * (3.0 * c / eta3 -
+                (w / eta) * (c2 + ((c2 * (eta2 - eta - 1.0) + eta) / (one_plus_eta * one_plus_eta)) * cos2g));
+  return r;
+}
+
+}  // namespace qbal

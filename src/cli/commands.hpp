@@ -1,0 +1,10 @@
+#pragma once
+// Each subcommand registers itself on the application; its callback prints the result and throws
+// InputError for bad input (exit 2) or anything else for a failure (exit 3), see main.cpp.
+#include <CLI/CLI.hpp>
+
+namespace qbal::cli {
+
+void register_eval_command(CLI::App& app);
+
+}  // namespace qbal::cli

@@ -1,0 +1,169 @@
+// qbal eval: one orbit, one law set, the balancing charges and their exact seasonal peaks.
+#include <fmt/format.h>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+
+#include "commands.hpp"
+#include "output.hpp"
+#include "qbal/errors.hpp"
+#include "qbal/evaluation.hpp"
+
+namespace qbal::cli {
+
+namespace {
+
+struct Preset {
+  double a_km;
+  double srp_accel_m_s2;
+  double i_deg;
+  double theta_deg;
+};
+
+const std::map<std::string, Preset>& presets() {
+  // The paper's two cases (section 7): LEO and GSO, i = 45 deg, sun at th = 0.
+  static const std::map<std::string, Preset> table{{"leo", {7100.0, 9.2e-5, 45.0, 0.0}},
+                                                   {"gso", {42160.0, 4.2e-5, 45.0, 0.0}}};
+  return table;
+}
+
+struct EvalOptions {
+  std::string preset;
+  std::string model = "secular";
+  std::string dipole = "earth";
+  std::string quadrature_average = "mean";
+  double a_km = 0, e = 0, i_deg = 0, h_deg = 0, g_deg = 0, srp_accel = 0;
+  std::string theta = "0";
+  double q_max = technology_limit_C_kg;
+  bool json = false;
+};
+
+double required(const CLI::App& cmd, const char* flag, double value, bool from_preset, const char* what) {
+  if (cmd.count(flag) == 0 && !from_preset)
+    throw InputError(flag, "missing", fmt::format("{}; give it, or a --preset that fills it", what));
+  return value;
+}
+
+nlohmann::json charge_json(const Charge& c) { return json_or_null(c.q_C_kg); }
+
+void print_json(const Evaluation& ev) {
+  const auto& rq = ev.request;
+  nlohmann::json status{{"q_h", to_string(ev.peak.q_h.status)}, {"q_g", to_string(ev.peak.q_g.status)}};
+  std::string message;
+  for (const auto& [name, element, st] : {std::tuple{"q_h", "h", ev.peak.q_h.status}, std::tuple{"q_g", "g", ev.peak.q_g.status}})
+    if (st != ChargeStatus::ok) message += fmt::format("{}{}: {}", message.empty() ? "" : "; ", name, describe(st, element));
+  status["message"] = message.empty() ? "all charges defined" : message;
+  nlohmann::json out{
+      {"qbal_version", QBAL_VERSION},
+      {"model", to_string(rq.law_set)},
+      {"dipole", to_string(rq.env.dipole)},
+      {"orbit",
+       {{"a_km", units::m_to_km(rq.orbit.a_m)},
+        {"e", rq.orbit.e},
+        {"i_deg", units::rad_to_deg(rq.orbit.i_rad)},
+        {"h_deg", units::rad_to_deg(rq.orbit.h_rad)},
+        {"g_deg", units::rad_to_deg(rq.orbit.g_rad)}}},
+      {"sun_longitude_deg", {units::rad_to_deg(rq.window.lo_rad), units::rad_to_deg(rq.window.hi_rad)}},
+      {"srp_rates", {{"hdot", json_or_null(ev.srp_hdot_rad_s)}, {"gdot", json_or_null(ev.srp_gdot_rad_s)}}},
+      {"lorentz_rates_per_q",
+       {{"hdot", json_or_null(ev.lorentz_hdot_rad_s_per_C_kg)}, {"gdot", json_or_null(ev.lorentz_gdot_rad_s_per_C_kg)}}},
+      {"q_h", charge_json(ev.at_lo.q_h)},
+      {"q_g", charge_json(ev.at_lo.q_g)},
+      {"peak", {{"q_h", charge_json(ev.peak.q_h)}, {"q_g", charge_json(ev.peak.q_g)}, {"q", charge_json(ev.peak.q)}}},
+      {"q_max", rq.q_max_C_kg},
+      {"feasible", ev.feasible},
+      {"status", status},
+      {"units",
+       {{"srp_rates", "rad/s (at the window's first longitude)"},
+        {"lorentz_rates_per_q", "rad/s per C/kg"},
+        {"charges", "C/kg"},
+        {"angles", "deg"},
+        {"lengths", "km"}}},
+      {"environment", environment_json(rq.env)}};
+  if (rq.law_set == LawSet::quadrature)
+    out["quadrature_average"] = rq.quadrature.over == AnomalyAverage::mean ? "mean_anomaly" : "true_anomaly";
+  fmt::print("{}\n", out.dump(2));
+}
+
+void print_table(const Evaluation& ev) {
+  const auto& rq = ev.request;
+  const auto& o = rq.orbit;
+  fmt::print("qbal {} · law set: {} · dipole: {} (m = {}z)\n", QBAL_VERSION, to_string(rq.law_set),
+             to_string(rq.env.dipole), rq.env.dipole == DipolePolarity::paper ? "+" : "-");
+  fmt::print("orbit: a = {} km, e = {}, i = {} deg, h = {} deg, g = {} deg\n", units::m_to_km(o.a_m), o.e,
+             units::rad_to_deg(o.i_rad), units::rad_to_deg(o.h_rad), units::rad_to_deg(o.g_rad));
+  fmt::print("sun longitude window: [{}, {}] deg · R_c = {} m/s^2\n\n", units::rad_to_deg(rq.window.lo_rad),
+             units::rad_to_deg(rq.window.hi_rad), rq.env.srp_accel_m_s2);
+  fmt::print("{:<34}{:>16}{:>16}\n", "quantity", "node h", "perigee g");
+  fmt::print("{:<34}{:>16}{:>16}\n", "SRP rate (rad/s, at lo)", format_optional(ev.srp_hdot_rad_s),
+             format_optional(ev.srp_gdot_rad_s));
+  fmt::print("{:<34}{:>16}{:>16}\n", "Lorentz rate per q (rad/s/(C/kg))", format_optional(ev.lorentz_hdot_rad_s_per_C_kg),
+             format_optional(ev.lorentz_gdot_rad_s_per_C_kg));
+  fmt::print("{:<34}{:>16}{:>16}\n", "balancing q (C/kg, at lo)", format_charge(ev.at_lo.q_h), format_charge(ev.at_lo.q_g));
+  fmt::print("{:<34}{:>16}{:>16}\n", "peak |q| over window (C/kg)", format_charge(ev.peak.q_h), format_charge(ev.peak.q_g));
+  fmt::print("\npeak q = {} C/kg · limit q_max = {} C/kg · {}\n", format_charge(ev.peak.q), rq.q_max_C_kg,
+             ev.feasible ? "FEASIBLE" : "NOT FEASIBLE");
+  for (const auto& [element, st] : {std::pair{"h", ev.peak.q_h.status}, std::pair{"g", ev.peak.q_g.status}})
+    if (st != ChargeStatus::ok) fmt::print("note: q_{} {}\n", element, describe(st, element));
+}
+
+void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
+  const Preset* preset = nullptr;
+  if (!opt.preset.empty()) {
+    const auto it = presets().find(opt.preset);
+    if (it == presets().end()) throw InputError("--preset", opt.preset, "\"leo\" or \"gso\"");
+    preset = &it->second;
+  }
+  const bool p = preset != nullptr;
+  EvaluationRequest rq;
+  rq.law_set = parse_law_set(opt.model, "--model");
+  rq.env.dipole = parse_dipole_polarity(opt.dipole, "--dipole");
+  if (opt.quadrature_average == "true") rq.quadrature.over = AnomalyAverage::true_anomaly;
+  else if (opt.quadrature_average != "mean")
+    throw InputError("--quadrature-average", opt.quadrature_average, "\"mean\" (time average) or \"true\" (true anomaly)");
+  const double a_km = cmd.count("--a-km") ? opt.a_km : required(cmd, "--a-km", p ? preset->a_km : 0, p, "semi-major axis in km");
+  const double i_deg = cmd.count("--i-deg") ? opt.i_deg : required(cmd, "--i-deg", p ? preset->i_deg : 0, p, "inclination in deg");
+  rq.env.srp_accel_m_s2 = cmd.count("--srp-accel") ? opt.srp_accel
+                                                   : required(cmd, "--srp-accel", p ? preset->srp_accel_m_s2 : 0, p,
+                                                              "SRP acceleration R_c in m/s^2");
+  const double e = required(cmd, "--e", opt.e, false, "eccentricity, 0 <= e < 1");
+  const double h_deg = required(cmd, "--h-deg", opt.h_deg, false, "longitude of the ascending node in deg");
+  const double g_deg = required(cmd, "--g-deg", opt.g_deg, false, "argument of perigee in deg");
+  rq.orbit = orbit_from_km_deg(a_km, e, i_deg, h_deg, g_deg);
+  rq.window = parse_sun_window_deg(cmd.count("--theta-deg") || !p ? opt.theta : fmt::format("{}", preset->theta_deg),
+                                   "--theta-deg");
+  rq.q_max_C_kg = opt.q_max;
+  const Evaluation ev = evaluate(rq);
+  if (opt.json) print_json(ev);
+  else print_table(ev);
+}
+
+}  // namespace
+
+void register_eval_command(CLI::App& app) {
+  auto opt = std::make_shared<EvalOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval",
+      "Evaluate one orbit: SRP and Lorentz rates of h and g, the balancing charges q_h and q_g (C/kg) at the\n"
+      "sun's longitude, and their exact peaks over a window of longitude. Example:\n"
+      "  qbal eval --preset leo --e 0.05 --h-deg 40 --g-deg 63 --theta-deg 0:360\n"
+      "Presets fill the paper's cases (leo: a 7100 km, R_c 9.2e-5 m/s^2; gso: a 42160 km, R_c 4.2e-5 m/s^2;\n"
+      "both i 45 deg, th 0 deg); explicit flags override them.");
+  cmd->add_option("--preset", opt->preset, "leo | gso: the paper's case to start from");
+  cmd->add_option("--model", opt->model, "secular (time averages, default) | paper (as printed) | quadrature (numerical)");
+  cmd->add_option("--dipole", opt->dipole, "earth (m = -z, default) | paper (m = +z, the paper's signs)");
+  cmd->add_option("--quadrature-average", opt->quadrature_average,
+                  "with --model quadrature: mean (time average, default) | true (uniform in true anomaly)");
+  cmd->add_option("--a-km", opt->a_km, "semi-major axis (km)");
+  cmd->add_option("--e", opt->e, "eccentricity, 0 <= e < 1 (e = 0: q_g is reported unbounded)");
+  cmd->add_option("--i-deg", opt->i_deg, "inclination (deg, 0..180; 0 and 180: the node is undefined)");
+  cmd->add_option("--h-deg", opt->h_deg, "longitude of the ascending node (deg)");
+  cmd->add_option("--g-deg", opt->g_deg, "argument of perigee (deg)");
+  cmd->add_option("--srp-accel", opt->srp_accel, "SRP acceleration R_c (m/s^2), e.g. 9.2e-5");
+  cmd->add_option("--theta-deg", opt->theta, "sun true longitude T, or a window LO:HI (deg); default 0");
+  cmd->add_option("--q-max", opt->q_max, "technology limit on |q| (C/kg), default 0.03");
+  cmd->add_flag("--json", opt->json, "print one JSON object instead of the table");
+  cmd->callback([cmd, opt] { run_eval(*cmd, *opt); });
+}
+
+}  // namespace qbal::cli

@@ -1,0 +1,40 @@
+// qbal: how much charge per unit mass does a Lorentz spacecraft need to cancel the SRP drift of
+// its node and perigee? Subcommands live in *_command.cpp; this file owns the exit-status contract.
+#include <CLI/CLI.hpp>
+#include <exception>
+#include <fmt/format.h>
+
+#include "commands.hpp"
+#include "output.hpp"
+#include "qbal/errors.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{
+      "qbal " QBAL_VERSION " - charge per unit mass (C/kg) that lets the Lorentz force cancel the drift that\n"
+      "solar radiation pressure causes in the node h and the argument of perigee g.\n"
+      "SI inside; km, degrees and C/kg at the command line. Exit status: 0 result produced,\n"
+      "2 bad input, 3 solver or internal failure.",
+      "qbal"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", std::string("qbal ") + QBAL_VERSION);
+  qbal::cli::register_eval_command(app);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    fmt::print(stderr, "qbal: error: {} (see qbal --help)\n", e.what());
+    return qbal::cli::exit_bad_input;
+  } catch (const qbal::InputError& e) {
+    fmt::print(stderr, "qbal: error: {}\n", e.what());
+    return qbal::cli::exit_bad_input;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "qbal: failure: {}\n", e.what());
+    return qbal::cli::exit_failure;
+  }
+  return qbal::cli::exit_ok;
+}

@@ -1,0 +1,56 @@
+#include "output.hpp"
+
+#include <charconv>
+#include <fmt/format.h>
+
+#include "qbal/errors.hpp"
+
+namespace qbal::cli {
+
+namespace {
+double parse_number(std::string_view text, std::string_view field, std::string_view full) {
+  double value = 0.0;
+  const auto* end = text.data() + text.size();
+  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
+  if (ec != std::errc() || ptr != end)
+    throw InputError(std::string(field), std::string(full), "a number T or a window LO:HI in degrees, e.g. 0 or 0:360");
+  return value;
+}
+}  // namespace
+
+SunWindow parse_sun_window_deg(std::string_view text, std::string_view field) {
+  const auto colon = text.find(':');
+  SunWindow w;
+  if (colon == std::string_view::npos) {
+    w = SunWindow::at(units::deg_to_rad(parse_number(text, field, text)));
+  } else {
+    w.lo_rad = units::deg_to_rad(parse_number(text.substr(0, colon), field, text));
+    w.hi_rad = units::deg_to_rad(parse_number(text.substr(colon + 1), field, text));
+  }
+  validate(w);
+  return w;
+}
+
+nlohmann::json json_or_null(const std::optional<double>& value) {
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
+}
+
+nlohmann::json environment_json(const Environment& env) {
+  return {{"mu_km3_s2", env.mu_m3_s2 / 1e9},
+          {"dipole_T_km3", env.dipole_T_m3 / 1e9},
+          {"earth_rotation_rad_s", env.earth_rotation_rad_s},
+          {"obliquity_deg", units::rad_to_deg(env.obliquity_rad)},
+          {"earth_radius_km", units::m_to_km(env.earth_radius_m)},
+          {"srp_accel_m_s2", env.srp_accel_m_s2},
+          {"dipole", std::string(to_string(env.dipole))}};
+}
+
+std::string format_optional(const std::optional<double>& value) {
+  return value ? fmt::format("{:.6e}", *value) : std::string("undefined");
+}
+
+std::string format_charge(const Charge& charge) {
+  return charge.q_C_kg ? fmt::format("{:.6e}", *charge.q_C_kg) : std::string(to_string(charge.status));
+}
+
+}  // namespace qbal::cli

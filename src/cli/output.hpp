@@ -1,0 +1,32 @@
+#pragma once
+// Shared pieces of the command-line front: number parsing with field-naming errors, JSON helpers
+// and the exit-status contract (0 result produced, 2 bad input, 3 solver or internal failure).
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <string_view>
+
+#include "qbal/balance.hpp"
+#include "qbal/environment.hpp"
+#include "qbal/peak.hpp"
+
+namespace qbal::cli {
+
+inline constexpr int exit_ok = 0;
+inline constexpr int exit_bad_input = 2;
+inline constexpr int exit_failure = 3;
+
+// Parses "T" or "LO:HI" (degrees) into a window; throws InputError naming `field`.
+SunWindow parse_sun_window_deg(std::string_view text, std::string_view field);
+
+// null for an empty optional, the number otherwise.
+nlohmann::json json_or_null(const std::optional<double>& value);
+
+// The constants in force, in edge units, for every output's record.
+nlohmann::json environment_json(const Environment& env);
+
+// "1.234567e-05" style, or the status token where a charge is undefined.
+std::string format_charge(const Charge& charge);
+std::string format_optional(const std::optional<double>& value);
+
+}  // namespace qbal::cli
