@@ -1,0 +1,9 @@
+# Google Benchmark programs: bench/bench_*.cpp, one executable each. Run them from a Release build.
+find_package(benchmark REQUIRED)
+file(GLOB files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/bench_*.cpp)
+foreach(file ${files})
+  get_filename_component(name ${file} NAME_WE)
+  add_executable(${name} ${file})
+  target_link_libraries(${name} PRIVATE qbal benchmark::benchmark Threads::Threads fmt::fmt qbal_warnings)
+  set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
+endforeach()

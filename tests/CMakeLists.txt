@@ -1,2 +1,31 @@
+# One executable per test file. tests/unit: fast, per header. tests/verification: checks against
+# independent references (quadrature, propagation, brute force); files named *_slow.cpp get the
+# label "slow" and still run in CI. tests/cli: drive the qbal binary (QBAL_CLI points at it).
 find_package(GTest REQUIRED)
 include(GoogleTest)
+
+function(qbal_add_test_dir dir label)
+  file(GLOB files CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/${dir}/test_*.cpp)
+  foreach(file ${files})
+    get_filename_component(name ${file} NAME_WE)
+    set(target ${dir}_${name})
+    add_executable(${target} ${file})
+    target_link_libraries(${target} PRIVATE qbal GTest::gtest_main fmt::fmt nlohmann_json::nlohmann_json
+                          NLopt::nlopt_cxx PkgConfig::IPOPT Boost::headers tomlplusplus::tomlplusplus
+                          Threads::Threads qbal_warnings)
+    target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
+    target_compile_definitions(${target} PRIVATE
+      QBAL_CLI="$<TARGET_FILE:qbal_cli>"
+      QBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+    add_dependencies(${target} qbal_cli)
+    set(labels ${label})
+    if(name MATCHES "_slow$")
+      list(APPEND labels slow)
+    endif()
+    gtest_discover_tests(${target} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
+  endforeach()
+endfunction()
+
+qbal_add_test_dir(unit unit)
+qbal_add_test_dir(verification verification)
+qbal_add_test_dir(cli cli)

@@ -1,4 +1,5 @@
-add_executable(qbal_cli main.cpp eval_command.cpp output.cpp)
+file(GLOB QBAL_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(qbal_cli ${QBAL_CLI_SOURCES})
 set_target_properties(qbal_cli PROPERTIES OUTPUT_NAME qbal RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 target_compile_definitions(qbal_cli PRIVATE QBAL_VERSION="${PROJECT_VERSION}")
-target_link_libraries(qbal_cli PRIVATE qbal fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json qbal_warnings)
+target_link_libraries(qbal_cli PRIVATE qbal fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads qbal_warnings)

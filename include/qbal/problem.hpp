@@ -1,0 +1,90 @@
+#pragma once
+// An optimization problem as read from a problem file (problems/*.toml, schema in docs/problems.md):
+// which law set and environment, which orbit elements are fixed and which range freely, what to
+// minimize and under which limits. Everything is SI inside; the file is in km and degrees.
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include "qbal/environment.hpp"
+#include "qbal/errors.hpp"
+#include "qbal/law_set.hpp"
+#include "qbal/orbit.hpp"
+#include "qbal/peak.hpp"
+
+namespace qbal {
+
+// The five orbit elements a problem can fix or free, in this order everywhere.
+enum class Element : std::size_t { a = 0, e = 1, i = 2, h = 3, g = 4 };
+inline constexpr std::size_t element_count = 5;
+// File / CLI names: "a_km", "e", "i_deg", "h_deg", "g_deg".
+std::string_view element_key(Element element);
+// Throws InputError naming `field` for an unknown name.
+Element parse_element(std::string_view key, std::string_view field);
+// SI value <-> edge-unit value (km, deg) of one element.
+double to_edge_units(Element element, double si_value);
+double from_edge_units(Element element, double edge_value);
+
+// [lo, hi] in SI (m or rad); lo == hi fixes the element.
+struct ElementRange {
+  double lo = 0.0;
+  double hi = 0.0;
+  bool fixed() const { return lo == hi; }
+};
+
+enum class ObjectiveKind {
+  peak_q,    // max of peak |q_h| and peak |q_g| over the sun window
+  peak_q_h,  // peak |q_h| alone: hold the node
+  peak_q_g,  // peak |q_g| alone: hold the perigee
+};
+std::string_view to_string(ObjectiveKind kind);
+ObjectiveKind parse_objective(std::string_view text, std::string_view field);
+
+struct ProblemConstraints {
+  double q_max_C_kg = 0.03;              // the technology limit on the objective's peak charge
+  double perigee_altitude_min_m = 0.0;   // a (1 - e) - earth radius >= this
+};
+
+struct SolverSettings {
+  std::string pipeline = "auto";  // auto | an NLopt algorithm name | ipopt | "GLOBAL+LOCAL"
+  std::uint64_t seed = 1;
+};
+
+struct Problem {
+  std::string name;
+  std::string source;  // the file it came from, or "<string>"
+  LawSet law_set = LawSet::secular;
+  Environment env;     // includes the dipole polarity and R_c
+  SunWindow window = SunWindow::full_year();
+  std::array<ElementRange, element_count> orbit;  // indexed by Element
+  ObjectiveKind objective = ObjectiveKind::peak_q;
+  ProblemConstraints constraints;
+  SolverSettings solver;
+
+  const ElementRange& range(Element el) const { return orbit[static_cast<std::size_t>(el)]; }
+  ElementRange& range(Element el) { return orbit[static_cast<std::size_t>(el)]; }
+};
+
+// An error in a problem file: which file, which line (0 when unknown), which key, what is allowed.
+class ProblemFileError : public InputError {
+ public:
+  ProblemFileError(std::string file, std::size_t line, std::string key, std::string value, std::string allowed);
+  const std::string& file() const noexcept { return file_; }
+  std::size_t line() const noexcept { return line_; }
+
+ private:
+  std::string file_;
+  std::size_t line_;
+};
+
+// Reads and checks a problem file; throws ProblemFileError (also for a file that cannot be read).
+Problem load_problem(const std::filesystem::path& path);
+// The same from text; `source` names it in messages.
+Problem parse_problem(std::string_view toml_text, std::string source = "<string>");
+
+// The orbit at a point of the problem's box: x holds all five elements in SI.
+inline Orbit orbit_at(const std::array<double, element_count>& x) { return {x[0], x[1], x[2], x[3], x[4]}; }
+
+}  // namespace qbal

@@ -1,0 +1,17 @@
+#pragma once
+// Every file qbal writes goes through here: written to a temporary file in the same directory,
+// flushed, then renamed over the target, so a failed or interrupted run never leaves a partial file.
+#include <filesystem>
+#include <functional>
+#include <ostream>
+#include <string_view>
+
+namespace qbal::cli {
+
+// Calls `write` with a stream on a temporary file beside `path`, then renames it to `path`.
+// If `write` throws or the stream fails, the temporary is removed and the error propagates
+// (a std::runtime_error naming the path for I/O failures). Creates missing parent directories.
+void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
+void write_file_atomically(const std::filesystem::path& path, std::string_view content);
+
+}  // namespace qbal::cli
