@@ -7,7 +7,20 @@ target_include_directories(qbal PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(qbal
   PUBLIC Eigen3::Eigen
-  PRIVATE fmt::fmt tomlplusplus::tomlplusplus NLopt::nlopt_cxx PkgConfig::IPOPT Boost::headers Threads::Threads qbal_warnings)
+  PRIVATE fmt::fmt tomlplusplus::tomlplusplus NLopt::nlopt_cxx PkgConfig::IPOPT Boost::headers Threads::Threads
+          $<BUILD_INTERFACE:qbal_warnings>)
 target_compile_features(qbal PUBLIC cxx_std_20)
+
+
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS qbal EXPORT qbalTargets ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR})
+install(DIRECTORY ${PROJECT_SOURCE_DIR}/include/qbal DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(EXPORT qbalTargets NAMESPACE qbal:: DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qbal)
+configure_package_config_file(${PROJECT_SOURCE_DIR}/cmake/qbalConfig.cmake.in
+  ${PROJECT_BINARY_DIR}/qbalConfig.cmake INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qbal)
+write_basic_package_version_file(${PROJECT_BINARY_DIR}/qbalConfigVersion.cmake COMPATIBILITY SameMinorVersion)
+install(FILES ${PROJECT_BINARY_DIR}/qbalConfig.cmake ${PROJECT_BINARY_DIR}/qbalConfigVersion.cmake
+  DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/qbal)
 
 add_subdirectory(cli)

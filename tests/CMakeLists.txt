@@ -29,3 +29,7 @@ endfunction()
 qbal_add_test_dir(unit unit)
 qbal_add_test_dir(verification verification)
 qbal_add_test_dir(cli cli)
+
+# The CMake package itself: install, then find_package(qbal) from a separate project.
+add_test(NAME package_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
+set_tests_properties(package_consumer PROPERTIES LABELS "package")
