@@ -94,17 +94,33 @@ void print_table(const Evaluation& ev) {
              units::rad_to_deg(o.i_rad), units::rad_to_deg(o.h_rad), units::rad_to_deg(o.g_rad));
   fmt::print("sun longitude window: [{}, {}] deg · R_c = {} m/s^2\n\n", units::rad_to_deg(rq.window.lo_rad),
              units::rad_to_deg(rq.window.hi_rad), rq.env.srp_accel_m_s2);
-  fmt::print("{:<34}{:>16}{:>16}\n", "quantity", "node h", "perigee g");
-  fmt::print("{:<34}{:>16}{:>16}\n", "SRP rate (rad/s, at lo)", format_optional(ev.srp_hdot_rad_s),
+  constexpr auto row = "{:<34}{:>20}{:>20}\n";
+  fmt::print(row, "quantity", "node h", "perigee g");
+  fmt::print(row, "SRP rate (rad/s, at lo)", format_optional(ev.srp_hdot_rad_s),
              format_optional(ev.srp_gdot_rad_s));
-  fmt::print("{:<34}{:>16}{:>16}\n", "Lorentz rate per q (rad/s/(C/kg))", format_optional(ev.lorentz_hdot_rad_s_per_C_kg),
+  fmt::print(row, "Lorentz rate per q (rad/s/(C/kg))", format_optional(ev.lorentz_hdot_rad_s_per_C_kg),
              format_optional(ev.lorentz_gdot_rad_s_per_C_kg));
-  fmt::print("{:<34}{:>16}{:>16}\n", "balancing q (C/kg, at lo)", format_charge(ev.at_lo.q_h), format_charge(ev.at_lo.q_g));
-  fmt::print("{:<34}{:>16}{:>16}\n", "peak |q| over window (C/kg)", format_charge(ev.peak.q_h), format_charge(ev.peak.q_g));
-  fmt::print("\npeak q = {} C/kg · limit q_max = {} C/kg · {}\n", format_charge(ev.peak.q), rq.q_max_C_kg,
+  fmt::print(row, "balancing q (C/kg, at lo)", format_charge(ev.at_lo.q_h), format_charge(ev.at_lo.q_g));
+  fmt::print(row, "peak |q| over window (C/kg)", format_charge(ev.peak.q_h), format_charge(ev.peak.q_g));
+  fmt::print("\npeak q = {}{} · limit q_max = {} C/kg · {}\n", format_charge(ev.peak.q), ev.peak.q.q_C_kg ? " C/kg" : "",
+             rq.q_max_C_kg,
              ev.feasible ? "FEASIBLE" : "NOT FEASIBLE");
   for (const auto& [element, st] : {std::pair{"h", ev.peak.q_h.status}, std::pair{"g", ev.peak.q_g.status}})
     if (st != ChargeStatus::ok) fmt::print("note: q_{} {}\n", element, describe(st, element));
+}
+
+// The library names fields as problem files do (a_km, sun_longitude_deg); here the user typed flags.
+Evaluation evaluate_naming_flags(const EvaluationRequest& rq) {
+  static const std::map<std::string, std::string> flag_of{
+      {"a_km", "--a-km"}, {"e", "--e"}, {"i_deg", "--i-deg"}, {"h_deg", "--h-deg"}, {"g_deg", "--g-deg"},
+      {"sun_longitude_deg", "--theta-deg"}, {"srp acceleration R_c", "--srp-accel"}, {"q_max", "--q-max"}};
+  try {
+    return evaluate(rq);
+  } catch (const InputError& e) {
+    const auto it = flag_of.find(e.field());
+    if (it == flag_of.end()) throw;
+    throw InputError(it->second, e.value(), e.allowed());
+  }
 }
 
 void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
@@ -133,7 +149,7 @@ void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
   rq.window = parse_sun_window_deg(cmd.count("--theta-deg") || !p ? opt.theta : fmt::format("{}", preset->theta_deg),
                                    "--theta-deg");
   rq.q_max_C_kg = opt.q_max;
-  const Evaluation ev = evaluate(rq);
+  const Evaluation ev = evaluate_naming_flags(rq);
   if (opt.json) print_json(ev);
   else print_table(ev);
 }
