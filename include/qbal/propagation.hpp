@@ -1,0 +1,62 @@
+#pragma once
+// The propagation referee: integrates the Cartesian equations of motion under two-body gravity,
+// the Lorentz force q (v - omega_E z x r) x B of the co-rotating dipole and, optionally, SRP
+// (forces.hpp), and measures the secular drift of the elements from the osculating elements it
+// samples. It checks the averaged law sets against the forces themselves, with no averaging
+// theory in between. SI throughout: m, s, rad, C/kg.
+#include <span>
+#include <vector>
+
+#include "qbal/environment.hpp"
+#include "qbal/kepler.hpp"
+#include "qbal/orbit.hpp"
+
+namespace qbal {
+
+struct PropagationSetup {
+  Orbit initial;                          // osculating elements at t = 0 (SI)
+  double initial_mean_anomaly_rad = 0.0;  // at t = 0
+  Environment env;                        // mu, B0, omega_E, dipole polarity, R_c, obliquity
+  double charge_C_kg = 0.0;               // q, charge per unit mass (C/kg); 0 turns the Lorentz force off
+  bool srp = false;                       // whether -R_c S(th) acts
+  double sun_longitude_rad = 0.0;         // th, held constant during the run (used only with srp)
+  int orbits = 0;                         // N: samples are taken at t_k = k T0, k = 0..N
+  // Relative and absolute error bound per step of the adaptive Runge-Kutta-Fehlberg 7(8)
+  // integrator, in units where the initial a is 1 and the initial mean motion n0 is 1.
+  double tolerance = 1e-12;
+};
+
+// One osculating sample.
+struct ElementSample {
+  double time_s = 0.0;
+  KeplerElements elements;
+};
+
+// Integrates for N initial Kepler periods T0 = 2 pi / n0 (n0 from the initial a) and returns the
+// N + 1 osculating element sets at t_k = k T0, k = 0..N. Sampling once per period at nearly the
+// same mean anomaly lets the short-period terms fall out of the secular fit as a near-constant
+// offset. The Earth's surface and shadow are not modelled.
+//
+// Throws InputError for: an orbit that validate(Orbit, env) rejects; e < min_defined_eccentricity
+// (g undefined at e = 0) or sin i < min_defined_sin_inclination (h undefined at i = 0, 180 deg);
+// an invalid env (validate(Environment)); non-finite q, M0 or th; N outside [2, 100000]; a
+// tolerance outside [1e-14, 1e-6]. Also throws InputError (from from_cartesian) if the
+// perturbation drives a sample to an unbound orbit or to a singular place. Throws InternalError
+// if the integrator cannot meet the tolerance.
+std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup& setup);
+
+// Secular drift rates, slopes of straight lines fitted by least squares to samples.
+struct SecularDrift {
+  double a_m_s = 0.0;    // da/dt, m/s (diagnostic: zero on average for the Lorentz force)
+  double e_per_s = 0.0;  // de/dt, 1/s (diagnostic)
+  double i_rad_s = 0.0;  // di/dt, rad/s (diagnostic)
+  double h_rad_s = 0.0;  // dh/dt, rad/s
+  double g_rad_s = 0.0;  // dg/dt, rad/s
+};
+
+// Least-squares slopes of a, e, i, h and g against time. h and g are unwrapped first, which
+// assumes that neither moves by pi or more between consecutive samples. Throws InputError for
+// fewer than two samples or times that are not finite and strictly increasing.
+SecularDrift fit_secular_drift(std::span<const ElementSample> samples);
+
+}  // namespace qbal

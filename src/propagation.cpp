@@ -1,0 +1,156 @@
+#include "qbal/propagation.hpp"
+
+#include <boost/numeric/odeint.hpp>
+#include <cmath>
+#include <string>
+
+#include "qbal/errors.hpp"
+#include "qbal/forces.hpp"
+
+namespace qbal {
+
+namespace {
+
+namespace odeint = boost::numeric::odeint;
+
+// Position then velocity, in units of the initial a and a n0: every component is of order one,
+// so one tolerance serves both and the gravity term is -x / |x|^3. A std::vector rather than a
+// std::array: odeint copies its default-constructed temporaries, which for an array would be
+// copies of indeterminate values.
+using ScaledState = std::vector<double>;
+
+void validate_setup(const PropagationSetup& s) {
+  validate(s.env);
+  validate(s.initial, s.env);
+  if (s.initial.e < min_defined_eccentricity)
+    throw InputError("e", s.initial.e,
+                     "at least " + format_number(min_defined_eccentricity) +
+                         ": the argument of perigee g, whose drift the referee measures, is undefined at e = 0");
+  if (std::sin(s.initial.i_rad) < min_defined_sin_inclination)
+    throw InputError("i_deg", units::rad_to_deg(s.initial.i_rad),
+                     "an inclination strictly between 0 and 180 deg: the node h, whose drift the referee "
+                     "measures, is undefined for an equatorial orbit");
+  if (!std::isfinite(s.initial_mean_anomaly_rad))
+    throw InputError("initial mean anomaly (rad)", s.initial_mean_anomaly_rad, "a finite angle");
+  if (!std::isfinite(s.charge_C_kg)) throw InputError("q (C/kg)", s.charge_C_kg, "a finite number");
+  if (!std::isfinite(s.sun_longitude_rad))
+    throw InputError("sun longitude th (rad)", s.sun_longitude_rad, "a finite angle");
+  constexpr int max_orbits = 100000;
+  if (s.orbits < 2 || s.orbits > max_orbits)
+    throw InputError("orbits", static_cast<double>(s.orbits),
+                     "an integer in [2, " + std::to_string(max_orbits) + "]: a line needs two periods at least");
+  if (!(s.tolerance >= 1e-14 && s.tolerance <= 1e-6))
+    throw InputError("tolerance", s.tolerance, "a number in [1e-14, 1e-6]: below, round-off stalls the steps");
+}
+
+}  // namespace
+
+std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup& setup) {
+  validate_setup(setup);
+  const Environment& env = setup.env;
+  const double length_m = setup.initial.a_m;
+  const double n0 = mean_motion(length_m, env.mu_m3_s2);
+  const double speed_m_s = length_m * n0;
+  const double accel_m_s2 = speed_m_s * n0;
+  const Eigen::Vector3d srp = setup.srp ? srp_accel(setup.sun_longitude_rad, env) : Eigen::Vector3d::Zero();
+  const Eigen::Vector3d srp_scaled = srp / accel_m_s2;
+
+  const auto rhs = [&](const ScaledState& x, ScaledState& dxdt, double /*scaled time*/) {
+    const Eigen::Vector3d r(x[0], x[1], x[2]);
+    const Eigen::Vector3d v(x[3], x[4], x[5]);
+    const double rn = r.norm();
+    Eigen::Vector3d accel = -r / (rn * rn * rn) + srp_scaled;
+    if (setup.charge_C_kg != 0.0)
+      accel += (setup.charge_C_kg / accel_m_s2) * lorentz_accel_per_charge(length_m * r, speed_m_s * v, env);
+    for (int k = 0; k < 3; ++k) {
+      dxdt[k] = v[k];
+      dxdt[k + 3] = accel[k];
+    }
+  };
+
+  const CartesianState start = to_cartesian(setup.initial, setup.initial_mean_anomaly_rad, env.mu_m3_s2);
+  ScaledState x(6);
+  for (int k = 0; k < 3; ++k) {
+    x[k] = start.position_m[k] / length_m;
+    x[k + 3] = start.velocity_m_s[k] / speed_m_s;
+  }
+  std::vector<double> scaled_times(setup.orbits + 1);
+  for (int k = 0; k <= setup.orbits; ++k) scaled_times[k] = units::two_pi * k;
+
+  std::vector<ElementSample> samples;
+  samples.reserve(scaled_times.size());
+  const auto observe = [&](const ScaledState& state, double scaled_time) {
+    const Eigen::Vector3d r(state[0], state[1], state[2]);
+    const Eigen::Vector3d v(state[3], state[4], state[5]);
+    if (!r.allFinite() || !v.allFinite())
+      throw InternalError("propagation produced a non-finite state at t = " + format_number(scaled_time / n0) + " s");
+    samples.push_back({scaled_time / n0, from_cartesian(length_m * r, speed_m_s * v, env.mu_m3_s2)});
+  };
+
+  auto stepper = odeint::make_controlled(setup.tolerance, setup.tolerance, odeint::runge_kutta_fehlberg78<ScaledState>());
+  // A first step of 1/100 of a period; the controller adapts it at once.
+  const double first_step = units::two_pi / 100.0;
+  // Steps allowed between two samples: far above what even e = 0.95 at a tolerance of 1e-14 takes.
+  constexpr int max_steps_per_orbit = 1000000;
+  try {
+    odeint::integrate_times(stepper, rhs, x, scaled_times.begin(), scaled_times.end(), first_step, observe,
+                            odeint::max_step_checker(max_steps_per_orbit));
+  } catch (const odeint::odeint_error& err) {
+    throw InternalError(std::string("propagation could not meet the tolerance: ") + err.what());
+  }
+  if (samples.size() != scaled_times.size())
+    throw InternalError("propagation returned " + std::to_string(samples.size()) + " samples, expected " +
+                        std::to_string(scaled_times.size()));
+  return samples;
+}
+
+namespace {
+
+// Adds whole turns so that consecutive values differ by less than pi.
+std::vector<double> unwrapped(std::vector<double> angles) {
+  for (std::size_t k = 1; k < angles.size(); ++k)
+    angles[k] -= units::two_pi * std::round((angles[k] - angles[k - 1]) / units::two_pi);
+  return angles;
+}
+
+double least_squares_slope(const std::vector<double>& t, const std::vector<double>& y) {
+  const auto count = static_cast<double>(t.size());
+  double t_mean = 0.0, y_mean = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    t_mean += t[k] / count;
+    y_mean += y[k] / count;
+  }
+  double cross = 0.0, spread = 0.0;
+  for (std::size_t k = 0; k < t.size(); ++k) {
+    cross += (t[k] - t_mean) * (y[k] - y_mean);
+    spread += (t[k] - t_mean) * (t[k] - t_mean);
+  }
+  return cross / spread;
+}
+
+}  // namespace
+
+SecularDrift fit_secular_drift(std::span<const ElementSample> samples) {
+  if (samples.size() < 2)
+    throw InputError("samples", static_cast<double>(samples.size()), "at least 2: a line needs two points");
+  std::vector<double> t, a, e, i, h, g;
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    const ElementSample& s = samples[k];
+    if (!std::isfinite(s.time_s) || (k > 0 && !(s.time_s > samples[k - 1].time_s)))
+      throw InputError("sample time (s)", s.time_s, "finite and strictly increasing from sample to sample");
+    const Orbit& o = s.elements.orbit;
+    for (const double value : {o.a_m, o.e, o.i_rad, o.h_rad, o.g_rad})
+      if (!std::isfinite(value))
+        throw InputError("sample elements", value, "finite numbers, as from_cartesian returns them");
+    t.push_back(s.time_s);
+    a.push_back(o.a_m);
+    e.push_back(o.e);
+    i.push_back(o.i_rad);
+    h.push_back(o.h_rad);
+    g.push_back(o.g_rad);
+  }
+  return {least_squares_slope(t, a), least_squares_slope(t, e), least_squares_slope(t, i),
+          least_squares_slope(t, unwrapped(std::move(h))), least_squares_slope(t, unwrapped(std::move(g)))};
+}
+
+}  // namespace qbal
