@@ -33,8 +33,11 @@ Evaluation evaluate(const EvaluationRequest& request) {
   const double lo = request.window.lo_rad;
   out.srp_hdot_rad_s = rate_or_empty(rates.srp_hdot.at(lo), places.equatorial, "SRP dh/dt");
   out.srp_gdot_rad_s = rate_or_empty(rates.srp_gdot.at(lo), places.equatorial || places.circular, "SRP dg/dt");
-  out.lorentz_hdot_rad_s_per_C_kg = rate_or_empty(rates.lorentz_hdot_per_q, false, "Lorentz dh/dt");
-  out.lorentz_gdot_rad_s_per_C_kg = rate_or_empty(rates.lorentz_gdot_per_q, places.circular, "Lorentz dg/dt");
+  // The Lorentz rates are empty where the element is, like the SRP ones: the closed forms stay
+  // finite at i = 0, but the quadrature's Gauss equations divide by sin i and give NaN there.
+  out.lorentz_hdot_rad_s_per_C_kg = rate_or_empty(rates.lorentz_hdot_per_q, places.equatorial, "Lorentz dh/dt");
+  out.lorentz_gdot_rad_s_per_C_kg =
+      rate_or_empty(rates.lorentz_gdot_per_q, places.equatorial || places.circular, "Lorentz dg/dt");
   out.feasible = out.peak.q.q_C_kg.has_value() && *out.peak.q.q_C_kg <= request.q_max_C_kg;
   return out;
 }

@@ -55,8 +55,9 @@ struct PeakCharges {
   double q_g;  // C/kg
 };
 inline PeakCharges peak_charges(const AveragedRates& rates, const SunWindow& window) {
-  return {peak_magnitude(rates.srp_hdot, window) / std::abs(rates.lorentz_hdot_per_q),
-          peak_magnitude(rates.srp_gdot, window) / std::abs(rates.lorentz_gdot_per_q)};
+  const PreparedSunWindow prepared = prepare(window);
+  return {peak_magnitude(rates.srp_hdot, prepared) / std::abs(rates.lorentz_hdot_per_q),
+          peak_magnitude(rates.srp_gdot, prepared) / std::abs(rates.lorentz_gdot_per_q)};
 }
 
 // Peaks with statuses (the same classification as balancing_charges).

@@ -20,25 +20,32 @@ struct LorentzRatesPerCharge {
   T gdot;  // rad/s per C/kg
 };
 
+// The law from what it is made of, for callers that share these with the SRP law (secular_rates):
+// eta = sqrt(1 - e^2), the mean motion n, cos i and cos 2g.
+template <class T>
+LorentzRatesPerCharge<T> secular_lorentz_rates_per_charge(const T& a_m, const T& eta, const T& n, const T& cos_i,
+                                                          const T& cos_2g, const Environment& env) {
+  const T eta2 = eta * eta;
+  const T inv_eta = 1.0 / eta;
+  const T inv_eta3 = inv_eta * inv_eta * inv_eta;
+  const T w = env.earth_rotation_rad_s / n;
+  const T k = env.dipole_sign() * env.dipole_T_m3 / (a_m * a_m * a_m);
+  const T& c = cos_i;
+  const T c2 = c * c;
+  const T inv_one_plus_eta = 1.0 / (1.0 + eta);
+  LorentzRatesPerCharge<T> r;
+  r.hdot = k * (-inv_eta3 + w * (c * inv_eta) * (1.0 - (1.0 - eta) * inv_one_plus_eta * cos_2g));
+  r.gdot = k * (3.0 * c * inv_eta3 -
+                (w * inv_eta) * (c2 + (c2 * (eta2 - eta - 1.0) + eta) * (inv_one_plus_eta * inv_one_plus_eta) * cos_2g));
+  return r;
+}
+
 template <class T>
 LorentzRatesPerCharge<T> secular_lorentz_rates_per_charge(const OrbitT<T>& o, const Environment& env) {
-  using std::sqrt;
   using std::cos;
-  const T eta2 = 1.0 - o.e * o.e;
-  const T eta = sqrt(eta2);
-  const T eta3 = eta2 * eta;
-  const T n = mean_motion(o.a_m, env.mu_m3_s2);
-  const T w = env.earth_rotation_rad_s / n;
-  const T k = env.dipole_sign() * env.dipole_T_m3 / (o.a_m * o.a_m * o.a_m);
-  const T c = cos(o.i_rad);
-  const T c2 = c * c;
-  const T cos2g = cos(2.0 * o.g_rad);
-  const T one_plus_eta = 1.0 + eta;
-  LorentzRatesPerCharge<T> r;
-  r.hdot = k * (-1.0 / eta3 + w * (c / eta) * (1.0 - ((1.0 - eta) / one_plus_eta) * cos2g));
-  r.gdot = k * (3.0 * c / eta3 -
-                (w / eta) * (c2 + ((c2 * (eta2 - eta - 1.0) + eta) / (one_plus_eta * one_plus_eta)) * cos2g));
-  return r;
+  using std::sqrt;
+  return secular_lorentz_rates_per_charge(o.a_m, T(sqrt(1.0 - o.e * o.e)), mean_motion(o.a_m, env.mu_m3_s2),
+                                          T(cos(o.i_rad)), T(cos(2.0 * o.g_rad)), env);
 }
 
 }  // namespace qbal

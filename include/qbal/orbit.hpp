@@ -36,18 +36,32 @@ struct PerifocalFrame {
   Eigen::Matrix<T, 3, 1> p, q, w;
 };
 
+// Sines and cosines of i, h and g, computed once: they make the frame and the secular laws.
 template <class T>
-PerifocalFrame<T> perifocal_frame(const OrbitT<T>& o) {
+struct OrbitAngles {
+  T sin_i, cos_i, sin_h, cos_h, sin_g, cos_g;
+};
+
+template <class T>
+OrbitAngles<T> orbit_angles(const OrbitT<T>& o) {
   using std::cos;
   using std::sin;
-  const T ch = cos(o.h_rad), sh = sin(o.h_rad);
-  const T cg = cos(o.g_rad), sg = sin(o.g_rad);
-  const T ci = cos(o.i_rad), si = sin(o.i_rad);
+  return {sin(o.i_rad), cos(o.i_rad), sin(o.h_rad), cos(o.h_rad), sin(o.g_rad), cos(o.g_rad)};
+}
+
+template <class T>
+PerifocalFrame<T> perifocal_frame(const OrbitAngles<T>& t) {
+  const T &ch = t.cos_h, &sh = t.sin_h, &cg = t.cos_g, &sg = t.sin_g, &ci = t.cos_i, &si = t.sin_i;
   PerifocalFrame<T> f;
   f.p << cg * ch - sg * sh * ci, cg * sh + sg * ch * ci, sg * si;
   f.q << -sg * ch - cg * sh * ci, -sg * sh + cg * ch * ci, cg * si;
   f.w << sh * si, -ch * si, ci;
   return f;
+}
+
+template <class T>
+PerifocalFrame<T> perifocal_frame(const OrbitT<T>& o) {
+  return perifocal_frame(orbit_angles(o));
 }
 
 // Mean motion n = sqrt(mu / a^3) (rad/s).

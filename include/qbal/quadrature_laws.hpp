@@ -22,7 +22,8 @@ struct QuadratureOptions {
 int default_quadrature_nodes(double e);
 
 // Singular places: at e = 0 the g rates are NaN (the argument of perigee is undefined and the
-// Gauss equation for g has 1/e); at i = 0 or 180 deg the h and g SRP rates are infinite or NaN.
+// Gauss equation for g has 1/e); at i = 0 or 180 deg the h and g rates (SRP and Lorentz, through
+// the 1/sin i of the Gauss equations) are infinite or NaN.
 // evaluation.hpp classifies both before it reads the rates. Throws InputError for nodes in 1..7.
 AveragedRates quadrature_rates(const Orbit& o, const Environment& env, const QuadratureOptions& options = {});
 

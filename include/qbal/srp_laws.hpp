@@ -15,10 +15,10 @@
 
 namespace qbal {
 
-// S(th).X for a frame vector X, as a SunLinear in th.
+// S(th).X for a frame vector X, as a SunLinear in th, given cos and sin of the obliquity.
 template <class T>
-SunLinear<T> sun_projection(const Eigen::Matrix<T, 3, 1>& x, double obliquity_rad) {
-  return {x(0), std::cos(obliquity_rad) * x(1) + std::sin(obliquity_rad) * x(2)};
+SunLinear<T> sun_projection(const Eigen::Matrix<T, 3, 1>& x, double cos_obliquity, double sin_obliquity) {
+  return {x(0), cos_obliquity * x(1) + sin_obliquity * x(2)};
 }
 
 template <class T>
@@ -27,23 +27,29 @@ struct SrpRates {
   SunLinear<T> gdot;  // rad/s
 };
 
+// The law from what it is made of, for callers that share these with the Lorentz law
+// (secular_rates): the orbit's angles, eta = sqrt(1 - e^2) and the mean motion n.
 template <class T>
-SrpRates<T> secular_srp_rates(const OrbitT<T>& o, const Environment& env) {
-  using std::sqrt;
-  using std::sin;
-  using std::cos;
-  const auto frame = perifocal_frame(o);
-  const T eta = sqrt(1.0 - o.e * o.e);
-  const T n_a = mean_motion(o.a_m, env.mu_m3_s2) * o.a_m;
-  const T s = sin(o.i_rad), c = cos(o.i_rad);
-  const T hdot_scale = 1.5 * env.srp_accel_m_s2 * o.e * sin(o.g_rad) / (n_a * eta * s);
+SrpRates<T> secular_srp_rates(const OrbitT<T>& o, const OrbitAngles<T>& angles, const T& eta, const T& n,
+                              const Environment& env) {
+  const auto frame = perifocal_frame(angles);
+  const T n_a = n * o.a_m;
+  const T hdot_scale = 1.5 * env.srp_accel_m_s2 * o.e * angles.sin_g / (n_a * eta * angles.sin_i);
   const T gdot_scale = 1.5 * env.srp_accel_m_s2 * eta / (n_a * o.e);
-  const SunLinear<T> sw = sun_projection(frame.w, env.obliquity_rad);
-  const SunLinear<T> sp = sun_projection(frame.p, env.obliquity_rad);
+  const double cos_eps = std::cos(env.obliquity_rad), sin_eps = std::sin(env.obliquity_rad);
+  const SunLinear<T> sw = sun_projection(frame.w, cos_eps, sin_eps);
+  const SunLinear<T> sp = sun_projection(frame.p, cos_eps, sin_eps);
+  const T& c = angles.cos_i;
   SrpRates<T> r;
   r.hdot = {hdot_scale * sw.cos_coeff, hdot_scale * sw.sin_coeff};
   r.gdot = {gdot_scale * sp.cos_coeff - c * r.hdot.cos_coeff, gdot_scale * sp.sin_coeff - c * r.hdot.sin_coeff};
   return r;
+}
+
+template <class T>
+SrpRates<T> secular_srp_rates(const OrbitT<T>& o, const Environment& env) {
+  using std::sqrt;
+  return secular_srp_rates(o, orbit_angles(o), T(sqrt(1.0 - o.e * o.e)), mean_motion(o.a_m, env.mu_m3_s2), env);
 }
 
 }  // namespace qbal

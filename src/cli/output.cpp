@@ -27,7 +27,11 @@ SunWindow parse_sun_window_deg(std::string_view text, std::string_view field) {
     w.lo_rad = units::deg_to_rad(parse_number(text.substr(0, colon), field, text));
     w.hi_rad = units::deg_to_rad(parse_number(text.substr(colon + 1), field, text));
   }
-  validate(w);
+  try {
+    validate(w);
+  } catch (const InputError& e) {
+    throw InputError(std::string(field), std::string(text), e.allowed());  // the flag and the text the user typed
+  }
   return w;
 }
 
