@@ -23,9 +23,10 @@ inline constexpr std::size_t element_count = 5;
 std::string_view element_key(Element element);
 // Throws InputError naming `field` for an unknown name.
 Element parse_element(std::string_view key, std::string_view field);
-// SI value <-> edge-unit value (km, deg) of one element.
-double to_edge_units(Element element, double si_value);
-double from_edge_units(Element element, double edge_value);
+// SI value <-> edge-unit value (km, deg) of one element. (Not named si_value: <signal.h> defines
+// that as a macro.)
+double to_edge_units(Element element, double value_si);
+double from_edge_units(Element element, double value_edge);
 
 // [lo, hi] in SI (m or rad); lo == hi fixes the element.
 struct ElementRange {
@@ -67,19 +68,26 @@ struct Problem {
   ElementRange& range(Element el) { return orbit[static_cast<std::size_t>(el)]; }
 };
 
-// An error in a problem file: which file, which line (0 when unknown), which key, what is allowed.
+// An error in a problem file: which file, which line (0 when the file as a whole is at fault, e.g. a
+// missing top-level key or an unreadable file), which key (dotted, "orbit.e"), what is allowed.
+// what() reads "FILE:LINE: KEY = VALUE is not allowed: ALLOWED" ("FILE: ..." when the line is 0).
 class ProblemFileError : public InputError {
  public:
   ProblemFileError(std::string file, std::size_t line, std::string key, std::string value, std::string allowed);
   const std::string& file() const noexcept { return file_; }
   std::size_t line() const noexcept { return line_; }
+  const std::string& key() const noexcept { return field(); }
+  const char* what() const noexcept override { return message_.c_str(); }
 
  private:
   std::string file_;
   std::size_t line_;
+  std::string message_;
 };
 
 // Reads and checks a problem file; throws ProblemFileError (also for a file that cannot be read).
+// Every check happens here, before any solver sees the problem: the box holds at least one orbit
+// whose perigee satisfies the constraints, every range has lo <= hi, and so on (docs/problems.md).
 Problem load_problem(const std::filesystem::path& path);
 // The same from text; `source` names it in messages.
 Problem parse_problem(std::string_view toml_text, std::string source = "<string>");

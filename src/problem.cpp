@@ -1,0 +1,463 @@
+#include "qbal/problem.hpp"
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <fstream>
+#include <limits>
+#include <optional>
+#include <span>
+#include <sstream>
+#include <system_error>
+#include <toml++/toml.h>
+#include <vector>
+
+namespace qbal {
+
+namespace {
+constexpr std::array<std::string_view, element_count> element_keys{"a_km", "e", "i_deg", "h_deg", "g_deg"};
+}  // namespace
+
+std::string_view element_key(Element element) { return element_keys.at(static_cast<std::size_t>(element)); }
+
+Element parse_element(std::string_view key, std::string_view field) {
+  const auto it = std::find(element_keys.begin(), element_keys.end(), key);
+  if (it == element_keys.end())
+    throw InputError(std::string(field), std::string(key), fmt::format("one of {}", fmt::join(element_keys, ", ")));
+  return static_cast<Element>(it - element_keys.begin());
+}
+
+double to_edge_units(Element element, double value_si) {
+  switch (element) {
+    case Element::a: return units::m_to_km(value_si);
+    case Element::e: return value_si;
+    case Element::i:
+    case Element::h:
+    case Element::g: return units::rad_to_deg(value_si);
+  }
+  throw InternalError("unknown Element value");
+}
+
+double from_edge_units(Element element, double value_edge) {
+  switch (element) {
+    case Element::a: return units::km_to_m(value_edge);
+    case Element::e: return value_edge;
+    case Element::i:
+    case Element::h:
+    case Element::g: return units::deg_to_rad(value_edge);
+  }
+  throw InternalError("unknown Element value");
+}
+
+std::string_view to_string(ObjectiveKind kind) {
+  switch (kind) {
+    case ObjectiveKind::peak_q: return "peak_q";
+    case ObjectiveKind::peak_q_h: return "peak_q_h";
+    case ObjectiveKind::peak_q_g: return "peak_q_g";
+  }
+  throw InternalError("unknown ObjectiveKind value");
+}
+
+ObjectiveKind parse_objective(std::string_view text, std::string_view field) {
+  for (const auto kind : {ObjectiveKind::peak_q, ObjectiveKind::peak_q_h, ObjectiveKind::peak_q_g})
+    if (text == to_string(kind)) return kind;
+  throw InputError(std::string(field), std::string(text),
+                   "\"peak_q\" (the larger of peak |q_h| and peak |q_g|), \"peak_q_h\" (hold the node) or "
+                   "\"peak_q_g\" (hold the perigee)");
+}
+
+ProblemFileError::ProblemFileError(std::string file, std::size_t line, std::string key, std::string value,
+                                   std::string allowed)
+    : InputError(std::move(key), std::move(value), std::move(allowed)),
+      file_(std::move(file)),
+      line_(line),
+      message_(line_ > 0 ? fmt::format("{}:{}: {}", file_, line_, InputError::what())
+                         : fmt::format("{}: {}", file_, InputError::what())) {}
+
+namespace {
+
+constexpr double infinity = std::numeric_limits<double>::infinity();
+constexpr double km3_to_m3 = 1e9;
+
+// A value as the user wrote it, for messages: numbers in qbal's shortest form, strings in double
+// quotes, dates and times as TOML.
+std::string render(const toml::node& node) {
+  if (const auto* integer = node.as_integer()) return std::to_string(integer->get());
+  if (const auto* floating = node.as_floating_point()) return format_number(floating->get());
+  if (const auto* text = node.as_string()) return fmt::format("{:?}", text->get());
+  if (const auto* array = node.as_array()) {
+    std::vector<std::string> items;
+    for (const auto& item : *array) items.push_back(render(item));
+    return fmt::format("[{}]", fmt::join(items, ", "));
+  }
+  if (const auto* table = node.as_table()) {
+    std::vector<std::string> items;
+    for (const auto& [key, value] : *table) items.push_back(fmt::format("{} = {}", key.str(), render(value)));
+    return fmt::format("{{{}}}", fmt::join(items, ", "));
+  }
+  std::ostringstream out;
+  node.visit([&](const auto& value) { out << value; });
+  return out.str();
+}
+
+// Where a value sits: its dotted key and the line of that key, which every message names.
+struct Entry {
+  const toml::node* node;
+  std::string key;
+  std::size_t line;
+};
+
+// The file being read; turns a bad entry into a ProblemFileError that names the file.
+class Document {
+ public:
+  explicit Document(std::string source) : source_(std::move(source)) {}
+
+  [[noreturn]] void reject(const Entry& entry, std::string allowed) const {
+    throw ProblemFileError(source_, entry.line, entry.key, render(*entry.node), std::move(allowed));
+  }
+  [[noreturn]] void reject_missing(std::size_t line, std::string key, std::string_view allowed) const {
+    throw ProblemFileError(source_, line, std::move(key), "missing", fmt::format("a required key: {}", allowed));
+  }
+
+ private:
+  std::string source_;
+};
+
+// One table of the file. Its keys are checked against the known ones on construction, before any
+// value is read, so that a misspelt key is reported as unknown rather than as a missing one.
+class Table {
+ public:
+  Table(const Document& doc, const toml::table& table, std::string path, std::size_t line,
+        std::span<const std::string_view> known)
+      : doc_(doc), table_(table), path_(std::move(path)), line_(line) {
+    std::optional<Entry> first_unknown;
+    for (const auto& [key, node] : table_) {
+      if (std::find(known.begin(), known.end(), key.str()) != known.end()) continue;
+      Entry entry = make_entry(key, node);
+      if (!first_unknown || entry.line < first_unknown->line) first_unknown = std::move(entry);
+    }
+    if (first_unknown) {
+      const std::string kind = path_.empty() ? "a top-level key" : fmt::format("a key of [{}]", path_);
+      doc_.reject(*first_unknown, fmt::format("{}: {}", kind, fmt::join(known, ", ")));
+    }
+  }
+
+  std::optional<Entry> find(std::string_view key) const {
+    const auto it = table_.find(key);
+    if (it == table_.end()) return std::nullopt;
+    return make_entry(it->first, it->second);
+  }
+
+  Entry require(std::string_view key, std::string_view allowed) const {
+    if (auto entry = find(key)) return *std::move(entry);
+    doc_.reject_missing(line_, dotted(key), allowed);
+  }
+
+  // A nested table such as [orbit]; nullopt when an optional one is absent.
+  std::optional<Table> table(std::string_view key, std::span<const std::string_view> known, bool required) const {
+    const std::string allowed = fmt::format("a table [{}] of {}", dotted(key), fmt::join(known, ", "));
+    const auto entry = required ? std::optional<Entry>(require(key, allowed)) : find(key);
+    if (!entry) return std::nullopt;
+    const auto* nested = entry->node->as_table();
+    if (nested == nullptr) doc_.reject(*entry, allowed);
+    return Table(doc_, *nested, entry->key, entry->line, known);
+  }
+
+  const Document& document() const { return doc_; }
+
+ private:
+  std::string dotted(std::string_view key) const {
+    return path_.empty() ? std::string(key) : fmt::format("{}.{}", path_, key);
+  }
+  Entry make_entry(const toml::key& key, const toml::node& node) const {
+    return {&node, dotted(key.str()), key.source().begin.line};
+  }
+
+  const Document& doc_;
+  const toml::table& table_;
+  std::string path_;
+  std::size_t line_;  // of the table's header; 0 for the top level
+};
+
+// The numbers a key accepts.
+struct Domain {
+  double min = -infinity;
+  bool min_open = false;
+  double max = infinity;
+  bool max_open = false;
+  std::string_view unit{};
+  double max_span = infinity;  // the widest range [lo, hi] allowed
+
+  bool contains(double x) const {
+    return std::isfinite(x) && (min_open ? x > min : x >= min) && (max_open ? x < max : x <= max);
+  }
+  std::string describe() const {
+    std::string text = "a finite number";
+    if (std::isfinite(min) && std::isfinite(max))
+      text = fmt::format("a number in {}{}, {}{}", min_open ? '(' : '[', format_number(min), format_number(max),
+                         max_open ? ')' : ']');
+    else if (std::isfinite(min))
+      text = fmt::format("a number {} {}", min_open ? ">" : ">=", format_number(min));
+    return unit.empty() ? text : fmt::format("{} ({})", text, unit);
+  }
+  // For keys that take a number or a range.
+  std::string describe_with_range() const {
+    return fmt::format("{}, or a range [lo, hi] of two such numbers", describe());
+  }
+};
+
+constexpr Domain positive(std::string_view unit) { return {.min = 0.0, .min_open = true, .unit = unit}; }
+constexpr Domain angle_deg{.unit = "deg", .max_span = 360.0};
+
+struct Interval {
+  double lo;
+  double hi;
+};
+
+std::optional<double> number_value(const toml::node& node) {
+  if (const auto* integer = node.as_integer()) return static_cast<double>(integer->get());
+  if (const auto* floating = node.as_floating_point()) return floating->get();
+  return std::nullopt;
+}
+
+double read_number(const Document& doc, const Entry& entry, const Domain& domain) {
+  const auto x = number_value(*entry.node);
+  if (!x || !domain.contains(*x)) doc.reject(entry, domain.describe());
+  return *x;
+}
+
+// A number fixes the value; a pair [lo, hi] is a range.
+Interval read_number_or_range(const Document& doc, const Entry& entry, const Domain& domain) {
+  const std::string allowed = domain.describe_with_range();
+  const auto checked = [&](const toml::node& node) {
+    const auto x = number_value(node);
+    if (!x || !domain.contains(*x)) doc.reject(entry, allowed);
+    return *x;
+  };
+  const auto* array = entry.node->as_array();
+  if (array == nullptr) {
+    const double x = checked(*entry.node);
+    return {x, x};
+  }
+  if (array->size() != 2) doc.reject(entry, allowed);
+  const Interval range{checked(*array->get(0)), checked(*array->get(1))};
+  if (range.lo > range.hi) doc.reject(entry, "a range [lo, hi] with lo <= hi");
+  if (range.hi - range.lo > domain.max_span)
+    doc.reject(entry, fmt::format("a range [lo, hi] at most {} {} wide", format_number(domain.max_span), domain.unit));
+  return range;
+}
+
+std::string read_text(const Document& doc, const Entry& entry, std::string_view allowed) {
+  const auto* text = entry.node->as_string();
+  const bool blank = text != nullptr && std::all_of(text->get().begin(), text->get().end(),
+                                                    [](char c) { return c == ' ' || c == '\t'; });
+  if (text == nullptr || blank) doc.reject(entry, std::string(allowed));
+  return text->get();
+}
+
+// Names out of a fixed list are parsed by the library's own parsers (parse_law_set, ...), so that
+// each list of what is allowed is written once, there; this asks a parser for its list.
+template <class Parse>
+std::string allowed_names(Parse parse) {
+  try {
+    parse(std::string_view{});
+  } catch (const InputError& error) {
+    return error.allowed();
+  }
+  throw InternalError("a name parser accepted the empty name");
+}
+
+template <class Parse>
+auto read_choice(const Document& doc, const Entry& entry, Parse parse) -> decltype(parse(std::string_view{})) {
+  const auto* text = entry.node->as_string();
+  if (text == nullptr) doc.reject(entry, allowed_names(parse));
+  try {
+    return parse(std::string_view(text->get()));
+  } catch (const InputError& error) {
+    doc.reject(entry, error.allowed());
+  }
+}
+
+std::uint64_t read_seed(const Document& doc, const Entry& entry) {
+  const auto* integer = entry.node->as_integer();
+  if (integer == nullptr || integer->get() < 0) doc.reject(entry, "a non-negative integer");
+  return static_cast<std::uint64_t>(integer->get());
+}
+
+struct EnvironmentKey {
+  std::string_view key;
+  bool required;
+  Domain domain;
+  double to_si;
+  double Environment::*field;
+};
+
+// R_c depends on the spacecraft, so a problem must state it; the rest default to the paper's values.
+constexpr std::array<EnvironmentKey, 6> environment_keys{{
+    {"srp_accel_m_s2", true, {.min = 0.0, .unit = "m/s^2"}, 1.0, &Environment::srp_accel_m_s2},
+    {"mu_km3_s2", false, positive("km^3/s^2"), km3_to_m3, &Environment::mu_m3_s2},
+    {"dipole_T_km3", false, positive("T km^3"), km3_to_m3, &Environment::dipole_T_m3},
+    {"earth_rotation_rad_s", false, positive("rad/s"), 1.0, &Environment::earth_rotation_rad_s},
+    {"obliquity_deg", false, {.min = 0.0, .max = 90.0, .unit = "deg"}, units::deg_to_rad(1.0),
+     &Environment::obliquity_rad},
+    {"earth_radius_km", false, positive("km"), units::metres_per_km, &Environment::earth_radius_m},
+}};
+constexpr std::string_view sun_longitude_key = "sun_longitude_deg";
+
+const std::array<Domain, element_count> element_domains{{
+    positive("km"),
+    {.min = 0.0, .max = 1.0, .max_open = true},
+    {.min = 0.0, .max = 180.0, .unit = "deg"},
+    angle_deg,
+    angle_deg,
+}};
+
+void read_environment(const Table& parent, Problem& problem) {
+  std::vector<std::string_view> known{sun_longitude_key};
+  for (const auto& spec : environment_keys) known.push_back(spec.key);
+  const Table table = *parent.table("environment", known, true);
+  const Document& doc = table.document();
+  for (const auto& spec : environment_keys) {
+    const auto entry = spec.required ? std::optional<Entry>(table.require(spec.key, spec.domain.describe()))
+                                     : table.find(spec.key);
+    if (entry) problem.env.*spec.field = read_number(doc, *entry, spec.domain) * spec.to_si;
+  }
+  if (const auto entry = table.find(sun_longitude_key)) {
+    const Interval deg = read_number_or_range(doc, *entry, angle_deg);
+    problem.window = {units::deg_to_rad(deg.lo), units::deg_to_rad(deg.hi)};
+  }
+}
+
+// Returns the entry of a_km, which the perigee check names.
+Entry read_orbit(const Table& parent, Problem& problem) {
+  const Table table = *parent.table("orbit", element_keys, true);
+  std::optional<Entry> a_entry;
+  for (std::size_t k = 0; k < element_count; ++k) {
+    const auto element = static_cast<Element>(k);
+    const Domain& domain = element_domains[k];
+    const Entry entry = table.require(element_keys[k], domain.describe_with_range());
+    const Interval edge = read_number_or_range(table.document(), entry, domain);
+    problem.range(element) = {from_edge_units(element, edge.lo), from_edge_units(element, edge.hi)};
+    if (element == Element::a) a_entry = entry;
+  }
+  return *a_entry;
+}
+
+void read_objective(const Table& parent, Problem& problem) {
+  constexpr std::array<std::string_view, 1> known{"minimize"};
+  const Table table = *parent.table("objective", known, true);
+  const auto parse = [](std::string_view text) { return parse_objective(text, "objective.minimize"); };
+  problem.objective = read_choice(table.document(), table.require("minimize", allowed_names(parse)), parse);
+}
+
+// Returns the entry of perigee_altitude_min_km when the file sets it.
+std::optional<Entry> read_constraints(const Table& parent, Problem& problem) {
+  constexpr std::array<std::string_view, 2> known{"q_max_C_kg", "perigee_altitude_min_km"};
+  const auto table = parent.table("constraints", known, false);
+  if (!table) return std::nullopt;
+  const Document& doc = table->document();
+  if (const auto entry = table->find("q_max_C_kg"))
+    problem.constraints.q_max_C_kg = read_number(doc, *entry, positive("C/kg"));
+  const auto altitude = table->find("perigee_altitude_min_km");
+  if (altitude)
+    problem.constraints.perigee_altitude_min_m =
+        units::km_to_m(read_number(doc, *altitude, {.min = 0.0, .unit = "km"}));
+  return altitude;
+}
+
+void read_solver(const Table& parent, Problem& problem) {
+  constexpr std::array<std::string_view, 2> known{"pipeline", "seed"};
+  const auto table = parent.table("solver", known, false);
+  if (!table) return;
+  if (const auto entry = table->find("pipeline"))
+    problem.solver.pipeline =
+        read_text(table->document(), *entry,
+                  "a non-empty string: \"auto\", an NLopt algorithm such as \"LD_SLSQP\", \"ipopt\", or a "
+                  "global+local pair such as \"GN_DIRECT_L+LD_SLSQP\"");
+  if (const auto entry = table->find("seed")) problem.solver.seed = read_seed(table->document(), *entry);
+}
+
+// The box must hold at least one orbit whose perigee clears the Earth and the altitude limit;
+// the highest perigee a(1 - e) sits at the largest a and the smallest e.
+void check_perigee(const Document& doc, const Problem& problem, const Entry& a_entry,
+                   const std::optional<Entry>& altitude_entry) {
+  const double a_m = problem.range(Element::a).hi;
+  const double e = problem.range(Element::e).lo;
+  const double highest_altitude_m = a_m * (1.0 - e) - problem.env.earth_radius_m;
+  const std::string where = fmt::format("a = {} km, e = {}", format_number(units::m_to_km(a_m)), format_number(e));
+  if (highest_altitude_m < 0.0)
+    doc.reject(a_entry, fmt::format("a box holding an orbit whose perigee radius a(1 - e) is at least the Earth's "
+                                    "radius {} km; the highest in this box is {:.3f} km ({})",
+                                    format_number(units::m_to_km(problem.env.earth_radius_m)),
+                                    units::m_to_km(a_m * (1.0 - e)), where));
+  if (altitude_entry && highest_altitude_m < problem.constraints.perigee_altitude_min_m)
+    doc.reject(*altitude_entry, fmt::format("at most {:.3f} km, the highest perigee altitude a(1 - e) - R_E in the "
+                                            "orbit box ({})",
+                                            units::m_to_km(highest_altitude_m), where));
+}
+
+// The text of line `number` (1-based), which a syntax error quotes.
+std::string line_of(std::string_view text, std::size_t number) {
+  std::istringstream in{std::string(text)};
+  std::string line;
+  for (std::size_t k = 0; k < number; ++k)
+    if (!std::getline(in, line)) return {};
+  if (!line.empty() && line.back() == '\r') line.pop_back();
+  return line;
+}
+
+}  // namespace
+
+Problem parse_problem(std::string_view toml_text, std::string source) {
+  toml::table root;
+  try {
+    root = toml::parse(toml_text, std::string_view(source));
+  } catch (const toml::parse_error& error) {
+    const std::size_t line = error.source().begin.line;
+    throw ProblemFileError(source, line, "syntax", fmt::format("{:?}", line_of(toml_text, line)),
+                           fmt::format("valid TOML ({})", error.description()));
+  }
+  const Document doc{source};
+  constexpr std::array<std::string_view, 8> top_level{"name",  "model",     "dipole",      "environment",
+                                                      "orbit", "objective", "constraints", "solver"};
+  const Table top(doc, root, "", 0, top_level);
+
+  Problem problem;
+  problem.source = source;
+  problem.name = read_text(doc, top.require("name", "a non-empty string naming the problem"),
+                           "a non-empty string naming the problem");
+  if (const auto entry = top.find("model"))
+    problem.law_set = read_choice(doc, *entry, [](std::string_view text) { return parse_law_set(text, "model"); });
+  if (const auto entry = top.find("dipole"))
+    problem.env.dipole =
+        read_choice(doc, *entry, [](std::string_view text) { return parse_dipole_polarity(text, "dipole"); });
+  read_environment(top, problem);
+  const Entry a_entry = read_orbit(top, problem);
+  read_objective(top, problem);
+  const auto altitude_entry = read_constraints(top, problem);
+  read_solver(top, problem);
+  check_perigee(doc, problem, a_entry, altitude_entry);
+  return problem;
+}
+
+Problem load_problem(const std::filesystem::path& path) {
+  const std::string shown = path.string();
+  const auto reject = [&](std::string_view why) {
+    throw ProblemFileError(shown, 0, "problem file", fmt::format("{:?}", shown),
+                           fmt::format("a readable TOML file ({})", why));
+  };
+  std::error_code status;
+  if (std::filesystem::is_directory(path, status)) reject("this is a directory");
+  errno = 0;
+  std::ifstream in(path, std::ios::binary);
+  if (!in) reject(errno != 0 ? std::generic_category().message(errno) : "it cannot be opened");
+  std::ostringstream text;
+  text << in.rdbuf();
+  if (in.bad()) reject("reading it failed");
+  return parse_problem(text.str(), shown);
+}
+
+}  // namespace qbal
