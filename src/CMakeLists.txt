@@ -2,6 +2,8 @@
 file(GLOB QBAL_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
 add_library(qbal ${QBAL_SOURCES})
 add_library(qbal::qbal ALIAS qbal)
+# fast-math for this one file: glibc declares its vector sin and cos only under it (see the file).
+set_source_files_properties(vector_trig.cpp PROPERTIES COMPILE_OPTIONS "-ffast-math;-ftree-vectorize")
 target_include_directories(qbal PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

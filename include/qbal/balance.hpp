@@ -48,16 +48,20 @@ struct BalancingCharges {
 BalancingCharges balancing_charges(const AveragedRates& rates, const Orbit& orbit, const Environment& env,
                                    double theta_rad);
 
-// max over the window of |q_h| and |q_g|, raw: no status, infinite where a charge is unbounded.
-// The hot path for maps and solvers (one call is a few multiplications after the rates).
+// max over the window of |q_h| and |q_g|, raw: no status. Where a charge is unbounded (e = 0,
+// i = 0 or 180 deg, no authority) the value is not finite: inf over a full year, and possibly NaN
+// over a partial window (an infinite coefficient times a zero end cosine). Callers test
+// std::isfinite, or use peak_balancing_charges for the statuses. The hot path for maps and solvers.
 struct PeakCharges {
   double q_h;  // C/kg
   double q_g;  // C/kg
 };
+inline PeakCharges peak_charges(const AveragedRates& rates, const PreparedSunWindow& window) {
+  return {peak_magnitude(rates.srp_hdot, window) / std::abs(rates.lorentz_hdot_per_q),
+          peak_magnitude(rates.srp_gdot, window) / std::abs(rates.lorentz_gdot_per_q)};
+}
 inline PeakCharges peak_charges(const AveragedRates& rates, const SunWindow& window) {
-  const PreparedSunWindow prepared = prepare(window);
-  return {peak_magnitude(rates.srp_hdot, prepared) / std::abs(rates.lorentz_hdot_per_q),
-          peak_magnitude(rates.srp_gdot, prepared) / std::abs(rates.lorentz_gdot_per_q)};
+  return peak_charges(rates, prepare(window));
 }
 
 // Peaks with statuses (the same classification as balancing_charges).

@@ -32,15 +32,27 @@ AveragedRatesT<T> secular_rates(const OrbitT<T>& orbit, const Environment& env);
 #include "qbal/lorentz_laws.hpp"
 #include "qbal/srp_laws.hpp"
 
-// The two laws share their trigonometry, eta and n: this is the hot path of maps and solvers.
+namespace qbal {
+
+// The secular law set from the orbit's angles (orbit_angles(orbit)) and the obliquity's
+// trigonometry (obliquity_trig(env)), for callers that compute those for many orbits at once
+// (batch_peak.hpp). The two laws share their trigonometry, eta and n: this is the hot path of
+// maps and solvers.
 template <class T>
-qbal::AveragedRatesT<T> qbal::secular_rates(const OrbitT<T>& orbit, const Environment& env) {
+AveragedRatesT<T> secular_rates(const OrbitT<T>& orbit, const OrbitAngles<T>& angles, const ObliquityTrig& obliquity,
+                                const Environment& env) {
   using std::sqrt;
-  const OrbitAngles<T> angles = orbit_angles(orbit);
   const T eta = sqrt(1.0 - orbit.e * orbit.e);
   const T n = mean_motion(orbit.a_m, env.mu_m3_s2);
   const T cos_2g = (angles.cos_g - angles.sin_g) * (angles.cos_g + angles.sin_g);
-  const auto srp = secular_srp_rates(orbit, angles, eta, n, env);
+  const auto srp = secular_srp_rates(orbit, angles, eta, n, obliquity, env);
   const auto lorentz = secular_lorentz_rates_per_charge(orbit.a_m, eta, n, angles.cos_i, cos_2g, env);
   return {srp.hdot, srp.gdot, lorentz.hdot, lorentz.gdot};
+}
+
+}  // namespace qbal
+
+template <class T>
+qbal::AveragedRatesT<T> qbal::secular_rates(const OrbitT<T>& orbit, const Environment& env) {
+  return secular_rates(orbit, orbit_angles(orbit), obliquity_trig(env), env);
 }

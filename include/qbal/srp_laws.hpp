@@ -21,6 +21,16 @@ SunLinear<T> sun_projection(const Eigen::Matrix<T, 3, 1>& x, double cos_obliquit
   return {x(0), cos_obliquity * x(1) + sin_obliquity * x(2)};
 }
 
+// cos and sin of the obliquity, which S(th) is made of: computed once by callers that evaluate
+// many orbits (batch_peak.hpp), rather than once per orbit.
+struct ObliquityTrig {
+  double cos_eps = 1.0;
+  double sin_eps = 0.0;
+};
+inline ObliquityTrig obliquity_trig(const Environment& env) {
+  return {std::cos(env.obliquity_rad), std::sin(env.obliquity_rad)};
+}
+
 template <class T>
 struct SrpRates {
   SunLinear<T> hdot;  // rad/s
@@ -28,17 +38,17 @@ struct SrpRates {
 };
 
 // The law from what it is made of, for callers that share these with the Lorentz law
-// (secular_rates): the orbit's angles, eta = sqrt(1 - e^2) and the mean motion n.
+// (secular_rates): the orbit's angles, eta = sqrt(1 - e^2), the mean motion n and the
+// obliquity's trigonometry.
 template <class T>
 SrpRates<T> secular_srp_rates(const OrbitT<T>& o, const OrbitAngles<T>& angles, const T& eta, const T& n,
-                              const Environment& env) {
+                              const ObliquityTrig& obliquity, const Environment& env) {
   const auto frame = perifocal_frame(angles);
   const T n_a = n * o.a_m;
   const T hdot_scale = 1.5 * env.srp_accel_m_s2 * o.e * angles.sin_g / (n_a * eta * angles.sin_i);
   const T gdot_scale = 1.5 * env.srp_accel_m_s2 * eta / (n_a * o.e);
-  const double cos_eps = std::cos(env.obliquity_rad), sin_eps = std::sin(env.obliquity_rad);
-  const SunLinear<T> sw = sun_projection(frame.w, cos_eps, sin_eps);
-  const SunLinear<T> sp = sun_projection(frame.p, cos_eps, sin_eps);
+  const SunLinear<T> sw = sun_projection(frame.w, obliquity.cos_eps, obliquity.sin_eps);
+  const SunLinear<T> sp = sun_projection(frame.p, obliquity.cos_eps, obliquity.sin_eps);
   const T& c = angles.cos_i;
   SrpRates<T> r;
   r.hdot = {hdot_scale * sw.cos_coeff, hdot_scale * sw.sin_coeff};
@@ -49,7 +59,8 @@ SrpRates<T> secular_srp_rates(const OrbitT<T>& o, const OrbitAngles<T>& angles, 
 template <class T>
 SrpRates<T> secular_srp_rates(const OrbitT<T>& o, const Environment& env) {
   using std::sqrt;
-  return secular_srp_rates(o, orbit_angles(o), T(sqrt(1.0 - o.e * o.e)), mean_motion(o.a_m, env.mu_m3_s2), env);
+  return secular_srp_rates(o, orbit_angles(o), T(sqrt(1.0 - o.e * o.e)), mean_motion(o.a_m, env.mu_m3_s2),
+                           obliquity_trig(env), env);
 }
 
 }  // namespace qbal

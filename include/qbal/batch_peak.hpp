@@ -1,0 +1,26 @@
+#pragma once
+// The secular peak (peak_charges of secular_rates, balance.hpp) of many orbits at once: the
+// sines and cosines of i, h and g are computed in blocks by the vector math library
+// (vector_trig.hpp), and the obliquity's and the window's trigonometry once per call; the laws
+// and the peak are the very functions of the one-orbit path. Several times faster than calling
+// secular_rates and peak_charges orbit by orbit; results agree with that path to a few ulp of
+// the trigonometry (vector_trig.hpp), not bit for bit.
+#include <span>
+
+#include "qbal/balance.hpp"
+#include "qbal/environment.hpp"
+#include "qbal/orbit.hpp"
+#include "qbal/peak.hpp"
+
+namespace qbal {
+
+// out[k] = peak_charges(secular_rates(orbits[k], env), window), raw as there: infinite where a
+// charge is unbounded (e = 0 for q_g, sin i = 0 for both, no Lorentz authority); classify with
+// singular_places and peak_balancing_charges where statuses matter. Orbits are not validated
+// (validate(orbit, env) is the caller's, as for secular_rates), but a non-finite i, h or g
+// throws InputError, since the vector trigonometry is unspecified there. Throws InputError when
+// out and orbits differ in size, or for a window that validate(window) refuses.
+void secular_peak_charges(std::span<const Orbit> orbits, const Environment& env, const SunWindow& window,
+                          std::span<PeakCharges> out);
+
+}  // namespace qbal
