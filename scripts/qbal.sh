@@ -13,7 +13,7 @@ cd "$here"
 packages=(
   build-essential cmake ninja-build pkg-config ccache
   libnlopt-cxx-dev coinor-libipopt-dev libeigen3-dev libfmt-dev libcli11-dev libtomlplusplus-dev
-  nlohmann-json3-dev libboost-dev libgtest-dev libbenchmark-dev gnuplot-nox
+  nlohmann-json3-dev libboost-dev libgtest-dev libbenchmark-dev gnuplot-nox chromium
 )
 
 as_root() { if [ "$(id -u)" -eq 0 ]; then "$@"; else sudo "$@"; fi; }
@@ -39,8 +39,8 @@ build() {  # $1: preset
   cmake --build --preset "$1"
 }
 
-main_job() {
-  ./build/release/qbal eval --preset leo --e 0.05 --h-deg 40 --g-deg 63 --theta-deg 0:360
+main_job() {  # the least peak charge of the bundled LEO problem
+  ./build/release/qbal optimize problems/leo_least_peak.toml
 }
 
 case "${1:-}" in

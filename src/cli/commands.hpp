@@ -6,5 +6,11 @@
 namespace qbal::cli {
 
 void register_eval_command(CLI::App& app);
+void register_batch_command(CLI::App& app);
+void register_map_command(CLI::App& app);
+void register_region_command(CLI::App& app);
+void register_figures_command(CLI::App& app);
+void register_limits_command(CLI::App& app);
+void register_optimize_command(CLI::App& app);
 
 }  // namespace qbal::cli

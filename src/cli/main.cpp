@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <fmt/format.h>
+#include <string_view>
 
 #include "commands.hpp"
 #include "output.hpp"
@@ -18,6 +19,12 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("qbal ") + QBAL_VERSION);
   qbal::cli::register_eval_command(app);
+  qbal::cli::register_batch_command(app);
+  qbal::cli::register_map_command(app);
+  qbal::cli::register_region_command(app);
+  qbal::cli::register_figures_command(app);
+  qbal::cli::register_limits_command(app);
+  qbal::cli::register_optimize_command(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -26,6 +33,14 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
+  } catch (const CLI::ConversionError& e) {
+    // CLI11 names the option and the text it could not convert, but not what it wanted.
+    std::string_view what = e.what();
+    constexpr std::string_view prefix = "Could not convert: ";
+    if (what.starts_with(prefix)) what.remove_prefix(prefix.size());
+    fmt::print(stderr, "qbal: error: {} is not allowed: a number (an integer where --help says INT; a flag takes no value)\n",
+               what);
+    return qbal::cli::exit_bad_input;
   } catch (const CLI::ParseError& e) {
     fmt::print(stderr, "qbal: error: {} (see qbal --help)\n", e.what());
     return qbal::cli::exit_bad_input;

@@ -1,0 +1,113 @@
+#pragma once
+// The optimization pipelines: from a Problem (problem.hpp) to a Summary of the orbit in the box that
+// needs the least peak charge, in the spirit of Ceres' Solver::Summary.
+//
+// Pipelines (Problem::solver.pipeline, or OptimizeOptions::pipeline):
+//  - "auto": a seeded Sobol sample of the box (a random shift of the sequence) ranked by the exact
+//    peak with the perigee penalty (Formulation::merit), the best well-separated starts polished by
+//    LD_SLSQP on the epigraph form (formulation.hpp); Ipopt from the same starts if no SLSQP run is
+//    usable.
+//  - "ipopt": the same multi-start, polished by Ipopt.
+//  - an NLopt local algorithm (LD_SLSQP, LD_MMA, LN_COBYLA, ...): the same multi-start with it.
+//  - an NLopt global algorithm (GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, GN_MLSL_LDS, GN_AGS, ...): the
+//    global search on the penalized peak (bounds only, from the box centre), then LD_SLSQP from its
+//    best point on the epigraph form.
+//  - "GLOBAL+LOCAL", e.g. "GN_DIRECT_L+LD_MMA" or "GN_CRS2_LM+ipopt": the same with that polish.
+// Every pipeline ends with the same re-check, with qbal's own tolerances, on the exact peak
+// (qbal::evaluate at the reported orbit, not the epigraph variable) and a verification with the
+// quadrature law set.
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "qbal/balance.hpp"
+#include "qbal/formulation.hpp"
+#include "qbal/law_set.hpp"
+#include "qbal/problem.hpp"
+#include "qbal/solver_result.hpp"
+
+namespace qbal {
+
+struct OptimizeOptions {
+  std::optional<std::string> pipeline;  // overrides Problem::solver.pipeline
+  std::optional<std::uint64_t> seed;    // overrides Problem::solver.seed
+  // Called as each stage starts, with the stage in words and the seconds since optimize() began
+  // (the CLI prints it on stderr once a run has lasted a second). Must not throw.
+  std::function<void(std::string_view stage, double elapsed_s)> on_stage;
+};
+
+// "auto", "ipopt" and every NLopt algorithm name; "GLOBAL+LOCAL" pairs are accepted too.
+std::vector<std::string> pipeline_names();
+// Throws InputError (field "pipeline") listing the accepted names for anything else.
+void validate_pipeline(std::string_view pipeline);
+
+// Relative tolerances of the final re-check.
+// A point whose perigee is at most this fraction of the minimum perigee radius too low (0.7 m at
+// LEO) is moved onto the limit (e, or else a, adjusted) and counts as meeting it. NLopt meets the
+// constraint to 1e-10, but Ipopt relaxes every bound, constraints' included, by 1e-8 relative
+// (its bound_relax_factor).
+inline constexpr double perigee_tolerance = 1e-7;
+// A constraint is active when its value lies within this fraction of its scale from its limit
+// (scale: q_max for q_max, the minimum perigee radius for the perigee, the range's width for a
+// bound), or beyond the limit.
+inline constexpr double active_tolerance = 1e-6;
+
+struct ConstraintReport {
+  std::string name;            // "q_max", "perigee_altitude_min", "a_km_min", "a_km_max", ...
+  std::string units;           // "C/kg", "km", "deg" or "" (e)
+  std::optional<double> value; // at the reported orbit; empty when the objective is undefined there
+  double limit = 0.0;
+  bool active = false;         // binding: within active_tolerance of the limit, or beyond it
+  bool satisfied = false;      // on the allowed side of the limit
+};
+
+// One solver run of the pipeline, in the order they ran.
+struct RunReport {
+  std::string stage;   // "global", "polish 3/8", ...
+  std::string solver;  // as DriverResult::solver
+  Termination termination = Termination::failure;
+  bool usable = false;
+  std::string message;
+  std::size_t evaluations = 0;
+  std::optional<double> objective_C_kg;  // the objective's peak at the run's point, as the formulation sees it
+};
+
+struct Verification {
+  LawSet law_set = LawSet::quadrature;
+  std::optional<double> objective_C_kg;       // the objective re-evaluated with law_set
+  std::optional<double> relative_difference;  // |that - Summary::objective| / Summary::objective
+};
+
+struct Summary {
+  Termination status = Termination::failure;  // the run that gave the orbit; infeasible when its objective is undefined
+  bool usable = false;    // the orbit meets the perigee limit and its objective is defined: worth reporting
+  bool feasible = false;  // usable, and the objective's peak is <= q_max
+  std::string message;
+
+  Orbit orbit;                                          // SI
+  std::array<double, element_count> orbit_edge_units{}; // a_km, e, i_deg, h_deg, g_deg
+  ObjectiveKind objective = ObjectiveKind::peak_q;
+  Charge objective_value;          // C/kg, or why it is undefined
+  PeakBalancingCharges peaks;      // exact peaks of q_h, q_g and q over the window (qbal::evaluate)
+  std::vector<ConstraintReport> constraints;
+
+  std::string pipeline;
+  std::uint64_t seed = 0;
+  std::size_t evaluations = 0;     // law-set evaluations (rates of one orbit), re-check included
+  GradientSource gradients = GradientSource::automatic_differentiation;  // what the local solvers were given
+  double wall_time_s = 0.0;
+  std::vector<RunReport> runs;
+  Verification verification;
+};
+
+// Throws InputError for an unknown pipeline, a problem the formulation refuses (formulation.hpp),
+// a q_max that is not a finite positive charge, or an algorithm unsuitable for the problem (the
+// driver's message says what would work). Solver failures are reported in the Summary.
+Summary optimize(const Problem& problem, const OptimizeOptions& options = {});
+
+}  // namespace qbal

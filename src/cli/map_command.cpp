@@ -1,0 +1,523 @@
+// qbal map: the exact peak charges of a problem over a grid of two orbit elements, as a CSV (one
+// row a cell), a JSON record and a heatmap (PNG and SVG) with the q_max contour.
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <limits>
+#include <map>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "commands.hpp"
+#include "progress.hpp"
+#include "qbal/errors.hpp"
+#include "qbal/feasible_map.hpp"
+#include "qbal/optimizer.hpp"
+#include "workflow_outputs.hpp"
+
+namespace qbal::cli {
+
+namespace {
+
+// A guard against a mistyped size: the cells and their CSV stay in memory (about 130 bytes a cell).
+constexpr std::size_t max_cells = 4'000'000;
+// Gnuplot draws a picture from at most this many cells per axis (taken from the grid, not
+// averaged); more would not show at the picture's size and would slow gnuplot's contouring.
+constexpr std::size_t max_picture_cells_per_axis = 500;
+constexpr int picture_width = 1100;
+constexpr int picture_height = 850;
+
+struct MapCommandOptions {
+  std::string file;
+  std::string x, y;
+  int nx = 400, ny = 400;
+  std::string x_range, y_range;
+  std::string out = ".";
+  int threads = 0;
+  bool optimize_rest = false;
+  bool no_picture = false;
+};
+
+// The pipeline --optimize-rest runs in every cell: the seeded multi-start of `qbal optimize` polished
+// by NLopt's SLSQP, which, unlike the Ipopt fallback of "auto", is safe to run on several threads.
+constexpr const char* rest_pipeline = "LD_SLSQP";
+
+// The free elements of the problem that are not axes: held at their midpoints, or optimized.
+std::vector<Element> rest_elements(const Problem& problem, const MapAxis& x, const MapAxis& y) {
+  std::vector<Element> rest;
+  for (std::size_t k = 0; k < element_count; ++k) {
+    const auto element = static_cast<Element>(k);
+    if (element != x.element && element != y.element && !problem.range(element).fixed()) rest.push_back(element);
+  }
+  return rest;
+}
+
+std::array<double, element_count> elements_of(const Orbit& o) { return {o.a_m, o.e, o.i_rad, o.h_rad, o.g_rad}; }
+
+// Per cell, the least objective over the rest elements (optimizer.hpp), evaluated exactly there;
+// records the optimal rest elements of each cell in `optimal`.
+MapOptions::CellEvaluator optimizing_evaluator(const Problem& problem, const MapAxis& x, const MapAxis& y,
+                                               std::vector<std::array<double, element_count>>& optimal) {
+  return [&problem, x, y, &optimal](std::size_t cell, const std::array<double, element_count>& point) {
+    Problem sub = problem;
+    for (const Element axis : {x.element, y.element}) {
+      const double value = point[static_cast<std::size_t>(axis)];
+      sub.range(axis) = {value, value};
+    }
+    // Where no orbit of the cell clears the perigee floor there is nothing to optimize (and the
+    // optimizer refuses such a box): the cell is infeasible at any value of the rest.
+    const Orbit highest_perigee{sub.range(Element::a).hi, sub.range(Element::e).lo, 0.0, 0.0, 0.0};
+    if (perigee_shortfall(sub, highest_perigee) > 0.0) {
+      optimal[cell] = point;
+      return point_feasibility(problem, orbit_at(point));
+    }
+    OptimizeOptions options;
+    options.pipeline = rest_pipeline;
+    std::array<double, element_count> best = elements_of(optimize(sub, options).orbit);
+    // The optimizer may nudge e or a onto the perigee limit; the cell keeps its own coordinates.
+    for (const Element axis : {x.element, y.element})
+      best[static_cast<std::size_t>(axis)] = point[static_cast<std::size_t>(axis)];
+    optimal[cell] = best;
+    return point_feasibility(problem, orbit_at(best));
+  };
+}
+
+MapAxis make_axis(const Problem& problem, const std::string& key, int count, const std::string& range,
+                  const char* key_flag, const char* count_flag, const char* range_flag) {
+  const Element element = parse_element(key, key_flag);
+  if (count < 2) throw InputError(count_flag, std::to_string(count), "at least 2 points per axis");
+  MapAxis axis{element, problem.range(element), static_cast<std::size_t>(count)};
+  if (!range.empty()) {
+    axis.range = parse_edge_range(range, element, range_flag);
+  } else if (axis.range.fixed()) {
+    throw InputError(key_flag, key,
+                     fmt::format("an element that ranges in the problem, or a range given with {} LO:HI ({} is fixed "
+                                 "at {:.6g} in {})",
+                                 range_flag, key, to_edge_units(element, axis.range.lo), problem.source));
+  }
+  validate(axis, range.empty() ? key_flag : range_flag);
+  return axis;
+}
+
+// A computed map and what the outputs say about the elements that are not axes.
+struct MapResult {
+  FeasibleMap map;
+  std::vector<Element> optimized;                          // minimized per cell (--optimize-rest)
+  std::vector<std::array<double, element_count>> optimal;  // per cell, when `optimized` is not empty
+  std::string held;                                        // for people
+};
+
+std::string describe_rest(const Problem& problem, const FeasibleMap& map, const std::vector<Element>& optimized) {
+  std::vector<Element> not_held{map.x.element, map.y.element};
+  not_held.insert(not_held.end(), optimized.begin(), optimized.end());
+  std::string text = describe_held_elements(problem, map.reference, not_held);
+  if (!optimized.empty()) {
+    std::vector<std::string_view> keys;
+    for (const Element el : optimized) keys.push_back(element_key(el));
+    text += fmt::format("{}minimized per cell over {} ({} multi-start)", text.empty() ? "" : "; ", fmt::join(keys, ", "),
+                        rest_pipeline);
+  }
+  return text;
+}
+
+// A charge and its separator; nothing for an undefined one.
+void append_charge(fmt::memory_buffer& buffer, const std::optional<double>& value) {
+  if (value) fmt::format_to(std::back_inserter(buffer), "{},", *value);
+  else buffer.push_back(',');
+}
+
+// The CSV in pieces: its header, then blocks of rows formatted on separate threads.
+std::vector<std::string> map_csv(const Problem& problem, const MapResult& result, const std::string& record_name,
+                                 unsigned threads) {
+  const FeasibleMap& map = result.map;
+  const std::string x_key(element_key(map.x.element)), y_key(element_key(map.y.element));
+  std::string optimized_columns;
+  for (const Element el : result.optimized) optimized_columns += fmt::format(",{}_opt", element_key(el));
+  std::string header = fmt::format(
+      "# qbal {} map: exact peak charges over the sun window, one row a cell; {} records everything\n"
+      "# problem: {} ({})\n"
+      "# model: {}; dipole: {}; objective: {} <= q_max = {} C/kg; sun longitude {}..{} deg; "
+      "R_c = {} m/s^2\n"
+      "# held: {}\n"
+      "# feasible: 1 when status is ok and the objective's peak is <= q_max; empty charge: undefined (see status)\n"
+      "{},{},peak_q_h_C_kg,peak_q_g_C_kg,peak_q_C_kg,feasible,status{}\n",
+      QBAL_VERSION, record_name, problem.source, problem.name, to_string(problem.law_set),
+      describe_polarity(problem.env.dipole), to_string(problem.objective), problem.constraints.q_max_C_kg,
+      units::rad_to_deg(problem.window.lo_rad), units::rad_to_deg(problem.window.hi_rad), problem.env.srp_accel_m_s2,
+      result.held, x_key, y_key, optimized_columns);
+  // Coordinates are formatted once each: "x," for every column, "y," for every row.
+  std::vector<std::string> xs(map.x.count);
+  for (std::size_t ix = 0; ix < map.x.count; ++ix)
+    xs[ix] = fmt::format("{:.12g},", to_edge_units(map.x.element, map.x.value(ix)));
+  // Formatting a million rows takes longer than computing them: blocks of rows on every thread.
+  const std::size_t workers = std::min<std::size_t>(threads, map.y.count);
+  std::vector<std::string> blocks(workers + 1);
+  const auto format_block = [&](std::size_t w) {
+    fmt::memory_buffer buffer;
+    for (std::size_t iy = w * map.y.count / workers; iy < (w + 1) * map.y.count / workers; ++iy) {
+      const std::string y = fmt::format("{:.12g},", to_edge_units(map.y.element, map.y.value(iy)));
+      for (std::size_t ix = 0; ix < map.x.count; ++ix) {
+        const PointFeasibility& c = map.at(ix, iy);
+        buffer.append(xs[ix].data(), xs[ix].data() + xs[ix].size());
+        buffer.append(y.data(), y.data() + y.size());
+        append_charge(buffer, c.peak_q_h_C_kg);
+        append_charge(buffer, c.peak_q_g_C_kg);
+        append_charge(buffer, c.peak_q_C_kg);
+        fmt::format_to(std::back_inserter(buffer), "{},{}", c.feasible ? 1 : 0, to_string(c.status));
+        for (const Element el : result.optimized)
+          fmt::format_to(std::back_inserter(buffer), ",{:.12g}",
+                         to_edge_units(el, result.optimal[iy * map.x.count + ix][static_cast<std::size_t>(el)]));
+        buffer.push_back('\n');
+      }
+    }
+    blocks[w + 1] = fmt::to_string(buffer);
+  };
+  {
+    std::vector<std::jthread> pool;
+    for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(format_block, w);
+    format_block(0);
+  }
+  blocks[0] = std::move(header);
+  return blocks;
+}
+
+struct CellCounts {
+  std::size_t feasible = 0;
+  std::map<std::string, std::size_t> by_status;
+  std::optional<std::size_t> least;  // index of the cell with the least defined objective peak
+};
+
+CellCounts count_cells(const Problem& problem, const FeasibleMap& map) {
+  CellCounts counts;
+  std::optional<double> least;
+  for (std::size_t k = 0; k < map.cells.size(); ++k) {
+    const PointFeasibility& c = map.cells[k];
+    counts.feasible += c.feasible;
+    ++counts.by_status[std::string(to_string(c.status))];
+    const auto peak = objective_peak_C_kg(c, problem.objective);
+    if (peak && c.status == PointStatus::ok && (!least || *peak < *least)) {
+      least = *peak;
+      counts.least = k;
+    }
+  }
+  return counts;
+}
+
+nlohmann::json axis_json(const MapAxis& axis) {
+  return {{"element", element_key(axis.element)},
+          {"lo", to_edge_units(axis.element, axis.range.lo)},
+          {"hi", to_edge_units(axis.element, axis.range.hi)},
+          {"count", axis.count}};
+}
+
+// What the picture shows for one cell besides its colour.
+enum class CellMark { none, charge_undefined, below_surface, below_altitude_limit };
+
+// The five elements of a cell (SI): the reference with the axes set, or the optimized ones.
+std::array<double, element_count> cell_elements(const MapResult& result, std::size_t ix, std::size_t iy) {
+  if (!result.optimal.empty()) return result.optimal[iy * result.map.x.count + ix];
+  std::array<double, element_count> x = result.map.reference;
+  x[static_cast<std::size_t>(result.map.x.element)] = result.map.x.value(ix);
+  x[static_cast<std::size_t>(result.map.y.element)] = result.map.y.value(iy);
+  return x;
+}
+
+CellMark mark_of(const PointFeasibility& c, const Problem& problem, const std::array<double, element_count>& x) {
+  const Orbit orbit = orbit_at(x);
+  if (orbit.a_m * (1.0 - orbit.e) < problem.env.earth_radius_m) return CellMark::below_surface;
+  if (!objective_peak_C_kg(c, problem.objective)) return CellMark::charge_undefined;
+  return c.status == PointStatus::perigee_too_low ? CellMark::below_altitude_limit : CellMark::none;
+}
+
+// "peak |q|", "peak |q_h|" or "peak |q_g|": what the picture shows.
+std::string objective_symbol(ObjectiveKind objective) {
+  return objective == ObjectiveKind::peak_q ? "peak |q|" : objective == ObjectiveKind::peak_q_h ? "peak |q_h|" : "peak |q_g|";
+}
+
+struct MarkStyle {
+  CellMark mark;
+  std::array<unsigned char, 4> rgba;
+  const char* legend;
+};
+constexpr std::array<MarkStyle, 3> mark_styles{{
+    {CellMark::charge_undefined, {205, 205, 205, 255}, "charge undefined (e = 0, i = 0 or 180 deg, or no authority)"},
+    {CellMark::below_surface, {90, 90, 90, 255}, "perigee below the Earth's surface"},
+    {CellMark::below_altitude_limit, {60, 60, 60, 150}, "perigee below the problem's minimum altitude"},
+}};
+
+// Grid indices the picture uses along one axis: all of them, or evenly spread ones, ends included.
+std::vector<std::size_t> picture_indices(std::size_t count) {
+  const std::size_t n = std::min(count, max_picture_cells_per_axis);
+  std::vector<std::size_t> out(n);
+  for (std::size_t k = 0; k < n; ++k)
+    out[k] = static_cast<std::size_t>(std::llround(static_cast<double>(k) * static_cast<double>(count - 1) /
+                                                   static_cast<double>(n - 1)));
+  return out;
+}
+
+template <class T>
+std::string_view bytes_of(const std::vector<T>& v) {
+  return {reinterpret_cast<const char*>(v.data()), v.size() * sizeof(T)};
+}
+
+// Log colour range: the 0.5% and 99.5% quantiles of the positive peaks, so that a few cells next to
+// a singular place (where the charge grows without bound) do not wash out the rest of the map.
+std::pair<double, double> colour_range(std::vector<double> peaks, double q_max) {
+  std::erase_if(peaks, [](double v) { return !(v > 0.0); });
+  if (peaks.empty()) return {q_max / 10.0, q_max * 10.0};
+  const auto quantile = [&](double p) {
+    auto it = peaks.begin() + static_cast<std::ptrdiff_t>(p * static_cast<double>(peaks.size() - 1));
+    std::nth_element(peaks.begin(), it, peaks.end());
+    return *it;
+  };
+  const double lo = quantile(0.005), hi = quantile(0.995);
+  return hi > lo * 1.0001 ? std::pair{lo, hi} : std::pair{lo / 3.0, lo * 3.0};
+}
+
+nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& stem, const Problem& problem,
+                                  const MapResult& result) {
+  const FeasibleMap& map = result.map;
+  const std::vector<std::size_t> px = picture_indices(map.x.count), py = picture_indices(map.y.count);
+  std::vector<double> peaks;
+  std::vector<float> values(px.size() * py.size()), levels(values.size());
+  std::vector<unsigned char> masks(values.size() * 4, 0);
+  std::array<bool, mark_styles.size()> present{};
+  for (std::size_t j = 0; j < py.size(); ++j)
+    for (std::size_t i = 0; i < px.size(); ++i) {
+      const PointFeasibility& c = map.at(px[i], py[j]);
+      if (const auto peak = objective_peak_C_kg(c, problem.objective)) peaks.push_back(*peak);
+    }
+  const auto [lo, hi] = colour_range(peaks, problem.constraints.q_max_C_kg);
+  // Contour levels are log charges; gnuplot stops a contour at undefined (NaN) cells.
+  const double log_of_zero = std::log10(std::numeric_limits<double>::min());
+  const float undefined = std::numeric_limits<float>::quiet_NaN();
+  for (std::size_t j = 0; j < py.size(); ++j)
+    for (std::size_t i = 0; i < px.size(); ++i) {
+      const std::size_t k = j * px.size() + i;
+      const PointFeasibility& c = map.at(px[i], py[j]);
+      const auto peak = objective_peak_C_kg(c, problem.objective);
+      values[k] = peak ? static_cast<float>(std::clamp(*peak, lo, hi)) : undefined;
+      levels[k] = !peak ? undefined : static_cast<float>(*peak > 0.0 ? std::log10(*peak) : log_of_zero);
+      const CellMark mark = mark_of(c, problem, cell_elements(result, px[i], py[j]));
+      for (std::size_t s = 0; s < mark_styles.size(); ++s)
+        if (mark_styles[s].mark == mark) {
+          std::memcpy(&masks[4 * k], mark_styles[s].rgba.data(), 4);
+          present[s] = true;
+        }
+    }
+
+  const Element xe = map.x.element, ye = map.y.element;
+  const double x0 = to_edge_units(xe, map.x.range.lo), x1 = to_edge_units(xe, map.x.range.hi);
+  const double y0 = to_edge_units(ye, map.y.range.lo), y1 = to_edge_units(ye, map.y.range.hi);
+  const double dx = (x1 - x0) / static_cast<double>(px.size() - 1), dy = (y1 - y0) / static_cast<double>(py.size() - 1);
+  const std::string array = fmt::format("binary array=({},{}) dx={:.17g} dy={:.17g}", px.size(), py.size(), dx, dy);
+  const std::string values_file = gnuplot_quote(outputs.scratch_file("values.f32", bytes_of(values)).string());
+  const std::string levels_file = gnuplot_quote(outputs.scratch_file("levels.f32", bytes_of(levels)).string());
+  const std::string masks_file = gnuplot_quote(outputs.scratch_file("masks.rgba", bytes_of(masks)).string());
+  const double q_max = problem.constraints.q_max_C_kg;
+  const bool contour = !peaks.empty() && *std::min_element(peaks.begin(), peaks.end()) < q_max &&
+                       *std::max_element(peaks.begin(), peaks.end()) > q_max;
+
+  std::string plot = fmt::format("plot {} {} origin=({:.17g},{:.17g}) format='%float' with image notitle, \\\n"
+                                 "     {} {} origin=({:.17g},{:.17g}) format='%uchar' with rgbalpha notitle",
+                                 values_file, array, x0, y0, masks_file, array, x0, y0);
+  if (contour)
+    plot += fmt::format(", \\\n     $contour with lines lw 2.5 lc rgb '#e41a1c' title {}",
+                        gnuplot_quote(fmt::format("{} = q_max = {} C/kg (feasible on the low side)",
+                                                  objective_symbol(problem.objective), q_max)));
+  else
+    plot += fmt::format(", \\\n     keyentry with lines lw 0 lc rgb 'white' title {}",
+                        gnuplot_quote(fmt::format("{} is nowhere equal to q_max = {} C/kg",
+                                                  objective_symbol(problem.objective), q_max)));
+  for (std::size_t s = 0; s < mark_styles.size(); ++s)
+    if (present[s])
+      plot += fmt::format(", \\\n     keyentry with boxes fs transparent solid {:.3f} border lc rgb 'black' "
+                          "fc rgb '#{:02x}{:02x}{:02x}' title {}",
+                          mark_styles[s].rgba[3] / 255.0, mark_styles[s].rgba[0], mark_styles[s].rgba[1],
+                          mark_styles[s].rgba[2], gnuplot_quote(mark_styles[s].legend));
+
+  const std::string objective_name = problem.objective == ObjectiveKind::peak_q
+                                         ? "peak |q| = max(peak |q_h|, peak |q_g|)"
+                                         : objective_symbol(problem.objective);
+  const std::string title = fmt::format(
+      "{} over sun longitude {:g}..{:g} deg\nlaw set: {}, dipole: {}; {}\nheld: {}", objective_name,
+      units::rad_to_deg(problem.window.lo_rad), units::rad_to_deg(problem.window.hi_rad), to_string(problem.law_set),
+      describe_polarity(problem.env.dipole), problem.name, result.held);
+  const std::string footnote =
+      fmt::format("qbal {} | R_c = {} m/s^2 | {} x {} cells{} | constants in {}.json", QBAL_VERSION,
+                  problem.env.srp_accel_m_s2, map.x.count, map.y.count,
+                  px.size() < map.x.count || py.size() < map.y.count
+                      ? fmt::format(" (picture drawn from {} x {} of them)", px.size(), py.size())
+                      : std::string(),
+                  stem);
+  const std::string png = gnuplot_quote(outputs.picture(stem + ".png").string());
+  const std::string svg = gnuplot_quote(outputs.picture(stem + ".svg").string());
+  const std::string script = fmt::format(
+      R"(set encoding utf8
+set contour base
+set cntrparam levels discrete {log_q_max:.17g}
+unset surface
+set table $contour
+splot {levels} {array} origin=({x0:.17g},{y0:.17g},0) format='%float' using 1 with lines
+unset table
+unset contour
+set title {title}
+set xlabel {xlabel}
+set ylabel {ylabel}
+set xrange [{x0:.17g} - {dx:.17g} / 2:{x1:.17g} + {dx:.17g} / 2]
+set yrange [{y0:.17g} - {dy:.17g} / 2:{y1:.17g} + {dy:.17g} / 2]
+set logscale cb
+set cbrange [{lo:.17g}:{hi:.17g}]
+set format cb '%.1e'
+set cblabel {cblabel}
+set palette defined (0 '#440154', 1 '#3b528b', 2 '#21918c', 3 '#5ec962', 4 '#fde725')
+set lmargin at screen 0.09
+set rmargin at screen 0.82
+set tmargin at screen 0.88
+set bmargin at screen 0.22
+set key at screen 0.09, screen 0.125 left top vertical Left reverse nobox samplen 3 maxrows 4
+set tics out
+set label 1 {footnote} at screen 0.01, screen 0.02 font ',9'
+set terminal pngcairo size {w},{h} font 'DejaVu Sans,12' noenhanced
+set output {png}
+{plot}
+set terminal svg size {w},{h} font 'DejaVu Sans,12' noenhanced
+set output {svg}
+replot
+unset output
+)",
+      fmt::arg("log_q_max", std::log10(q_max)), fmt::arg("levels", levels_file), fmt::arg("array", array),
+      fmt::arg("x0", x0), fmt::arg("y0", y0), fmt::arg("x1", x1), fmt::arg("y1", y1), fmt::arg("dx", dx),
+      fmt::arg("dy", dy),
+      fmt::arg("title", gnuplot_quote(title)), fmt::arg("xlabel", gnuplot_quote(element_label(xe))),
+      fmt::arg("ylabel", gnuplot_quote(element_label(ye))), fmt::arg("lo", lo), fmt::arg("hi", hi),
+      fmt::arg("cblabel", gnuplot_quote(fmt::format("{} (C/kg), log scale, clipped to the 0.5%..99.5% quantiles",
+                                                    objective_symbol(problem.objective)))),
+      fmt::arg("footnote", gnuplot_quote(footnote)), fmt::arg("w", picture_width), fmt::arg("h", picture_height),
+      fmt::arg("png", png), fmt::arg("svg", svg), fmt::arg("plot", plot));
+  outputs.render(script);
+  return {{"width_px", picture_width},
+          {"height_px", picture_height},
+          {"cells_drawn", {px.size(), py.size()}},
+          {"colour_range_C_kg", {lo, hi}},
+          {"q_max_contour", contour}};
+}
+
+void run_map(const MapCommandOptions& opt) {
+  const Problem problem = load_problem(opt.file);
+  const MapAxis x = make_axis(problem, opt.x, opt.nx, opt.x_range, "--x", "--nx", "--x-range");
+  const MapAxis y = make_axis(problem, opt.y, opt.ny, opt.y_range, "--y", "--ny", "--y-range");
+  if (x.element == y.element) throw InputError("--y", opt.y, "an element other than --x");
+  if (x.count * y.count > max_cells)
+    throw InputError("--nx, --ny", fmt::format("{} x {}", x.count, y.count),
+                     fmt::format("at most {} cells in all", max_cells));
+  if (opt.threads < 0) throw InputError("--threads", std::to_string(opt.threads), "0 (all cores) or a positive count");
+  MapResult result;
+  if (opt.optimize_rest) {
+    result.optimized = rest_elements(problem, x, y);
+    if (result.optimized.empty())
+      throw InputError("--optimize-rest", "given", "a problem with a free element besides the two axes");
+    validate_pipeline(rest_pipeline);
+  }
+  StagedOutputs outputs(opt.out, "--out");
+  const unsigned threads =
+      opt.threads > 0 ? static_cast<unsigned>(opt.threads) : std::max(1u, std::thread::hardware_concurrency());
+
+  {
+    Progress progress("map cells", x.count * y.count);  // its last line, if any, times the cells alone
+    MapOptions options;
+    options.threads = threads;
+    options.on_cells_done = [&progress](std::size_t n) { progress.advance(n); };
+    if (opt.optimize_rest) {
+      result.optimal.resize(x.count * y.count);
+      options.evaluate_cell = optimizing_evaluator(problem, x, y, result.optimal);
+    }
+    result.map = feasible_map(problem, x, y, options);
+  }
+  const FeasibleMap& map = result.map;
+  result.held = describe_rest(problem, map, result.optimized);
+
+  const std::string stem = fmt::format("map_{}_{}", element_key(x.element), element_key(y.element));
+  const CellCounts counts = count_cells(problem, map);
+  nlohmann::json record = problem_record(problem);
+  record["command"] = "map";
+  record["x"] = axis_json(x);
+  record["y"] = axis_json(y);
+  std::vector<Element> not_held{x.element, y.element};
+  not_held.insert(not_held.end(), result.optimized.begin(), result.optimized.end());
+  record["held"] = held_elements_json(problem, map.reference, not_held);
+  nlohmann::json optimized = nlohmann::json::array();
+  for (const Element el : result.optimized) optimized.push_back(element_key(el));
+  record["optimized_per_cell"] = optimized;
+  record["free_elements_not_on_an_axis"] =
+      result.optimized.empty() ? "held at the midpoint of their range"
+                               : fmt::format("minimized per cell: {} multi-start of qbal optimize, seed {}", rest_pipeline,
+                                             problem.solver.seed);
+  record["cells"] = {{"total", map.cells.size()}, {"feasible", counts.feasible}, {"by_status", counts.by_status}};
+  record["columns"] = {
+      {element_key(x.element), element_label(x.element)},
+      {element_key(y.element), element_label(y.element)},
+      {"peak_q_h_C_kg", "max over the sun window of |q_h| (C/kg); empty where undefined"},
+      {"peak_q_g_C_kg", "max over the sun window of |q_g| (C/kg); empty where undefined"},
+      {"peak_q_C_kg", "the larger of the two (C/kg); empty where either is undefined"},
+      {"feasible", "1 when status is ok and the objective's peak is <= q_max, else 0"},
+      {"status", "ok | circular_orbit | equatorial_orbit | no_authority | perigee_too_low (of the objective's charge)"},
+      {"<element>_opt", "with --optimize-rest: the cell's minimizing value of that element (km, deg)"}};
+  outputs.add(stem + ".csv", map_csv(problem, result, stem + ".json", threads));
+  if (!opt.no_picture) record["picture"] = render_map_picture(outputs, stem, problem, result);
+  outputs.add(stem + ".json", record.dump(2) + "\n");
+  const auto written = outputs.commit();
+
+  fmt::print("qbal map: {} x {} cells of {} x {}; law set {}, dipole {}; held: {}\n", x.count, y.count,
+             element_key(x.element), element_key(y.element), to_string(problem.law_set),
+             describe_polarity(problem.env.dipole), result.held);
+  fmt::print("feasible cells ({} <= q_max = {} C/kg): {} of {} ({:.1f}%)\n", to_string(problem.objective),
+             problem.constraints.q_max_C_kg, counts.feasible, map.cells.size(),
+             100.0 * static_cast<double>(counts.feasible) / static_cast<double>(map.cells.size()));
+  if (counts.least) {
+    const std::size_t ix = *counts.least % x.count, iy = *counts.least / x.count;
+    fmt::print("least {}: {:.6e} C/kg at {} = {:.6g}, {} = {:.6g}\n", to_string(problem.objective),
+               *objective_peak_C_kg(map.cells[*counts.least], problem.objective), element_key(x.element),
+               to_edge_units(x.element, x.value(ix)), element_key(y.element), to_edge_units(y.element, y.value(iy)));
+  }
+  for (const auto& path : written) fmt::print("wrote {}\n", path.string());
+}
+
+}  // namespace
+
+void register_map_command(CLI::App& app) {
+  auto opt = std::make_shared<MapCommandOptions>();
+  CLI::App* cmd = app.add_subcommand(
+      "map",
+      "Map the exact peak charge of a problem over a grid of two orbit elements. Example:\n"
+      "  qbal map problems/leo_paper.toml --x e --y g_deg --nx 400 --ny 400 --out maps/\n"
+      "Each cell evaluates the problem's law set, dipole, environment and sun window in closed form\n"
+      "(the peak over the window is exact). The other three elements are held: fixed ones at their value,\n"
+      "free ones at the midpoint of their range, unless --optimize-rest: then the objective is minimized\n"
+      "over the free ones in every cell. Writes map_X_Y.csv (one row a cell), map_X_Y.json (law set,\n"
+      "polarity, constants, qbal version) and a heatmap of the objective's peak charge on a log scale\n"
+      "with its q_max contour, map_X_Y.png and .svg. Uses every core; the result is the same whatever\n"
+      "the thread count.");
+  cmd->add_option("file", opt->file, "problem file (TOML, see docs/problems.md)")->required();
+  cmd->add_option("--x", opt->x, "element on the horizontal axis: a_km | e | i_deg | h_deg | g_deg")->required();
+  cmd->add_option("--y", opt->y, "element on the vertical axis (another one)")->required();
+  cmd->add_option("--nx", opt->nx, "grid points along x, ends included (default 400, at least 2)");
+  cmd->add_option("--ny", opt->ny, "grid points along y (default 400)");
+  cmd->add_option("--x-range", opt->x_range,
+                  "LO:HI in the element's units (km, deg): overrides the problem's range; needed when the\n"
+                  "element is fixed in the problem (write --x-range=-10:10 for a negative LO)");
+  cmd->add_option("--y-range", opt->y_range, "LO:HI for the y element");
+  cmd->add_option("--out", opt->out, "directory for the outputs (default: the current directory)");
+  cmd->add_option("--threads", opt->threads, "worker threads (default 0: one per core)");
+  cmd->add_flag("--optimize-rest", opt->optimize_rest,
+               "minimize the objective over the free elements that are not axes, in every cell (the seeded\n"
+               "LD_SLSQP multi-start of qbal optimize, about a millisecond a cell: use a coarser grid); their\n"
+               "optimal values become extra CSV columns <element>_opt");
+  cmd->add_flag("--no-picture", opt->no_picture, "write the CSV and JSON only (no gnuplot)");
+  cmd->callback([opt] { run_map(*opt); });
+}
+
+}  // namespace qbal::cli

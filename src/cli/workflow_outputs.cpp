@@ -1,0 +1,206 @@
+#include "workflow_outputs.hpp"
+
+#include <cerrno>
+#include <charconv>
+#include <cstdlib>
+#include <fmt/format.h>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <unistd.h>
+
+#include "atomic_file.hpp"
+#include "gnuplot.hpp"
+#include "output.hpp"
+#include "qbal/errors.hpp"
+
+namespace qbal::cli {
+
+namespace fs = std::filesystem;
+
+std::string describe_polarity(DipolePolarity polarity) {
+  return fmt::format("{} (m = {}z)", to_string(polarity), polarity == DipolePolarity::paper ? "+" : "-");
+}
+
+namespace {
+struct ElementNames {
+  std::string_view symbol;
+  std::string_view unit;  // empty for e
+};
+ElementNames names(Element element) {
+  switch (element) {
+    case Element::a: return {"a", "km"};
+    case Element::e: return {"e", ""};
+    case Element::i: return {"i", "deg"};
+    case Element::h: return {"h", "deg"};
+    case Element::g: return {"g", "deg"};
+  }
+  throw InternalError("unknown Element value");
+}
+
+std::string with_unit(Element element, double si_value) {
+  const ElementNames n = names(element);
+  const double shown = to_edge_units(element, si_value);
+  return n.unit.empty() ? fmt::format("{} = {:.6g}", n.symbol, shown) : fmt::format("{} = {:.6g} {}", n.symbol, shown, n.unit);
+}
+
+bool is_varied(Element element, const std::vector<Element>& varied) {
+  return std::find(varied.begin(), varied.end(), element) != varied.end();
+}
+}  // namespace
+
+std::string element_label(Element element) {
+  const ElementNames n = names(element);
+  return n.unit.empty() ? std::string(n.symbol) : fmt::format("{} ({})", n.symbol, n.unit);
+}
+
+nlohmann::json problem_record(const Problem& problem) {
+  return {{"qbal_version", QBAL_VERSION},
+          {"problem", {{"file", problem.source}, {"name", problem.name}}},
+          {"model", to_string(problem.law_set)},
+          {"dipole", to_string(problem.env.dipole)},
+          {"dipole_moment", problem.env.dipole == DipolePolarity::paper ? "+z" : "-z"},
+          {"environment", environment_json(problem.env)},
+          {"sun_longitude_deg", {units::rad_to_deg(problem.window.lo_rad), units::rad_to_deg(problem.window.hi_rad)}},
+          {"objective", to_string(problem.objective)},
+          {"q_max_C_kg", problem.constraints.q_max_C_kg},
+          {"perigee_altitude_min_km", units::m_to_km(problem.constraints.perigee_altitude_min_m)}};
+}
+
+nlohmann::json held_elements_json(const Problem& problem, const std::array<double, element_count>& reference,
+                                  const std::vector<Element>& varied) {
+  nlohmann::json held = nlohmann::json::object();
+  for (std::size_t k = 0; k < element_count; ++k) {
+    const auto element = static_cast<Element>(k);
+    if (is_varied(element, varied)) continue;
+    held[std::string(element_key(element))] = {{"value", to_edge_units(element, reference[k])},
+                                               {"free_in_problem", !problem.range(element).fixed()}};
+  }
+  return held;
+}
+
+std::string describe_held_elements(const Problem& problem, const std::array<double, element_count>& reference,
+                                   const std::vector<Element>& varied) {
+  std::string text;
+  for (std::size_t k = 0; k < element_count; ++k) {
+    const auto element = static_cast<Element>(k);
+    if (is_varied(element, varied)) continue;
+    text += fmt::format("{}{}{}", text.empty() ? "" : ", ", with_unit(element, reference[k]),
+                        problem.range(element).fixed() ? "" : " (midpoint)");
+  }
+  return text;
+}
+
+ElementRange parse_edge_range(std::string_view text, Element element, std::string_view field) {
+  const std::string unit(names(element).unit);
+  const auto fail = [&]() -> ElementRange {
+    throw InputError(std::string(field), std::string(text),
+                     fmt::format("a range LO:HI of {}{}, e.g. {}", element_key(element),
+                                 unit.empty() ? "" : " in " + unit, element == Element::e ? "0.01:0.1" : "0:90"));
+  };
+  const auto colon = text.find(':');
+  if (colon == std::string_view::npos) return fail();
+  const auto number = [&](std::string_view part, double& value) {
+    const auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), value);
+    return ec == std::errc() && ptr == part.data() + part.size() && !part.empty();
+  };
+  double lo = 0.0, hi = 0.0;
+  if (!number(text.substr(0, colon), lo) || !number(text.substr(colon + 1), hi)) return fail();
+  return {from_edge_units(element, lo), from_edge_units(element, hi)};
+}
+
+namespace {
+// The nearest existing ancestor of `path` must be a writable directory for `path` to be creatable.
+void check_output_directory(const fs::path& directory, const std::string& flag) {
+  const std::string shown = directory.string();
+  std::error_code ec;
+  if (fs::exists(directory, ec) && !fs::is_directory(directory, ec))
+    throw InputError(flag, shown, "a directory to write into (this path is a file)");
+  fs::path existing = fs::absolute(directory, ec);
+  while (!fs::exists(existing, ec) && existing.has_parent_path() && existing != existing.parent_path())
+    existing = existing.parent_path();
+  if (!fs::is_directory(existing, ec))
+    throw InputError(flag, shown, fmt::format("a directory that can be created ({} is not a directory)", existing.string()));
+  if (::access(existing.c_str(), W_OK | X_OK) != 0)
+    throw InputError(flag, shown, fmt::format("a writable directory ({} is not writable)", existing.string()));
+}
+
+fs::path make_scratch_directory() {
+  std::string pattern = (fs::temp_directory_path() / "qbal-outputs-XXXXXX").string();
+  if (::mkdtemp(pattern.data()) == nullptr)
+    throw std::runtime_error(fmt::format("cannot create a scratch directory {}: {}", pattern, std::strerror(errno)));
+  return pattern;
+}
+}  // namespace
+
+StagedOutputs::StagedOutputs(fs::path directory, std::string flag) : directory_(std::move(directory)) {
+  check_output_directory(directory_, flag);
+  scratch_ = make_scratch_directory();
+}
+
+StagedOutputs::~StagedOutputs() {
+  std::error_code ec;
+  fs::remove_all(scratch_, ec);
+}
+
+fs::path StagedOutputs::scratch_file(const std::string& name, std::string_view bytes) {
+  const fs::path path = scratch_ / name;
+  std::ofstream out(path, std::ios::binary | std::ios::trunc);
+  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
+  out.flush();
+  if (!out) throw std::runtime_error(fmt::format("cannot write scratch file {}", path.string()));
+  return path;
+}
+
+void StagedOutputs::add(const std::string& name, std::string content) {
+  std::vector<std::string> parts;
+  parts.push_back(std::move(content));
+  add(name, std::move(parts));
+}
+
+void StagedOutputs::add(const std::string& name, std::vector<std::string> parts) { texts_[name] = std::move(parts); }
+
+fs::path StagedOutputs::picture(const std::string& name) {
+  pending_pictures_.push_back(name);
+  return scratch_ / name;
+}
+
+void StagedOutputs::render(const std::string& script) {
+  std::vector<fs::path> expected;
+  for (const auto& name : pending_pictures_) expected.push_back(scratch_ / name);
+  run_gnuplot(script, expected);
+  pictures_.insert(pictures_.end(), pending_pictures_.begin(), pending_pictures_.end());
+  pending_pictures_.clear();
+}
+
+std::vector<fs::path> StagedOutputs::commit() {
+  if (!pending_pictures_.empty()) throw InternalError("StagedOutputs::commit with pictures that were never rendered");
+  std::vector<fs::path> written;
+  for (const auto& [name, parts] : texts_) {
+    write_file_atomically(directory_ / name, [&parts](std::ostream& out) {
+      for (const std::string& part : parts) out.write(part.data(), static_cast<std::streamsize>(part.size()));
+    });
+    written.push_back(directory_ / name);
+  }
+  for (const auto& name : pictures_) {
+    std::ifstream in(scratch_ / name, std::ios::binary);
+    std::ostringstream bytes;
+    bytes << in.rdbuf();
+    if (!in) throw std::runtime_error(fmt::format("cannot read rendered picture {}", (scratch_ / name).string()));
+    write_file_atomically(directory_ / name, bytes.view());
+    written.push_back(directory_ / name);
+  }
+  return written;
+}
+
+std::string gnuplot_quote(std::string_view text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '\\' || c == '"') out += '\\';
+    if (c == '\n') out += "\\n";
+    else out += c;
+  }
+  return out + "\"";
+}
+
+}  // namespace qbal::cli

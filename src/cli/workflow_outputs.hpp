@@ -1,0 +1,76 @@
+#pragma once
+// What the mission-designer workflows (qbal map, region, figures) share: the record every output
+// carries (law set, polarity, constants, qbal version), element names in user units, and a set of
+// output files that are staged first and committed only once all of them, pictures included, are
+// ready, so that a failed run leaves no file behind and a finished one leaves only whole files.
+#include <array>
+#include <filesystem>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "qbal/problem.hpp"
+
+namespace qbal::cli {
+
+// "paper (m = +z)" or "earth (m = -z)": every output names the polarity it used.
+std::string describe_polarity(DipolePolarity polarity);
+
+// For axis labels: "a (km)", "e", "i (deg)", "h (deg)", "g (deg)".
+std::string element_label(Element element);
+
+// The problem's law set, polarity, constants, sun window, objective and limits, the file it came
+// from and the qbal version.
+nlohmann::json problem_record(const Problem& problem);
+
+// The elements a workflow holds while it varies `varied`, in edge units: {"a_km": 7100, ...}, and
+// for people: "a = 7100 km, i = 45 deg, h = 180 deg (midpoint)".
+nlohmann::json held_elements_json(const Problem& problem, const std::array<double, element_count>& reference,
+                                  const std::vector<Element>& varied);
+std::string describe_held_elements(const Problem& problem, const std::array<double, element_count>& reference,
+                                   const std::vector<Element>& varied);
+
+// Parses "LO:HI" in the element's edge units (km, deg or none) into an SI range. Throws InputError
+// naming `field`.
+ElementRange parse_edge_range(std::string_view text, Element element, std::string_view field);
+
+// Output files of one run. Text outputs are kept in memory, pictures are drawn by gnuplot into a
+// private scratch directory; commit() writes each into the output directory with
+// write_file_atomically. Nothing reaches the output directory before commit().
+class StagedOutputs {
+ public:
+  // Throws InputError naming `flag` when `directory` is a file, or cannot be created or written.
+  StagedOutputs(std::filesystem::path directory, std::string flag);
+  ~StagedOutputs();
+  StagedOutputs(const StagedOutputs&) = delete;
+  StagedOutputs& operator=(const StagedOutputs&) = delete;
+
+  // A file for gnuplot to read (not an output); returns its path in the scratch directory.
+  std::filesystem::path scratch_file(const std::string& name, std::string_view bytes);
+  // An output with the given content, or with the concatenation of `parts` (which spares a copy
+  // of a large file assembled from pieces).
+  void add(const std::string& name, std::string content);
+  void add(const std::string& name, std::vector<std::string> parts);
+  // The scratch path gnuplot writes picture `name` to; it becomes an output once render() ran.
+  std::filesystem::path picture(const std::string& name);
+  // Runs a gnuplot script that writes the pictures requested since the last render().
+  void render(const std::string& script);
+  // Writes every output; returns their paths. Call once.
+  std::vector<std::filesystem::path> commit();
+
+  const std::filesystem::path& directory() const { return directory_; }
+
+ private:
+  std::filesystem::path directory_;
+  std::filesystem::path scratch_;
+  std::map<std::string, std::vector<std::string>> texts_;
+  std::vector<std::string> pending_pictures_;
+  std::vector<std::string> pictures_;
+};
+
+// A gnuplot string literal (double-quoted, escaped; newlines become line breaks).
+std::string gnuplot_quote(std::string_view text);
+
+}  // namespace qbal::cli

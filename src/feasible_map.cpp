@@ -1,0 +1,184 @@
+#include "qbal/feasible_map.hpp"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <fmt/format.h>
+#include <limits>
+#include <mutex>
+#include <numeric>
+#include <thread>
+
+#include "qbal/balance.hpp"
+#include "qbal/errors.hpp"
+#include "qbal/law_set.hpp"
+
+namespace qbal {
+
+std::string_view to_string(PointStatus status) {
+  switch (status) {
+    case PointStatus::ok: return "ok";
+    case PointStatus::circular_orbit: return "circular_orbit";
+    case PointStatus::equatorial_orbit: return "equatorial_orbit";
+    case PointStatus::no_authority: return "no_authority";
+    case PointStatus::perigee_too_low: return "perigee_too_low";
+  }
+  throw InternalError("unknown PointStatus value");
+}
+
+namespace {
+
+PointStatus point_status(ChargeStatus status) {
+  switch (status) {
+    case ChargeStatus::ok: return PointStatus::ok;
+    case ChargeStatus::circular_orbit: return PointStatus::circular_orbit;
+    case ChargeStatus::equatorial_orbit: return PointStatus::equatorial_orbit;
+    case ChargeStatus::no_authority: return PointStatus::no_authority;
+  }
+  throw InternalError("unknown ChargeStatus value");
+}
+
+const Charge& objective_charge(const PeakBalancingCharges& peak, ObjectiveKind objective) {
+  switch (objective) {
+    case ObjectiveKind::peak_q: return peak.q;
+    case ObjectiveKind::peak_q_h: return peak.q_h;
+    case ObjectiveKind::peak_q_g: return peak.q_g;
+  }
+  throw InternalError("unknown ObjectiveKind value");
+}
+
+}  // namespace
+
+std::optional<double> objective_peak_C_kg(const PointFeasibility& point, ObjectiveKind objective) {
+  switch (objective) {
+    case ObjectiveKind::peak_q: return point.peak_q_C_kg;
+    case ObjectiveKind::peak_q_h: return point.peak_q_h_C_kg;
+    case ObjectiveKind::peak_q_g: return point.peak_q_g_C_kg;
+  }
+  throw InternalError("unknown ObjectiveKind value");
+}
+
+double perigee_shortfall(const Problem& problem, const Orbit& orbit) {
+  // Relative, so that it compares with the charge margin (a ratio) in PointFeasibility::margin.
+  const double floor_m = problem.env.earth_radius_m + problem.constraints.perigee_altitude_min_m;
+  return (floor_m - orbit.a_m * (1.0 - orbit.e)) / floor_m;
+}
+
+PointFeasibility point_feasibility(const Problem& problem, const Orbit& orbit) {
+  const Environment& env = problem.env;
+  const double shortfall = perigee_shortfall(problem, orbit);
+  PointFeasibility out;
+  if (orbit.a_m * (1.0 - orbit.e) < env.earth_radius_m) {
+    // The laws are not defined for an orbit through the Earth (validate() refuses it).
+    out.status = PointStatus::perigee_too_low;
+    out.margin = shortfall;
+    return out;
+  }
+  const AveragedRates rates = averaged_rates(problem.law_set, orbit, env);
+  const PeakBalancingCharges peak = peak_balancing_charges(rates, orbit, env, problem.window);
+  out.peak_q_h_C_kg = peak.q_h.q_C_kg;
+  out.peak_q_g_C_kg = peak.q_g.q_C_kg;
+  out.peak_q_C_kg = peak.q.q_C_kg;
+  const Charge& objective = objective_charge(peak, problem.objective);
+  const double charge_margin = objective.q_C_kg ? *objective.q_C_kg / problem.constraints.q_max_C_kg - 1.0
+                                                : std::numeric_limits<double>::infinity();
+  out.margin = std::max(charge_margin, shortfall);
+  out.status = shortfall > 0.0 ? PointStatus::perigee_too_low : point_status(objective.status);
+  out.feasible = out.margin <= 0.0;
+  return out;
+}
+
+void validate_for_evaluation(const Problem& problem) {
+  validate(problem.env);
+  validate(problem.window);
+  const double q_max = problem.constraints.q_max_C_kg;
+  if (!std::isfinite(q_max) || q_max <= 0.0) throw InputError("q_max", q_max, "a finite charge > 0 (C/kg)");
+}
+
+std::array<double, element_count> reference_point(const Problem& problem) {
+  std::array<double, element_count> x{};
+  for (std::size_t k = 0; k < element_count; ++k) x[k] = std::midpoint(problem.orbit[k].lo, problem.orbit[k].hi);
+  return x;
+}
+
+double MapAxis::value(std::size_t k) const {
+  // lerp is exact at both ends, so the grid reaches range.hi exactly.
+  return std::lerp(range.lo, range.hi, static_cast<double>(k) / static_cast<double>(count - 1));
+}
+
+void validate(const MapAxis& axis, std::string_view field) {
+  const std::string name(field);
+  const auto shown = [&] {
+    return fmt::format("{}:{}", to_edge_units(axis.element, axis.range.lo), to_edge_units(axis.element, axis.range.hi));
+  };
+  if (axis.count < 2) throw InputError(name, fmt::format("{} points", axis.count), "at least 2 points per axis");
+  if (!std::isfinite(axis.range.lo) || !std::isfinite(axis.range.hi) || !(axis.range.lo < axis.range.hi))
+    throw InputError(name, shown(),
+                     fmt::format("a range LO:HI of {} with LO < HI; an element fixed in the problem needs an "
+                                 "explicit range to be an axis",
+                                 element_key(axis.element)));
+  const double lo = axis.range.lo, hi = axis.range.hi;
+  switch (axis.element) {
+    case Element::a:
+      if (lo <= 0.0) throw InputError(name, shown(), "a semi-major axis range above 0 km");
+      break;
+    case Element::e:
+      if (lo < 0.0 || hi >= 1.0) throw InputError(name, shown(), "an eccentricity range inside [0, 1)");
+      break;
+    case Element::i:
+      if (lo < 0.0 || hi > units::pi) throw InputError(name, shown(), "an inclination range inside [0, 180] deg");
+      break;
+    case Element::h:
+    case Element::g: break;
+  }
+}
+
+FeasibleMap feasible_map(const Problem& problem, const MapAxis& x, const MapAxis& y, const MapOptions& options) {
+  validate(x, "x");
+  validate(y, "y");
+  if (x.element == y.element)
+    throw InputError("y", std::string(element_key(y.element)), "an element other than the x axis's");
+  validate_for_evaluation(problem);
+
+  FeasibleMap map{x, y, reference_point(problem), {}};
+  map.cells.resize(x.count * y.count);
+  const auto evaluate_row = [&](std::size_t iy) {
+    std::array<double, element_count> point = map.reference;
+    point[static_cast<std::size_t>(y.element)] = y.value(iy);
+    for (std::size_t ix = 0; ix < x.count; ++ix) {
+      point[static_cast<std::size_t>(x.element)] = x.value(ix);
+      const std::size_t cell = iy * x.count + ix;
+      map.cells[cell] =
+          options.evaluate_cell ? options.evaluate_cell(cell, point) : point_feasibility(problem, orbit_at(point));
+    }
+    if (options.on_cells_done) options.on_cells_done(x.count);
+  };
+
+  const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+  const std::size_t workers = std::min<std::size_t>(options.threads == 0 ? hardware : options.threads, y.count);
+  // Rows are dealt round-robin: neighbouring rows cost about the same, so this balances the load
+  // without any shared counter, and each cell is written by exactly one thread.
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  std::atomic<bool> failed{false};
+  const auto work = [&](std::size_t first) {
+    try {
+      for (std::size_t iy = first; iy < y.count && !failed.load(std::memory_order_relaxed); iy += workers)
+        evaluate_row(iy);
+    } catch (...) {
+      const std::lock_guard lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      failed = true;
+    }
+  };
+  std::vector<std::jthread> pool;
+  pool.reserve(workers - 1);
+  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
+  work(0);
+  pool.clear();  // joins
+  if (failure) std::rethrow_exception(failure);
+  return map;
+}
+
+}  // namespace qbal

@@ -1,0 +1,380 @@
+#include "qbal/optimizer.hpp"
+
+#include <algorithm>
+#include <boost/random/mersenne_twister.hpp>
+#include <boost/random/sobol.hpp>
+#include <boost/random/uniform_01.hpp>
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "qbal/errors.hpp"
+#include "qbal/evaluation.hpp"
+#include "qbal/formulation.hpp"
+#include "qbal/ipopt_driver.hpp"
+#include "qbal/nlopt_driver.hpp"
+
+namespace qbal {
+
+namespace {
+
+constexpr std::string_view ipopt_name = "ipopt";
+constexpr std::string_view default_polish = "LD_SLSQP";
+// The multi-start: a Sobol sample of the unit box, and the best starts among it that lie at least
+// start_separation apart (max norm), so that the polished runs explore different basins.
+constexpr std::size_t sample_count = 1024;
+constexpr std::size_t start_count = 8;
+constexpr double start_separation = 0.125;
+
+// NLopt's naming: G... are global searches (GN_*, G_MLSL*), the rest local or wrappers.
+bool is_global_algorithm(std::string_view name) { return name.starts_with("G"); }
+
+std::string accepted_pipelines() {
+  return fmt::format(
+      "auto, ipopt, an NLopt algorithm ({}), or GLOBAL+LOCAL: an NLopt global algorithm followed by an NLopt local "
+      "one or ipopt, e.g. GN_DIRECT_L+LD_SLSQP or GN_CRS2_LM+ipopt",
+      fmt::join(nlopt_algorithm_names(), ", "));
+}
+
+struct Plan {
+  std::string global;  // empty: the multi-start
+  std::string local;   // the polish: an NLopt local algorithm or "ipopt"
+  bool ipopt_fallback = false;
+};
+
+Plan plan_for(std::string_view pipeline) {
+  const auto refuse = [&](std::string_view why) {
+    throw InputError("pipeline", std::string(pipeline), fmt::format("{}; accepted: {}", why, accepted_pipelines()));
+  };
+  if (pipeline == "auto") return {"", std::string(default_polish), true};
+  if (pipeline == ipopt_name) return {"", std::string(ipopt_name), false};
+  const auto plus = pipeline.find('+');
+  if (plus == std::string_view::npos) {
+    if (!is_nlopt_algorithm(pipeline)) refuse("not a pipeline name");
+    if (is_global_algorithm(pipeline)) return {std::string(pipeline), std::string(default_polish), false};
+    return {"", std::string(pipeline), false};
+  }
+  const std::string_view global = pipeline.substr(0, plus);
+  const std::string_view local = pipeline.substr(plus + 1);
+  if (!is_nlopt_algorithm(global) || !is_global_algorithm(global))
+    refuse(fmt::format("\"{}\" before the + is not an NLopt global algorithm", global));
+  if (local != ipopt_name && (!is_nlopt_algorithm(local) || is_global_algorithm(local)))
+    refuse(fmt::format("\"{}\" after the + is neither an NLopt local algorithm nor ipopt", local));
+  return {std::string(global), std::string(local), false};
+}
+
+std::vector<std::vector<double>> multistart_points(const Formulation& f, std::uint64_t seed) {
+  const std::size_t n = f.dimension();
+  boost::random::mt19937_64 rng(seed);
+  boost::random::uniform_01<double> uniform;
+  std::vector<double> shift(n);
+  for (double& s : shift) s = uniform(rng);
+  boost::random::sobol sobol(static_cast<unsigned>(n));
+  struct Sample {
+    std::vector<double> u;
+    double merit;
+  };
+  std::vector<Sample> samples(sample_count);
+  for (Sample& s : samples) {
+    s.u.resize(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      // A random shift of the sequence (Cranley-Patterson rotation) makes the sample seeded.
+      const double shifted = static_cast<double>(sobol()) * 0x1p-64 + shift[k];
+      s.u[k] = shifted - std::floor(shifted);
+    }
+    s.merit = f.merit(s.u, {});
+  }
+  std::stable_sort(samples.begin(), samples.end(), [](const Sample& a, const Sample& b) { return a.merit < b.merit; });
+  std::vector<std::vector<double>> starts;
+  for (const Sample& s : samples) {
+    const bool separated = std::all_of(starts.begin(), starts.end(), [&](const std::vector<double>& p) {
+      double distance = 0.0;
+      for (std::size_t k = 0; k < n; ++k) distance = std::max(distance, std::abs(p[k] - s.u[k]));
+      return distance >= start_separation;
+    });
+    if (separated) starts.push_back(s.u);
+    if (starts.size() == start_count) break;
+  }
+  return starts;
+}
+
+// One local run on the epigraph form, scaled to the charge at u.
+DriverResult run_polish(const Formulation& f, std::span<const double> u, const std::string& local, std::uint64_t seed) {
+  const EpigraphProblem epigraph(f, EpigraphProblem::charge_scale_at(f, u));
+  const std::vector<double> x0 = epigraph.start_at(u);
+  if (local == ipopt_name) {
+    IpoptSettings settings;
+    settings.constraint_tolerance = perigee_tolerance;
+    return run_ipopt(epigraph, x0, settings);
+  }
+  NloptSettings settings;
+  settings.algorithm = local;
+  settings.seed = seed;
+  // Near a zero charge s falls to 0 and below while the peak constraints are still being met
+  // (EpigraphProblem); equal values of s there would meet any ftol_rel, so only xtol_rel stops.
+  settings.ftol_rel = 0.0;
+  return run_nlopt(epigraph, x0, settings);
+}
+
+// A run's point, judged on the formulation (not on the solver's own view of it).
+struct Outcome {
+  std::vector<double> u;
+  double peak_C_kg = 0.0;
+  bool meets_perigee = false;
+  bool run_usable = false;
+  std::size_t run_index = 0;
+};
+
+bool better(const Outcome& a, const Outcome& b) {
+  if (a.meets_perigee != b.meets_perigee) return a.meets_perigee;
+  if (a.run_usable != b.run_usable) return a.run_usable;
+  return a.peak_C_kg < b.peak_C_kg;
+}
+
+class Pipeline {
+ public:
+  Pipeline(const Problem& problem, const OptimizeOptions& options)
+      : options_(options), formulation_(problem), penalized_(formulation_) {}
+
+  const Formulation& formulation() const { return formulation_; }
+  const std::vector<RunReport>& runs() const { return runs_; }
+  const DriverResult& result_of(const Outcome& o) const { return results_[o.run_index]; }
+
+  void stage(const std::string& text) const {
+    if (options_.on_stage) options_.on_stage(text, elapsed_s());
+  }
+  double elapsed_s() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
+
+  std::optional<Outcome> run(const Plan& plan, std::uint64_t seed) {
+    std::optional<Outcome> best;
+    if (!plan.global.empty()) {
+      stage(fmt::format("global search with {}", plan.global));
+      NloptSettings settings;
+      settings.algorithm = plan.global;
+      settings.seed = seed;
+      const DriverResult global = run_nlopt(penalized_, formulation_.box_centre(), settings);
+      if (const auto found = record("global", global, global.x)) best = polish_from("polish", found->u, plan.local, seed);
+    } else {
+      stage(fmt::format("sampling {} points of the box", sample_count));
+      const auto starts = multistart_points(formulation_, seed);
+      best = polish_each(starts, plan.local, seed);
+      if (plan.ipopt_fallback && !(best && best->run_usable))
+        best = pick(best, polish_each(starts, std::string(ipopt_name), seed));
+    }
+    return best;
+  }
+
+ private:
+  static std::optional<Outcome> pick(std::optional<Outcome> a, std::optional<Outcome> b) {
+    if (!a) return b;
+    if (!b) return a;
+    return better(*b, *a) ? b : a;
+  }
+
+  std::optional<Outcome> polish_each(const std::vector<std::vector<double>>& starts, const std::string& local,
+                                     std::uint64_t seed) {
+    std::optional<Outcome> best;
+    for (std::size_t s = 0; s < starts.size(); ++s)
+      best = pick(best, polish_from(fmt::format("polish {}/{}", s + 1, starts.size()), starts[s], local, seed));
+    return best;
+  }
+
+  std::optional<Outcome> polish_from(const std::string& name, const std::vector<double>& u, const std::string& local,
+                                     std::uint64_t seed) {
+    stage(fmt::format("{} with {}", name, local));
+    const DriverResult result = run_polish(formulation_, u, local, seed);
+    return record(name, result, result.x);
+  }
+
+  // A run's point, if it has one; the epigraph's s is dropped.
+  std::optional<Outcome> record(const std::string& stage_name, const DriverResult& result, std::span<const double> x) {
+    RunReport report{stage_name,     result.solver,      result.termination, result.usable,
+                     result.message, result.evaluations, std::nullopt};
+    const std::size_t n = formulation_.dimension();
+    const bool has_point =
+        x.size() >= n && std::all_of(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n), [](double v) {
+          return std::isfinite(v);
+        });
+    std::optional<Outcome> outcome;
+    if (has_point) {
+      const auto u = x.first(n);
+      outcome = Outcome{std::vector<double>(u.begin(), u.end()), formulation_.peak_charge(u),
+                        formulation_.perigee_margin(u, {}) <= perigee_tolerance, result.usable, results_.size()};
+      report.objective_C_kg = outcome->peak_C_kg;
+    }
+    runs_.push_back(std::move(report));
+    results_.push_back(result);
+    return outcome;
+  }
+
+  const OptimizeOptions& options_;
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  Formulation formulation_;
+  PenalizedPeakProblem penalized_;
+  std::vector<RunReport> runs_;
+  std::vector<DriverResult> results_;
+};
+
+// Moves a point whose perigee is within perigee_tolerance below the limit onto it, through e when
+// e is free, else through a. Rounding is stepped past so that a(1 - e) >= the limit holds exactly.
+void project_onto_perigee_limit(std::array<double, element_count>& x, const Problem& problem, double radius_min_m) {
+  double& a = x[static_cast<std::size_t>(Element::a)];
+  double& e = x[static_cast<std::size_t>(Element::e)];
+  if (a * (1.0 - e) >= radius_min_m) return;
+  if (!problem.range(Element::e).fixed()) {
+    e = std::max(0.0, 1.0 - radius_min_m / a);
+    while (a * (1.0 - e) < radius_min_m && e > 0.0) e = std::nextafter(e, 0.0);
+  } else if (!problem.range(Element::a).fixed()) {
+    a = radius_min_m / (1.0 - e);
+    while (a * (1.0 - e) < radius_min_m) a = std::nextafter(a, INFINITY);
+  }
+}
+
+const Charge& objective_charge(const PeakBalancingCharges& peaks, ObjectiveKind kind) {
+  switch (kind) {
+    case ObjectiveKind::peak_q: return peaks.q;
+    case ObjectiveKind::peak_q_h: return peaks.q_h;
+    case ObjectiveKind::peak_q_g: return peaks.q_g;
+  }
+  throw InternalError("unknown ObjectiveKind value");
+}
+
+std::string_view objective_element(const PeakBalancingCharges& peaks, ObjectiveKind kind) {
+  if (kind == ObjectiveKind::peak_q_g) return "g";
+  if (kind == ObjectiveKind::peak_q_h) return "h";
+  return peaks.q_h.q_C_kg ? "g" : "h";
+}
+
+ConstraintReport bound_report(std::string name, std::string units, double value, double limit, double scale,
+                              bool is_lower) {
+  const bool satisfied = is_lower ? value >= limit : value <= limit;
+  const bool active = !satisfied || std::abs(value - limit) <= active_tolerance * scale;
+  return {std::move(name), std::move(units), value, limit, active, satisfied};
+}
+
+std::vector<ConstraintReport> constraint_reports(const Problem& problem, const Orbit& orbit,
+                                                 const std::array<double, element_count>& x, const Charge& objective) {
+  std::vector<ConstraintReport> out;
+  const double q_max = problem.constraints.q_max_C_kg;
+  ConstraintReport q_report{"q_max", "C/kg", objective.q_C_kg, q_max, true, false};
+  if (objective.q_C_kg) q_report = bound_report("q_max", "C/kg", *objective.q_C_kg, q_max, q_max, false);
+  out.push_back(q_report);
+  const double radius_min_m = problem.env.earth_radius_m + problem.constraints.perigee_altitude_min_m;
+  const double altitude_m = orbit.a_m * (1.0 - orbit.e) - problem.env.earth_radius_m;
+  ConstraintReport perigee = bound_report("perigee_altitude_min", "km", units::m_to_km(altitude_m),
+                                          units::m_to_km(problem.constraints.perigee_altitude_min_m),
+                                          units::m_to_km(radius_min_m), true);
+  out.push_back(perigee);
+  for (std::size_t k = 0; k < element_count; ++k) {
+    const auto el = static_cast<Element>(k);
+    const ElementRange& r = problem.range(el);
+    // A free angle over a full turn has no bound that can bind: its ends are the same orbit.
+    const bool full_turn = (el == Element::h || el == Element::g) && r.hi - r.lo >= units::two_pi;
+    if (r.fixed() || full_turn) continue;
+    const std::string key(element_key(el));
+    const std::string unit = el == Element::a ? "km" : el == Element::e ? "" : "deg";
+    const double width = to_edge_units(el, r.hi) - to_edge_units(el, r.lo);
+    const double value = to_edge_units(el, x[k]);
+    out.push_back(bound_report(key + "_min", unit, value, to_edge_units(el, r.lo), width, true));
+    out.push_back(bound_report(key + "_max", unit, value, to_edge_units(el, r.hi), width, false));
+  }
+  return out;
+}
+
+Verification verify(const EvaluationRequest& request, const Charge& objective, ObjectiveKind kind) {
+  EvaluationRequest referee = request;
+  referee.law_set = LawSet::quadrature;
+  Verification v;
+  v.objective_C_kg = objective_charge(evaluate(referee).peak, kind).q_C_kg;
+  if (v.objective_C_kg && objective.q_C_kg && *objective.q_C_kg > 0.0)
+    v.relative_difference = std::abs(*v.objective_C_kg - *objective.q_C_kg) / *objective.q_C_kg;
+  return v;
+}
+
+}  // namespace
+
+std::vector<std::string> pipeline_names() {
+  std::vector<std::string> names{"auto", std::string(ipopt_name)};
+  for (std::string& name : nlopt_algorithm_names()) names.push_back(std::move(name));
+  return names;
+}
+
+void validate_pipeline(std::string_view pipeline) { plan_for(pipeline); }
+
+Summary optimize(const Problem& problem, const OptimizeOptions& options) {
+  Summary out;
+  out.pipeline = options.pipeline.value_or(problem.solver.pipeline);
+  out.seed = options.seed.value_or(problem.solver.seed);
+  out.objective = problem.objective;
+  const Plan plan = plan_for(out.pipeline);
+  if (!std::isfinite(problem.constraints.q_max_C_kg) || problem.constraints.q_max_C_kg <= 0.0)
+    throw InputError("constraints.q_max_C_kg", problem.constraints.q_max_C_kg, "a finite charge > 0 (C/kg)");
+  Pipeline pipeline(problem, options);
+  const Formulation& f = pipeline.formulation();
+
+  std::optional<Outcome> best;
+  if (f.dimension() > 0) best = pipeline.run(plan, out.seed);
+  const std::vector<double> u = best ? best->u : f.box_centre();
+  std::array<double, element_count> x = f.elements_at(u);
+  const double radius_min_m = problem.env.earth_radius_m + problem.constraints.perigee_altitude_min_m;
+  const bool meets_perigee = f.perigee_margin(u, {}) <= perigee_tolerance;
+  if (meets_perigee) project_onto_perigee_limit(x, problem, radius_min_m);
+  out.orbit = orbit_at(x);
+  for (std::size_t k = 0; k < element_count; ++k) out.orbit_edge_units[k] = to_edge_units(static_cast<Element>(k), x[k]);
+
+  const std::string objective_name(to_string(problem.objective));
+  const std::string q_max_text = format_number(problem.constraints.q_max_C_kg);
+  std::string head;
+  if (best) {
+    const DriverResult& result = pipeline.result_of(*best);
+    out.status = result.termination;
+    head = fmt::format("{} ({}): {}", out.pipeline, result.solver, result.message);
+  } else if (f.dimension() > 0) {
+    out.status = Termination::failure;
+    head = fmt::format("{}: no solver run returned a finite point", out.pipeline);
+  } else {
+    out.status = Termination::converged;
+    head = "every element is fixed: the orbit was evaluated, there is nothing to optimize";
+  }
+
+  const EvaluationRequest request{problem.law_set,        out.orbit, problem.env, problem.window,
+                                  problem.constraints.q_max_C_kg, {}};
+  std::size_t final_evaluations = 0;
+  if (!meets_perigee) {
+    out.status = Termination::infeasible;
+    out.message = fmt::format("{}; no point found meets the perigee altitude limit of {} km", head,
+                              units::m_to_km(problem.constraints.perigee_altitude_min_m));
+  } else {
+    pipeline.stage("re-checking the optimum on the exact peak");
+    out.peaks = evaluate(request).peak;
+    ++final_evaluations;
+    out.objective_value = objective_charge(out.peaks, problem.objective);
+  }
+  out.constraints = constraint_reports(problem, out.orbit, x, out.objective_value);
+  if (meets_perigee && !out.objective_value.q_C_kg) {
+    out.status = Termination::infeasible;
+    out.message = fmt::format("{}; {} is {}", head, objective_name,
+                              describe(out.objective_value.status, objective_element(out.peaks, problem.objective)));
+  } else if (meets_perigee) {
+    out.usable = true;
+    const double q = *out.objective_value.q_C_kg;
+    out.feasible = q <= problem.constraints.q_max_C_kg;
+    out.message = out.feasible
+                      ? fmt::format("{}; least {} = {} C/kg, within q_max = {} C/kg", head, objective_name,
+                                    format_number(q), q_max_text)
+                      : fmt::format("{}; least reachable {} = {} C/kg exceeds q_max = {} C/kg: the technology "
+                                    "limit q_max blocks",
+                                    head, objective_name, format_number(q), q_max_text);
+    pipeline.stage("verifying with the quadrature law set");
+    out.verification = verify(request, out.objective_value, problem.objective);
+    ++final_evaluations;
+  }
+  out.runs = pipeline.runs();
+  out.evaluations = f.law_evaluations() + final_evaluations;
+  out.gradients = f.gradient_source();
+  out.wall_time_s = pipeline.elapsed_s();
+  return out;
+}
+
+}  // namespace qbal

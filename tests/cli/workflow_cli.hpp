@@ -1,0 +1,179 @@
+#pragma once
+// What the tests of `qbal map`, `region` and `figures` share: running the binary at QBAL_CLI (no
+// shell), a private scratch directory, and checks of the files they write (CSV rows, PNG and SVG
+// headers).
+#include <gtest/gtest.h>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <random>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace workflow_cli {
+
+namespace fs = std::filesystem;
+
+inline std::string slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+inline void write(const fs::path& path, const std::string& text) { std::ofstream(path, std::ios::binary) << text; }
+
+// A fresh directory, removed with everything in it when the test ends.
+class ScratchDir {
+ public:
+  ScratchDir() {
+    std::random_device rd;
+    path_ = fs::temp_directory_path() / ("qbal_workflow_test_" + std::to_string(::getpid()) + "_" + std::to_string(rd()));
+    fs::create_directories(path_);
+  }
+  ~ScratchDir() {
+    std::error_code ec;
+    fs::remove_all(path_, ec);
+  }
+  ScratchDir(const ScratchDir&) = delete;
+  ScratchDir& operator=(const ScratchDir&) = delete;
+  const fs::path& path() const { return path_; }
+  fs::path operator/(const std::string& name) const { return path_ / name; }
+
+ private:
+  fs::path path_;
+};
+
+struct CliRun {
+  int exit_code = -1;
+  std::string out, err;
+};
+
+// Runs qbal with `args`; `path_prefix`, when given, is put in front of PATH (to substitute a gnuplot).
+inline CliRun qbal(const std::vector<std::string>& args, const std::string& path_prefix = "") {
+  static int counter = 0;
+  const fs::path dir = fs::temp_directory_path();
+  const std::string stem = "qbal_workflow_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const fs::path out_path = dir / (stem + ".out"), err_path = dir / (stem + ".err");
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  std::vector<std::string> storage{QBAL_CLI};
+  storage.insert(storage.end(), args.begin(), args.end());
+  std::vector<char*> argv;
+  for (auto& s : storage) argv.push_back(s.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> env_storage;
+  for (char** e = environ; *e != nullptr; ++e) {
+    std::string entry(*e);
+    if (!path_prefix.empty() && entry.rfind("PATH=", 0) == 0) entry = "PATH=" + path_prefix + ":" + entry.substr(5);
+    env_storage.push_back(entry);
+  }
+  std::vector<char*> envp;
+  for (auto& s : env_storage) envp.push_back(s.data());
+  envp.push_back(nullptr);
+  pid_t pid = 0;
+  CliRun run;
+  if (posix_spawn(&pid, QBAL_CLI, &actions, nullptr, argv.data(), envp.data()) == 0) {
+    int status = 0;
+    ::waitpid(pid, &status, 0);
+    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  posix_spawn_file_actions_destroy(&actions);
+  run.out = slurp(out_path);
+  run.err = slurp(err_path);
+  fs::remove(out_path);
+  fs::remove(err_path);
+  return run;
+}
+
+// A directory holding an executable `gnuplot` that fails the way a broken installation would.
+inline void make_failing_gnuplot(const fs::path& dir) {
+  fs::create_directories(dir);
+  write(dir / "gnuplot", "#!/bin/sh\necho 'simulated gnuplot failure' >&2\nexit 1\n");
+  fs::permissions(dir / "gnuplot", fs::perms::owner_all);
+}
+
+// A CSV as written by qbal: '#' lines skipped, the first other line is the header.
+struct Csv {
+  std::vector<std::string> columns;
+  std::vector<std::vector<std::string>> rows;
+  std::size_t column(const std::string& name) const {
+    for (std::size_t k = 0; k < columns.size(); ++k)
+      if (columns[k] == name) return k;
+    ADD_FAILURE() << "no column " << name;
+    return 0;
+  }
+};
+
+inline std::vector<std::string> split(const std::string& line) {
+  std::vector<std::string> out;
+  std::string cell;
+  std::istringstream in(line);
+  while (std::getline(in, cell, ',')) out.push_back(cell);
+  if (!line.empty() && line.back() == ',') out.push_back("");
+  return out;
+}
+
+inline Csv read_csv(const fs::path& path) {
+  Csv csv;
+  std::istringstream in(slurp(path));
+  std::string line;
+  while (std::getline(in, line)) {
+    if (line.empty() || line[0] == '#') continue;
+    if (csv.columns.empty()) csv.columns = split(line);
+    else csv.rows.push_back(split(line));
+  }
+  return csv;
+}
+
+// Width and height from a PNG's IHDR chunk, after checking the signature; {0, 0} when not a PNG.
+inline std::pair<std::uint32_t, std::uint32_t> png_size(const fs::path& path) {
+  const std::string bytes = slurp(path);
+  const std::string signature = "\x89PNG\r\n\x1a\n";
+  if (bytes.size() < 24 || bytes.compare(0, 8, signature) != 0 || bytes.compare(12, 4, "IHDR") != 0) return {0, 0};
+  const auto be32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (std::size_t k = 0; k < 4; ++k) v = (v << 8) | static_cast<unsigned char>(bytes[at + k]);
+    return v;
+  };
+  return {be32(16), be32(20)};
+}
+
+// Checks an SVG: an XML declaration, one <svg> root with the expected size, closed at the end, and
+// as many closing </g> as opening <g> elements.
+inline void expect_svg(const fs::path& path, int width, int height) {
+  const std::string text = slurp(path);
+  ASSERT_EQ(text.rfind("<?xml", 0), 0u) << path;
+  std::smatch m;
+  ASSERT_TRUE(std::regex_search(text, m, std::regex(R"re(<svg\s[^>]*width="(\d+)"\s+height="(\d+)")re"))) << path;
+  EXPECT_EQ(std::stoi(m[1]), width) << path;
+  EXPECT_EQ(std::stoi(m[2]), height) << path;
+  const auto end = text.find_last_not_of(" \n\r\t");
+  ASSERT_NE(end, std::string::npos);
+  EXPECT_EQ(text.substr(0, end + 1).substr(text.rfind("</")), "</svg>") << path;
+  const auto count = [&](const std::regex& re) {
+    return std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator());
+  };
+  EXPECT_EQ(count(std::regex(R"(<g[\s>])")), count(std::regex("</g>"))) << path;
+}
+
+inline std::vector<fs::path> files_in(const fs::path& dir) {
+  std::vector<fs::path> out;
+  if (fs::exists(dir))
+    for (const auto& entry : fs::recursive_directory_iterator(dir)) out.push_back(entry.path());
+  return out;
+}
+
+}  // namespace workflow_cli
