@@ -23,8 +23,8 @@ constexpr std::string_view ipopt_name = "ipopt";
 constexpr std::string_view default_polish = "LD_SLSQP";
 // The multi-start: a Sobol sample of the unit box, and the best starts among it that lie at least
 // start_separation apart (max norm), so that the polished runs explore different basins.
-constexpr std::size_t sample_count = 1024;
-constexpr std::size_t start_count = 8;
+constexpr std::size_t sample_count = 4096;
+constexpr std::size_t start_count = 32;
 constexpr double start_separation = 0.125;
 
 // NLopt's naming: G... are global searches (GN_*, G_MLSL*), the rest local or wrappers.

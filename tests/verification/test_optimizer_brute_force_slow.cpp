@@ -154,6 +154,8 @@ struct BruteForce {
   // COBYLA on the epigraph of the pieces, tau = charge / q_ref, restarted with a shrinking
   // initial step (and q_ref reset to the charge reached) until it stops improving.
   double refine(std::vector<double> u) const {
+    // A start mapped back from a reported orbit can sit a rounding error outside the unit box.
+    for (double& v : u) v = std::clamp(v, 0.0, 1.0);
     double step = 0.5 * grid_step;
     const std::size_t n = u.size();
     const std::size_t m = pieces(u).size();
