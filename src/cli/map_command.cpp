@@ -42,7 +42,8 @@ struct MapCommandOptions {
 };
 
 // The pipeline --optimize-rest runs in every cell: the seeded multi-start of `qbal optimize` polished
-// by NLopt's SLSQP, which, unlike the Ipopt fallback of "auto", is safe to run on several threads.
+// by NLopt's SLSQP. Not "auto": its Ipopt fallback uses the sequential MUMPS solver, which is not
+// made for several threads at once.
 constexpr const char* rest_pipeline = "LD_SLSQP";
 
 // The free elements of the problem that are not axes: held at their midpoints, or optimized.
@@ -139,15 +140,14 @@ std::vector<std::string> map_csv(const Problem& problem, const MapResult& result
   std::string header = fmt::format(
       "# qbal {} map: exact peak charges over the sun window, one row a cell; {} records everything\n"
       "# problem: {} ({})\n"
-      "# model: {}; dipole: {}; objective: {} <= q_max = {} C/kg; sun longitude {}..{} deg; "
+      "# model: {}; dipole: {}; objective: {} <= q_max = {} C/kg; {}; "
       "R_c = {} m/s^2\n"
       "# held: {}\n"
       "# feasible: 1 when status is ok and the objective's peak is <= q_max; empty charge: undefined (see status)\n"
       "{},{},peak_q_h_C_kg,peak_q_g_C_kg,peak_q_C_kg,feasible,status{}\n",
       QBAL_VERSION, record_name, problem.source, problem.name, to_string(problem.law_set),
       describe_polarity(problem.env.dipole), to_string(problem.objective), problem.constraints.q_max_C_kg,
-      units::rad_to_deg(problem.window.lo_rad), units::rad_to_deg(problem.window.hi_rad), problem.env.srp_accel_m_s2,
-      result.held, x_key, y_key, optimized_columns);
+      describe_window(problem.window), problem.env.srp_accel_m_s2, result.held, x_key, y_key, optimized_columns);
   // Coordinates are formatted once each: "x," for every column, "y," for every row.
   std::vector<std::string> xs(map.x.count);
   for (std::size_t ix = 0; ix < map.x.count; ++ix)
@@ -343,9 +343,8 @@ nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& ste
                                          ? "peak |q| = max(peak |q_h|, peak |q_g|)"
                                          : objective_symbol(problem.objective);
   const std::string title = fmt::format(
-      "{} over sun longitude {:g}..{:g} deg\nlaw set: {}, dipole: {}; {}\nheld: {}", objective_name,
-      units::rad_to_deg(problem.window.lo_rad), units::rad_to_deg(problem.window.hi_rad), to_string(problem.law_set),
-      describe_polarity(problem.env.dipole), problem.name, result.held);
+      "{} over the {}\nlaw set: {}, dipole: {}; {}\nheld: {}", objective_name, describe_window(problem.window),
+      to_string(problem.law_set), describe_polarity(problem.env.dipole), problem.name, result.held);
   const std::string footnote =
       fmt::format("qbal {} | R_c = {} m/s^2 | {} x {} cells{} | constants in {}.json", QBAL_VERSION,
                   problem.env.srp_accel_m_s2, map.x.count, map.y.count,

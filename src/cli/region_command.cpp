@@ -65,10 +65,9 @@ void print_text(const Problem& problem, const FeasibleRegion& region, const Regi
   const Element el = region.element;
   const auto shown = [&](double si) { return fmt::format("{:.12g}", to_edge_units(el, si)); };
   fmt::print("qbal {} region of {} | problem: {} ({})\n", QBAL_VERSION, element_key(el), problem.name, problem.source);
-  fmt::print("law set: {} | dipole: {} | objective: {} <= q_max = {} C/kg | sun longitude {}..{} deg\n",
-             to_string(problem.law_set), describe_polarity(problem.env.dipole), to_string(problem.objective),
-             problem.constraints.q_max_C_kg, units::rad_to_deg(problem.window.lo_rad),
-             units::rad_to_deg(problem.window.hi_rad));
+  fmt::print("law set: {} | dipole: {} | objective: {} <= q_max = {} C/kg | {}\n", to_string(problem.law_set),
+             describe_polarity(problem.env.dipole), to_string(problem.objective), problem.constraints.q_max_C_kg,
+             describe_window(problem.window));
   fmt::print("held: {}\n", describe_held_elements(problem, region.reference, {el}));
   fmt::print("scanned {} over [{}, {}] with {} points; boundaries root-found to {} relative\n\n", element_label(el),
              shown(region.range.lo), shown(region.range.hi), options.scan_points, options.relative_tolerance);

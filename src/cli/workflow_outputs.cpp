@@ -24,6 +24,12 @@ std::string describe_polarity(DipolePolarity polarity) {
   return fmt::format("{} (m = {}z)", to_string(polarity), polarity == DipolePolarity::paper ? "+" : "-");
 }
 
+std::string describe_window(const SunWindow& window) {
+  const double lo = units::rad_to_deg(window.lo_rad), hi = units::rad_to_deg(window.hi_rad);
+  return window.lo_rad == window.hi_rad ? fmt::format("sun longitude {:g} deg", lo)
+                                        : fmt::format("sun longitude {:g}..{:g} deg", lo, hi);
+}
+
 namespace {
 struct ElementNames {
   std::string_view symbol;

@@ -18,6 +18,9 @@ namespace qbal::cli {
 // "paper (m = +z)" or "earth (m = -z)": every output names the polarity it used.
 std::string describe_polarity(DipolePolarity polarity);
 
+// "sun longitude 0 deg" for one date, "sun longitude 0..360 deg" for a window.
+std::string describe_window(const SunWindow& window);
+
 // For axis labels: "a (km)", "e", "i (deg)", "h (deg)", "g (deg)".
 std::string element_label(Element element);
 

@@ -60,10 +60,16 @@ struct FigureColumn {
   std::string value;
 };
 FigureColumn parse_column(const std::string& name) {
-  std::smatch m;
-  EXPECT_TRUE(std::regex_match(name, m, std::regex(R"(q_[hg]_C_kg_(paper|secular)_(e|h_deg|g_deg)_([0-9.]+))")))
-      << name;
-  return {m[1], m[2], m[3]};
+  const std::string marker = "_C_kg_";
+  const auto at = name.find(marker);
+  EXPECT_NE(at, std::string::npos) << name;
+  const std::string rest = name.substr(at + marker.size());  // e.g. "paper_h_deg_30"
+  const auto law_end = rest.find('_'), value_start = rest.rfind('_');
+  FigureColumn column{rest.substr(0, law_end), rest.substr(law_end + 1, value_start - law_end - 1),
+                      rest.substr(value_start + 1)};
+  EXPECT_TRUE(column.law_set == "paper" || column.law_set == "secular") << name;
+  EXPECT_TRUE(column.family == "e" || column.family == "h_deg" || column.family == "g_deg") << name;
+  return column;
 }
 
 // Each figure's data against `qbal eval --json` with the same orbit: the signed balancing charge
@@ -80,17 +86,18 @@ TEST_F(FiguresCli, DataAgreesWithEvalForBothLawSets) {
     EXPECT_EQ(varied, figure.at("varied").get<std::string>());
     const std::string charge = figure.at("charge");
     // The held element of e, h, g, from the record ("e = 0.05" or "g = 90 deg").
-    std::smatch held;
     const std::string held_text = figure.at("held");
-    ASSERT_TRUE(std::regex_match(held_text, held, std::regex(R"(([ehg]) = ([0-9.]+)( deg)?)"))) << held_text;
-    const std::string held_key = held[1] == "e" ? "e" : std::string(held[1]) + "_deg";
+    ASSERT_EQ(held_text.substr(1, 3), " = ") << held_text;
+    const std::string held_symbol = held_text.substr(0, 1);
+    const std::string held_value = held_text.substr(4, held_text.find(' ', 4) - 4);
+    const std::string held_key = held_symbol == "e" ? "e" : held_symbol + "_deg";
     // One row and one family value per figure (both law sets), different from figure to figure.
     const std::size_t families = figure.at("family_values").size();
     const std::size_t row = (40 + 23 * static_cast<std::size_t>(n)) % csv.rows.size();
     const std::size_t first = 1 + 2 * (static_cast<std::size_t>(n) % families);
     for (std::size_t c = first; c < first + 2; ++c) {
       const FigureColumn col = parse_column(csv.columns[c]);
-      std::map<std::string, std::string> orbit{{varied, csv.rows[row][0]}, {col.family, col.value}, {held_key, held[2]}};
+      std::map<std::string, std::string> orbit{{varied, csv.rows[row][0]}, {col.family, col.value}, {held_key, held_value}};
       const CliRun ev = qbal({"eval", "--json", "--preset", figure.at("case") == "LEO" ? "leo" : "gso", "--model",
                               col.law_set, "--dipole", "paper", "--e", orbit.at("e"), "--h-deg", orbit.at("h_deg"),
                               "--g-deg", orbit.at("g_deg")});

@@ -8,12 +8,12 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <random>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -151,22 +151,37 @@ inline std::pair<std::uint32_t, std::uint32_t> png_size(const fs::path& path) {
   return {be32(16), be32(20)};
 }
 
+// Occurrences of `needle` in `text`.
+inline std::size_t count_of(const std::string& text, const std::string& needle) {
+  std::size_t n = 0;
+  for (auto at = text.find(needle); at != std::string::npos; at = text.find(needle, at + 1)) ++n;
+  return n;
+}
+
+// The integer value of attribute `name` in the tag that starts at `tag`; -1 when absent.
+inline int attribute(const std::string& text, std::size_t tag, const std::string& name) {
+  const auto close = text.find('>', tag);
+  const auto at = text.find(" " + name + "=\"", tag);
+  if (at == std::string::npos || at > close) return -1;
+  return std::stoi(text.substr(at + name.size() + 3));
+}
+
 // Checks an SVG: an XML declaration, one <svg> root with the expected size, closed at the end, and
-// as many closing </g> as opening <g> elements.
+// as many closing </g> as opening <g> elements. (No std::regex: GCC 12 warns inside it under ASan.)
 inline void expect_svg(const fs::path& path, int width, int height) {
   const std::string text = slurp(path);
   ASSERT_EQ(text.rfind("<?xml", 0), 0u) << path;
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(text, m, std::regex(R"re(<svg\s[^>]*width="(\d+)"\s+height="(\d+)")re"))) << path;
-  EXPECT_EQ(std::stoi(m[1]), width) << path;
-  EXPECT_EQ(std::stoi(m[2]), height) << path;
+  const auto root = text.find("<svg");
+  ASSERT_NE(root, std::string::npos) << path;
+  EXPECT_EQ(count_of(text, "<svg"), 1u) << path;
+  std::string tag = text.substr(root, text.find('>', root) - root);
+  std::replace(tag.begin(), tag.end(), '\n', ' ');
+  EXPECT_EQ(attribute(tag, 0, "width"), width) << path;
+  EXPECT_EQ(attribute(tag, 0, "height"), height) << path;
   const auto end = text.find_last_not_of(" \n\r\t");
   ASSERT_NE(end, std::string::npos);
   EXPECT_EQ(text.substr(0, end + 1).substr(text.rfind("</")), "</svg>") << path;
-  const auto count = [&](const std::regex& re) {
-    return std::distance(std::sregex_iterator(text.begin(), text.end(), re), std::sregex_iterator());
-  };
-  EXPECT_EQ(count(std::regex(R"(<g[\s>])")), count(std::regex("</g>"))) << path;
+  EXPECT_EQ(count_of(text, "<g ") + count_of(text, "<g>") + count_of(text, "<g\n"), count_of(text, "</g>")) << path;
 }
 
 inline std::vector<fs::path> files_in(const fs::path& dir) {
