@@ -217,17 +217,20 @@ class Pipeline {
 };
 
 // Moves a point whose perigee is within perigee_tolerance below the limit onto it, through e when
-// e is free, else through a. Rounding is stepped past so that a(1 - e) >= the limit holds exactly.
+// e is free, then through a, each kept inside its range. Rounding is stepped past so that
+// a(1 - e) >= the limit holds exactly where the ranges allow it.
 void project_onto_perigee_limit(std::array<double, element_count>& x, const Problem& problem, double radius_min_m) {
   double& a = x[static_cast<std::size_t>(Element::a)];
   double& e = x[static_cast<std::size_t>(Element::e)];
-  if (a * (1.0 - e) >= radius_min_m) return;
-  if (!problem.range(Element::e).fixed()) {
-    e = std::max(0.0, 1.0 - radius_min_m / a);
-    while (a * (1.0 - e) < radius_min_m && e > 0.0) e = std::nextafter(e, 0.0);
-  } else if (!problem.range(Element::a).fixed()) {
-    a = radius_min_m / (1.0 - e);
-    while (a * (1.0 - e) < radius_min_m) a = std::nextafter(a, INFINITY);
+  const ElementRange& e_range = problem.range(Element::e);
+  const ElementRange& a_range = problem.range(Element::a);
+  if (a * (1.0 - e) < radius_min_m && !e_range.fixed()) {
+    e = std::max(e_range.lo, 1.0 - radius_min_m / a);
+    while (a * (1.0 - e) < radius_min_m && e > e_range.lo) e = std::max(e_range.lo, std::nextafter(e, 0.0));
+  }
+  if (a * (1.0 - e) < radius_min_m && !a_range.fixed()) {
+    a = std::min(a_range.hi, radius_min_m / (1.0 - e));
+    while (a * (1.0 - e) < radius_min_m && a < a_range.hi) a = std::min(a_range.hi, std::nextafter(a, INFINITY));
   }
 }
 

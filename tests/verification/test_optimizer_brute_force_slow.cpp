@@ -213,12 +213,12 @@ struct BruteForce {
     return best;
   }
 
-  // In the unit box of the free elements.
+  // In the unit box of the free elements (an orbit on a face of the box may be off it by rounding).
   std::vector<double> unit_point(const std::array<double, qbal::element_count>& x) const {
     std::vector<double> u;
     for (const qbal::Element el : free) {
       const qbal::ElementRange& r = problem.range(el);
-      u.push_back((x[static_cast<std::size_t>(el)] - r.lo) / (r.hi - r.lo));
+      u.push_back(std::clamp((x[static_cast<std::size_t>(el)] - r.lo) / (r.hi - r.lo), 0.0, 1.0));
     }
     return u;
   }
