@@ -4,6 +4,9 @@ add_library(qbal ${QBAL_SOURCES})
 add_library(qbal::qbal ALIAS qbal)
 # fast-math for this one file: glibc declares its vector sin and cos only under it (see the file).
 set_source_files_properties(vector_trig.cpp PROPERTIES COMPILE_OPTIONS "-ffast-math;-ftree-vectorize")
+# No errno from sqrt in the batch kernel: with it, every square root is a branch to a library call
+# and the loop stays scalar (see batch_peak.cpp). Nothing in qbal reads errno.
+set_source_files_properties(batch_peak.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
 target_include_directories(qbal PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

@@ -61,7 +61,11 @@ inline PeakCharges peak_charges(const AveragedRates& rates, const PreparedSunWin
           peak_magnitude(rates.srp_gdot, window) / std::abs(rates.lorentz_gdot_per_q)};
 }
 inline PeakCharges peak_charges(const AveragedRates& rates, const SunWindow& window) {
-  return peak_charges(rates, prepare(window));
+  // The prepared path is branch-free for batches, so it also computes end values a full year
+  // does not need; passed a constant full-year window, the compiler folds them away.
+  const PreparedSunWindow prepared = prepare(window);
+  if (prepared.span == PreparedSunWindow::Span::half_year_or_more) return peak_charges(rates, PreparedSunWindow{});
+  return peak_charges(rates, prepared);
 }
 
 // Peaks with statuses (the same classification as balancing_charges).

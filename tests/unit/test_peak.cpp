@@ -127,6 +127,27 @@ TEST(PeakMagnitude, DegenerateLinearForms) {
   expect_matches_sampling({0.0, -2.0}, {1.0, 2.0});
 }
 
+// The amplitude is sqrt(c^2 + s^2) with the squares taken after a power-of-two scaling where they
+// would overflow or underflow; std::hypot is the reference across the whole double range.
+TEST(PeakMagnitude, FullYearAmplitudeHoldsAcrossTheDoubleRange) {
+  const double denormal = std::numeric_limits<double>::denorm_min();
+  const double largest = std::numeric_limits<double>::max();
+  const std::vector<SunLinear<double>> forms = {
+      {3e-160, 4e-160}, {1e-170, -1e-175}, {denormal, 0.0}, {-5.0 * denormal, 12.0 * denormal},
+      {3e160, -4e160},  {1e200, 1e190},    {largest / 4, largest / 4}, {1e-300, 1e300}, {1e-151, 1e-151}};
+  const double inf = std::numeric_limits<double>::infinity(), nan = std::numeric_limits<double>::quiet_NaN();
+  for (const SunLinear<double>& x : {SunLinear<double>{inf, 1.0}, {-2.0, -inf}, {nan, inf}, {-inf, nan}})
+    EXPECT_EQ(qbal::peak_magnitude(x, SunWindow::full_year()), inf) << "c = " << x.cos_coeff << ", s = " << x.sin_coeff;
+  EXPECT_TRUE(std::isnan(qbal::peak_magnitude({nan, 1.0}, SunWindow::full_year())));
+  for (const SunLinear<double>& x : forms) {
+    const double expected = std::hypot(x.cos_coeff, x.sin_coeff);
+    EXPECT_NEAR(qbal::peak_magnitude(x, SunWindow::full_year()), expected, rounding * expected)
+        << "c = " << x.cos_coeff << ", s = " << x.sin_coeff;
+    // A window that holds the peak (the amplitude) as much as one that does not (an end value).
+    EXPECT_NEAR(qbal::peak_magnitude(x, {0.0, 3.0}), sampled_peak(x, {0.0, 3.0}), sampling_tolerance * expected);
+  }
+}
+
 // ---------------------------------------------------------------------------------------------
 // peak_charges divides by |Lorentz rate|; a vanishing one gives an unbounded raw peak.
 
