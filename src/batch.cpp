@@ -13,6 +13,7 @@
 #include <type_traits>
 
 #include "qbal/errors.hpp"
+#include "qbal/number_text.hpp"
 
 namespace qbal {
 
@@ -85,14 +86,8 @@ InputError field_error(CaseColumn column, std::string_view field, std::string_vi
 }
 
 double parse_number(std::string_view field, CaseColumn column, std::string_view allowed) {
-  std::string_view digits = field;
-  if (digits.size() > 1 && digits[0] == '+' && digits[1] != '-') digits.remove_prefix(1);
-  double value = 0.0;
-  const char* end = digits.data() + digits.size();
-  const auto [ptr, ec] = std::from_chars(digits.data(), end, value);
-  if (field.empty() || ec != std::errc() || ptr != end || !std::isfinite(value))
-    throw field_error(column, field, allowed);
-  return value;
+  if (const std::optional<double> value = parse_finite_number(field)) return *value;
+  throw field_error(column, field, allowed);
 }
 
 double parse_number(std::string_view field, CaseColumn column) { return parse_number(field, column, spec(column).allowed); }
@@ -107,17 +102,8 @@ double parse_number(std::string_view field, CaseColumn column, bool (*in_range)(
 
 // "X" (lo = hi = X) or "LO:HI"; a failing end names the whole field, as the user typed it.
 std::pair<double, double> parse_span(std::string_view field, CaseColumn column, std::string_view allowed) {
-  const auto colon = field.find(':');
-  if (colon == std::string_view::npos) {
-    const double x = parse_number(field, column, allowed);
-    return {x, x};
-  }
-  try {
-    return {parse_number(trim(field.substr(0, colon)), column, allowed),
-            parse_number(trim(field.substr(colon + 1)), column, allowed)};
-  } catch (const InputError&) {
-    throw field_error(column, field, allowed);
-  }
+  if (const auto span = parse_number_or_range(field)) return *span;
+  throw field_error(column, field, allowed);
 }
 
 std::uint64_t parse_seed(std::string_view field) {

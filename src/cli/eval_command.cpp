@@ -1,31 +1,19 @@
 // qbal eval: one orbit, one law set, the balancing charges and their exact seasonal peaks.
 #include <fmt/format.h>
+#include <algorithm>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
 #include "output.hpp"
+#include "paper_cases.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/evaluation.hpp"
 
 namespace qbal::cli {
 
 namespace {
-
-struct Preset {
-  double a_km;
-  double srp_accel_m_s2;
-  double i_deg;
-  double theta_deg;
-};
-
-const std::map<std::string, Preset>& presets() {
-  // The paper's two cases (section 7): LEO and GSO, i = 45 deg, sun at th = 0.
-  static const std::map<std::string, Preset> table{{"leo", {7100.0, 9.2e-5, 45.0, 0.0}},
-                                                   {"gso", {42160.0, 4.2e-5, 45.0, 0.0}}};
-  return table;
-}
 
 struct EvalOptions {
   std::string preset;
@@ -124,11 +112,12 @@ Evaluation evaluate_naming_flags(const EvaluationRequest& rq) {
 }
 
 void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
-  const Preset* preset = nullptr;
+  const PaperCase* preset = nullptr;
   if (!opt.preset.empty()) {
-    const auto it = presets().find(opt.preset);
-    if (it == presets().end()) throw InputError("--preset", opt.preset, "\"leo\" or \"gso\"");
-    preset = &it->second;
+    const auto it = std::find_if(paper_cases.begin(), paper_cases.end(),
+                                 [&](const PaperCase& c) { return c.key == opt.preset; });
+    if (it == paper_cases.end()) throw InputError("--preset", opt.preset, "\"leo\" or \"gso\"");
+    preset = &*it;
   }
   const bool p = preset != nullptr;
   EvaluationRequest rq;
@@ -146,7 +135,7 @@ void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
   const double h_deg = required(cmd, "--h-deg", opt.h_deg, false, "longitude of the ascending node in deg");
   const double g_deg = required(cmd, "--g-deg", opt.g_deg, false, "argument of perigee in deg");
   rq.orbit = orbit_from_km_deg(a_km, e, i_deg, h_deg, g_deg);
-  rq.window = parse_sun_window_deg(cmd.count("--theta-deg") || !p ? opt.theta : fmt::format("{}", preset->theta_deg),
+  rq.window = parse_sun_window_deg(cmd.count("--theta-deg") || !p ? opt.theta : fmt::format("{}", preset->sun_longitude_deg),
                                    "--theta-deg");
   rq.q_max_C_kg = opt.q_max;
   const Evaluation ev = evaluate_naming_flags(rq);

@@ -12,6 +12,7 @@
 
 #include "commands.hpp"
 #include "output.hpp"
+#include "paper_cases.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/evaluation.hpp"
 #include "workflow_outputs.hpp"
@@ -20,16 +21,8 @@ namespace qbal::cli {
 
 namespace {
 
-// The paper's two cases (section 7): i = 45 deg, the sun at true longitude 0.
-struct PaperCase {
-  const char* name;
-  double a_km;
-  double srp_accel_m_s2;
-};
-constexpr PaperCase leo{"LEO", 7100.0, 9.2e-5};
-constexpr PaperCase gso{"GSO", 42160.0, 4.2e-5};
-constexpr double inclination_deg = 45.0;
-constexpr double sun_longitude_deg = 0.0;
+constexpr double inclination_deg = paper_leo.i_deg;  // the same for both cases
+constexpr double sun_longitude_deg = paper_leo.sun_longitude_deg;
 
 enum class Balanced { node, perigee };  // the figure shows q_h, resp. q_g
 
@@ -58,37 +51,37 @@ const std::vector<FigureSpec>& figure_specs() {
   const std::vector<double> leo_e{0.01, 0.05, 0.1};
   const std::vector<double> gso_e{0.1, 0.3, 0.5, 0.7};
   static const std::vector<FigureSpec> specs{
-      {1, Balanced::node, leo, g, 0, 360, h, angles, 0.05, 0, 0,
+      {1, Balanced::node, paper_leo, g, 0, 360, h, angles, 0.05, 0, 0,
        "Charge value versus the argument of perigee with different values for the longitude of node at LEO"},
-      {2, Balanced::node, leo, g, 0, 360, e, leo_e, 0, 90, 0,
+      {2, Balanced::node, paper_leo, g, 0, 360, e, leo_e, 0, 90, 0,
        "Charge value versus the argument of perigee with different values for the eccentricity at LEO"},
-      {3, Balanced::node, gso, g, 0, 360, h, angles, 0.3, 0, 0,
+      {3, Balanced::node, paper_gso, g, 0, 360, h, angles, 0.3, 0, 0,
        "Charge value versus the argument of perigee with different values for the longitude of node at GSO"},
-      {4, Balanced::node, gso, g, 0, 360, e, gso_e, 0, 90, 0,
+      {4, Balanced::node, paper_gso, g, 0, 360, e, gso_e, 0, 90, 0,
        "Charge value versus the argument of perigee with different values for the eccentricity at GSO"},
-      {5, Balanced::node, leo, h, 0, 360, g, angles, 0.05, 0, 0,
+      {5, Balanced::node, paper_leo, h, 0, 360, g, angles, 0.05, 0, 0,
        "Charge value versus the longitude of node with different values for the argument of perigee at LEO"},
-      {6, Balanced::node, leo, h, 0, 360, e, leo_e, 0, 0, 90,
+      {6, Balanced::node, paper_leo, h, 0, 360, e, leo_e, 0, 0, 90,
        "Charge value versus the longitude of node with different values for the eccentricity at LEO"},
-      {7, Balanced::node, gso, h, 0, 360, g, angles, 0.3, 0, 0,
+      {7, Balanced::node, paper_gso, h, 0, 360, g, angles, 0.3, 0, 0,
        "Charge value versus the longitude of node with different values for the argument of perigee at GSO"},
-      {8, Balanced::node, gso, h, 0, 360, e, gso_e, 0, 0, 90,
+      {8, Balanced::node, paper_gso, h, 0, 360, e, gso_e, 0, 0, 90,
        "Charge value versus the longitude of node with different values for the eccentricity at GSO"},
-      {9, Balanced::node, leo, e, 0, 0.1, h, angles, 0, 0, 90,
+      {9, Balanced::node, paper_leo, e, 0, 0.1, h, angles, 0, 0, 90,
        "Charge value versus the eccentricity with different values for the longitude of node at LEO"},
-      {10, Balanced::node, gso, e, 0, 0.84, h, angles, 0, 0, 90,
+      {10, Balanced::node, paper_gso, e, 0, 0.84, h, angles, 0, 0, 90,
        "Charge value versus the eccentricity with different values for the longitude of node at GSO"},
-      {11, Balanced::perigee, leo, g, 0, 360, h, angles_from_zero, 0.05, 0, 0,
+      {11, Balanced::perigee, paper_leo, g, 0, 360, h, angles_from_zero, 0.05, 0, 0,
        "Charge value versus the argument of perigee at different values for the longitude of node at LEO"},
-      {12, Balanced::perigee, leo, g, 0, 360, e, leo_e, 0, 30, 0,
+      {12, Balanced::perigee, paper_leo, g, 0, 360, e, leo_e, 0, 30, 0,
        "Charge value versus the argument of perigee at different values for the eccentricity at LEO"},
-      {13, Balanced::perigee, leo, h, 0, 360, g, angles_from_zero, 0.05, 0, 0,
+      {13, Balanced::perigee, paper_leo, h, 0, 360, g, angles_from_zero, 0.05, 0, 0,
        "Charge value versus the longitude of node at different values for the argument of perigee at LEO"},
-      {14, Balanced::perigee, leo, h, 0, 360, e, leo_e, 0, 0, 30,
+      {14, Balanced::perigee, paper_leo, h, 0, 360, e, leo_e, 0, 0, 30,
        "Charge value versus the longitude of node at different values for the eccentricity at LEO"},
-      {15, Balanced::perigee, leo, e, 0.01, 0.1, h, angles_from_zero, 0, 0, 30,
+      {15, Balanced::perigee, paper_leo, e, 0.01, 0.1, h, angles_from_zero, 0, 0, 30,
        "Charge value versus the eccentricity at different values for the longitude of node at LEO"},
-      {16, Balanced::perigee, leo, e, 0.01, 0.1, g, angles_from_zero, 0, 30, 0,
+      {16, Balanced::perigee, paper_leo, e, 0.01, 0.1, g, angles_from_zero, 0, 30, 0,
        "Charge value versus the eccentricity at different values for the argument of perigee at LEO"},
   };
   return specs;

@@ -3,7 +3,6 @@
 // constraints at the optimum, the feasible fraction of the box), or the least peak charge is traced
 // against one orbit element. Each writes a CSV, a JSON record and a plot (PNG and SVG).
 #include <algorithm>
-#include <charconv>
 #include <cmath>
 #include <cstdint>
 #include <fmt/format.h>
@@ -17,6 +16,7 @@
 #include "qbal/errors.hpp"
 #include "qbal/evaluation.hpp"
 #include "qbal/limits_study.hpp"
+#include "qbal/number_text.hpp"
 #include "workflow_outputs.hpp"
 
 namespace qbal::cli {
@@ -49,20 +49,10 @@ struct LimitsCommandOptions {
   bool no_picture = false;
 };
 
-// "LO:HI" as two numbers (C/kg); throws InputError naming `flag`.
-std::pair<double, double> parse_number_range(std::string_view text, std::string_view flag, std::string_view example) {
-  const auto fail = [&]() -> std::pair<double, double> {
-    throw InputError(std::string(flag), std::string(text), fmt::format("a range LO:HI of two numbers, e.g. {}", example));
-  };
-  const auto colon = text.find(':');
-  if (colon == std::string_view::npos) return fail();
-  const auto number = [](std::string_view part, double& value) {
-    const auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), value);
-    return !part.empty() && ec == std::errc() && ptr == part.data() + part.size();
-  };
-  double lo = 0.0, hi = 0.0;
-  if (!number(text.substr(0, colon), lo) || !number(text.substr(colon + 1), hi)) return fail();
-  return {lo, hi};
+// "LO:HI" as two numbers; throws InputError naming `flag`.
+std::pair<double, double> flag_range(std::string_view text, std::string_view flag, std::string_view example) {
+  if (const auto range = parse_number_range(text)) return *range;
+  throw InputError(std::string(flag), std::string(text), fmt::format("a range LO:HI of two numbers, e.g. {}", example));
 }
 
 std::size_t checked_steps(int steps) {
@@ -424,7 +414,7 @@ void warn_if_sample_beats_optimum(const LimitsStudy& study) {
 }
 
 void run_q_max_study(const LimitsCommandOptions& opt, const Problem& problem) {
-  const auto [lo, hi] = parse_number_range(opt.q_max, "--q-max", "1e-5:0.1");
+  const auto [lo, hi] = flag_range(opt.q_max, "--q-max", "1e-5:0.1");
   const ValueSweep sweep{lo, hi, checked_steps(opt.steps), opt.log};
   validate(sweep, "--q-max");
   if (!(lo > 0.0)) throw InputError("--q-max", opt.q_max, "a range LO:HI of charges with 0 < LO < HI (C/kg)");

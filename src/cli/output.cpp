@@ -1,32 +1,17 @@
 #include "output.hpp"
 
-#include <charconv>
 #include <fmt/format.h>
 
 #include "qbal/errors.hpp"
+#include "qbal/number_text.hpp"
 
 namespace qbal::cli {
 
-namespace {
-double parse_number(std::string_view text, std::string_view field, std::string_view full) {
-  double value = 0.0;
-  const auto* end = text.data() + text.size();
-  const auto [ptr, ec] = std::from_chars(text.data(), end, value);
-  if (ec != std::errc() || ptr != end)
-    throw InputError(std::string(field), std::string(full), "a number T or a window LO:HI in degrees, e.g. 0 or 0:360");
-  return value;
-}
-}  // namespace
-
 SunWindow parse_sun_window_deg(std::string_view text, std::string_view field) {
-  const auto colon = text.find(':');
-  SunWindow w;
-  if (colon == std::string_view::npos) {
-    w = SunWindow::at(units::deg_to_rad(parse_number(text, field, text)));
-  } else {
-    w.lo_rad = units::deg_to_rad(parse_number(text.substr(0, colon), field, text));
-    w.hi_rad = units::deg_to_rad(parse_number(text.substr(colon + 1), field, text));
-  }
+  const auto degrees = parse_number_or_range(text);
+  if (!degrees)
+    throw InputError(std::string(field), std::string(text), "a number T or a window LO:HI in degrees, e.g. 0 or 0:360");
+  const SunWindow w{units::deg_to_rad(degrees->first), units::deg_to_rad(degrees->second)};
   try {
     validate(w);
   } catch (const InputError& e) {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 #include <cerrno>
-#include <charconv>
 #include <cstdlib>
 #include <cstring>
 #include <fmt/format.h>
@@ -15,6 +14,7 @@
 #include "gnuplot.hpp"
 #include "output.hpp"
 #include "qbal/errors.hpp"
+#include "qbal/number_text.hpp"
 
 namespace qbal::cli {
 
@@ -100,21 +100,12 @@ std::string describe_held_elements(const Problem& problem, const std::array<doub
 }
 
 ElementRange parse_edge_range(std::string_view text, Element element, std::string_view field) {
+  if (const auto range = parse_number_range(text))
+    return {from_edge_units(element, range->first), from_edge_units(element, range->second)};
   const std::string unit(names(element).unit);
-  const auto fail = [&]() -> ElementRange {
-    throw InputError(std::string(field), std::string(text),
-                     fmt::format("a range LO:HI of {}{}, e.g. {}", element_key(element),
-                                 unit.empty() ? "" : " in " + unit, element == Element::e ? "0.01:0.1" : "0:90"));
-  };
-  const auto colon = text.find(':');
-  if (colon == std::string_view::npos) return fail();
-  const auto number = [&](std::string_view part, double& value) {
-    const auto [ptr, ec] = std::from_chars(part.data(), part.data() + part.size(), value);
-    return ec == std::errc() && ptr == part.data() + part.size() && !part.empty();
-  };
-  double lo = 0.0, hi = 0.0;
-  if (!number(text.substr(0, colon), lo) || !number(text.substr(colon + 1), hi)) return fail();
-  return {from_edge_units(element, lo), from_edge_units(element, hi)};
+  throw InputError(std::string(field), std::string(text),
+                   fmt::format("a range LO:HI of {}{}, e.g. {}", element_key(element), unit.empty() ? "" : " in " + unit,
+                               element == Element::e ? "0.01:0.1" : "0:90"));
 }
 
 namespace {

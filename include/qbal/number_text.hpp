@@ -1,0 +1,24 @@
+#pragma once
+// Numbers as users type them, on the command line and in CSV fields: one parser, so that every
+// front accepts the same spellings. Callers turn a nullopt into an InputError that names their
+// field and what it allows.
+#include <optional>
+#include <string_view>
+#include <utility>
+
+namespace qbal {
+
+// The whole of `text` as a finite double: decimal or exponent notation, an optional leading '+'
+// or '-', spaces and tabs around it ignored. nullopt for anything else, including an empty text,
+// trailing characters, inf, nan and values beyond the double range.
+std::optional<double> parse_finite_number(std::string_view text);
+
+// "LO:HI" as two finite numbers (each as parse_finite_number takes it); nullopt without exactly
+// one colon or when either side is not a number. The order of LO and HI is the caller's to check.
+std::optional<std::pair<double, double>> parse_number_range(std::string_view text);
+
+// "X" as {X, X}, or "LO:HI" as parse_number_range takes it: a single value or a span of them
+// (a date or a window of sun longitude, a fixed element or a range).
+std::optional<std::pair<double, double>> parse_number_or_range(std::string_view text);
+
+}  // namespace qbal

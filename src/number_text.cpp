@@ -1,0 +1,44 @@
+#include "qbal/number_text.hpp"
+
+#include <charconv>
+#include <cmath>
+
+namespace qbal {
+namespace {
+
+std::string_view trim(std::string_view s) {
+  const auto first = s.find_first_not_of(" \t");
+  if (first == std::string_view::npos) return {};
+  return s.substr(first, s.find_last_not_of(" \t") - first + 1);
+}
+
+}  // namespace
+
+std::optional<double> parse_finite_number(std::string_view text) {
+  std::string_view digits = trim(text);
+  // from_chars takes no '+'; "+-1" must stay an error.
+  if (digits.size() > 1 && digits[0] == '+' && digits[1] != '-') digits.remove_prefix(1);
+  double value = 0.0;
+  const char* end = digits.data() + digits.size();
+  const auto [ptr, ec] = std::from_chars(digits.data(), end, value);
+  if (digits.empty() || ec != std::errc() || ptr != end || !std::isfinite(value)) return std::nullopt;
+  return value;
+}
+
+std::optional<std::pair<double, double>> parse_number_range(std::string_view text) {
+  const auto colon = text.find(':');
+  if (colon == std::string_view::npos || text.find(':', colon + 1) != std::string_view::npos) return std::nullopt;
+  const std::optional<double> lo = parse_finite_number(text.substr(0, colon));
+  const std::optional<double> hi = parse_finite_number(text.substr(colon + 1));
+  if (!lo || !hi) return std::nullopt;
+  return std::pair{*lo, *hi};
+}
+
+std::optional<std::pair<double, double>> parse_number_or_range(std::string_view text) {
+  if (text.find(':') != std::string_view::npos) return parse_number_range(text);
+  const std::optional<double> x = parse_finite_number(text);
+  if (!x) return std::nullopt;
+  return std::pair{*x, *x};
+}
+
+}  // namespace qbal

@@ -1,0 +1,54 @@
+// The one parser of typed numbers (number_text.hpp) that the CLI flags and the batch CSV share.
+#include <gtest/gtest.h>
+
+#include <limits>
+#include <optional>
+#include <string>
+#include <utility>
+
+#include "qbal/number_text.hpp"
+
+namespace {
+
+using qbal::parse_finite_number;
+using qbal::parse_number_range;
+
+TEST(ParseFiniteNumber, TakesTheSpellingsUsersType) {
+  EXPECT_EQ(parse_finite_number("7100"), 7100.0);
+  EXPECT_EQ(parse_finite_number("-2.5"), -2.5);
+  EXPECT_EQ(parse_finite_number("+0.05"), 0.05);
+  EXPECT_EQ(parse_finite_number("9.2e-5"), 9.2e-5);
+  EXPECT_EQ(parse_finite_number("1E3"), 1000.0);
+  EXPECT_EQ(parse_finite_number(" \t42 "), 42.0);
+  EXPECT_EQ(parse_finite_number(".5"), 0.5);
+  // The largest double is finite, and read exactly.
+  EXPECT_EQ(parse_finite_number("1.7976931348623157e308"), std::numeric_limits<double>::max());
+}
+
+TEST(ParseFiniteNumber, RefusesAnythingElse) {
+  for (const std::string text : {"", " ", "+", "-", "+-1", "++1", "1.5x", "x1", "1 2", "0x10", "1,5", "inf", "-inf",
+                                 "nan", "1e999", "--1", "1:2"})
+    EXPECT_EQ(parse_finite_number(text), std::nullopt) << '"' << text << '"';
+}
+
+TEST(ParseNumberRange, TakesTwoNumbersAroundOneColon) {
+  EXPECT_EQ(parse_number_range("0:360"), (std::pair{0.0, 360.0}));
+  EXPECT_EQ(parse_number_range("-10.5:+2e1"), (std::pair{-10.5, 20.0}));
+  EXPECT_EQ(parse_number_range(" 7000 : 8000 "), (std::pair{7000.0, 8000.0}));
+  // Order is the caller's to judge: a reversed range parses as typed.
+  EXPECT_EQ(parse_number_range("5:1"), (std::pair{5.0, 1.0}));
+}
+
+TEST(ParseNumberRange, RefusesMalformedRanges) {
+  for (const std::string text : {"", ":", "1:", ":2", "1", "1:2:3", "a:2", "1:b", "1;2", "inf:1", "0:nan", "1e999:2"})
+    EXPECT_EQ(parse_number_range(text), std::nullopt) << '"' << text << '"';
+}
+
+TEST(ParseNumberOrRange, IsASingleValueOrARange) {
+  EXPECT_EQ(qbal::parse_number_or_range("45"), (std::pair{45.0, 45.0}));
+  EXPECT_EQ(qbal::parse_number_or_range("0:90"), (std::pair{0.0, 90.0}));
+  for (const std::string text : {"", "x", "1:", "1:2:3", "nan"})
+    EXPECT_EQ(qbal::parse_number_or_range(text), std::nullopt) << '"' << text << '"';
+}
+
+}  // namespace
