@@ -109,15 +109,6 @@ std::string_view to_string(ChargeLimitRole role) {
   throw InternalError("unknown ChargeLimitRole value");
 }
 
-ConstraintReport charge_limit_report(const std::optional<double>& least_peak_C_kg, double q_max_C_kg) {
-  ConstraintReport report{"q_max", "C/kg", least_peak_C_kg, q_max_C_kg, true, false};
-  if (least_peak_C_kg) {
-    report.satisfied = *least_peak_C_kg <= q_max_C_kg;
-    report.active = !report.satisfied || std::abs(*least_peak_C_kg - q_max_C_kg) <= active_tolerance * q_max_C_kg;
-  }
-  return report;
-}
-
 namespace {
 
 ChargeLimitPoint charge_limit_point(const Summary& optimum, double q_max_C_kg) {

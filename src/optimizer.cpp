@@ -259,10 +259,7 @@ ConstraintReport bound_report(std::string name, std::string units, double value,
 std::vector<ConstraintReport> constraint_reports(const Problem& problem, const Orbit& orbit,
                                                  const std::array<double, element_count>& x, const Charge& objective) {
   std::vector<ConstraintReport> out;
-  const double q_max = problem.constraints.q_max_C_kg;
-  ConstraintReport q_report{"q_max", "C/kg", objective.q_C_kg, q_max, true, false};
-  if (objective.q_C_kg) q_report = bound_report("q_max", "C/kg", *objective.q_C_kg, q_max, q_max, false);
-  out.push_back(q_report);
+  out.push_back(charge_limit_report(objective.q_C_kg, problem.constraints.q_max_C_kg));
   const double radius_min_m = problem.env.earth_radius_m + problem.constraints.perigee_altitude_min_m;
   const double altitude_m = orbit.a_m * (1.0 - orbit.e) - problem.env.earth_radius_m;
   ConstraintReport perigee = bound_report("perigee_altitude_min", "km", units::m_to_km(altitude_m),
@@ -296,6 +293,11 @@ Verification verify(const EvaluationRequest& request, const Charge& objective, O
 }
 
 }  // namespace
+
+ConstraintReport charge_limit_report(const std::optional<double>& peak_C_kg, double q_max_C_kg) {
+  if (!peak_C_kg) return {"q_max", "C/kg", std::nullopt, q_max_C_kg, true, false};
+  return bound_report("q_max", "C/kg", *peak_C_kg, q_max_C_kg, q_max_C_kg, false);
+}
 
 std::vector<std::string> pipeline_names() {
   std::vector<std::string> names{"auto", std::string(ipopt_name)};

@@ -103,10 +103,6 @@ enum class ChargeLimitRole {
 // "slack", "binding", "blocks", "no_usable_optimum".
 std::string_view to_string(ChargeLimitRole role);
 
-// The q_max entry of Summary::constraints as it reads at another q_max: the same rule as the
-// optimizer's re-check (active within active_tolerance of q_max, or beyond it).
-ConstraintReport charge_limit_report(const std::optional<double>& least_peak_C_kg, double q_max_C_kg);
-
 struct ChargeLimitPoint {
   double q_max_C_kg = 0.0;
   bool feasible = false;  // the optimum is usable and its peak is <= q_max

@@ -66,6 +66,10 @@ struct ConstraintReport {
   bool satisfied = false;      // on the allowed side of the limit
 };
 
+// The q_max entry of Summary::constraints for an objective peak (empty where undefined: then
+// active and not satisfied); limits studies call it to judge one optimum at many q_max.
+ConstraintReport charge_limit_report(const std::optional<double>& peak_C_kg, double q_max_C_kg);
+
 // One solver run of the pipeline, in the order they ran.
 struct RunReport {
   std::string stage;   // "global", "polish 3/8", ...

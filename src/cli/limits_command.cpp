@@ -17,6 +17,7 @@
 #include "qbal/evaluation.hpp"
 #include "qbal/limits_study.hpp"
 #include "qbal/number_text.hpp"
+#include "summary_json.hpp"
 #include "workflow_outputs.hpp"
 
 namespace qbal::cli {
@@ -127,18 +128,8 @@ std::string csv_preamble(const Problem& problem, std::string_view what, std::str
       units::m_to_km(problem.constraints.perigee_altitude_min_m), constants_text(problem.env));
 }
 
-nlohmann::json constraints_json(const std::vector<ConstraintReport>& constraints) {
-  nlohmann::json out = nlohmann::json::array();
-  for (const auto& c : constraints)
-    out.push_back({{"name", c.name}, {"units", c.units}, {"value", json_or_null(c.value)}, {"limit", c.limit},
-                   {"active", c.active}, {"satisfied", c.satisfied}});
-  return out;
-}
-
 // The optimum as found; wall time is left out so that the same input gives the same record.
 nlohmann::json optimum_json(const Summary& s, const std::vector<ConstraintReport>& constraints) {
-  nlohmann::json orbit;
-  for (std::size_t k = 0; k < element_count; ++k) orbit[std::string(element_key(static_cast<Element>(k)))] = s.orbit_edge_units[k];
   return {{"status", to_string(s.status)},
           {"usable", s.usable},
           {"message", s.message},
@@ -147,15 +138,11 @@ nlohmann::json optimum_json(const Summary& s, const std::vector<ConstraintReport
           {"objective", to_string(s.objective)},
           {"least_peak_C_kg", json_or_null(s.objective_value.q_C_kg)},
           {"least_peak_status", to_string(s.objective_value.status)},
-          {"peaks_at_optimum_C_kg",
-           {{"q_h", json_or_null(s.peaks.q_h.q_C_kg)}, {"q_g", json_or_null(s.peaks.q_g.q_C_kg)}, {"q", json_or_null(s.peaks.q.q_C_kg)}}},
-          {"orbit", orbit},
+          {"peaks_at_optimum_C_kg", peaks_json(s.peaks)},
+          {"orbit", orbit_json(s)},
           {"constraints", constraints_json(constraints)},
           {"evaluations", s.evaluations},
-          {"verification",
-           {{"law_set", to_string(s.verification.law_set)},
-            {"objective_C_kg", json_or_null(s.verification.objective_C_kg)},
-            {"relative_difference", json_or_null(s.verification.relative_difference)}}}};
+          {"verification", verification_json(s.verification)}};
 }
 
 // A number for a gnuplot datablock: NaN marks a missing value, which gnuplot skips.

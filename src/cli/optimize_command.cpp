@@ -11,6 +11,7 @@
 #include "qbal/errors.hpp"
 #include "qbal/nlopt_driver.hpp"
 #include "qbal/optimizer.hpp"
+#include "summary_json.hpp"
 #include "workflow_outputs.hpp"
 
 namespace qbal::cli {
@@ -38,13 +39,6 @@ std::string objective_element(ObjectiveKind kind) {
 
 nlohmann::json summary_json(const Problem& problem, const Summary& s) {
   nlohmann::json out = problem_record(problem);
-  nlohmann::json orbit;
-  for (std::size_t k = 0; k < element_count; ++k)
-    orbit[std::string(element_key(static_cast<Element>(k)))] = s.orbit_edge_units[k];
-  nlohmann::json constraints = nlohmann::json::array();
-  for (const ConstraintReport& c : s.constraints)
-    constraints.push_back({{"name", c.name}, {"value", json_or_null(c.value)}, {"limit", c.limit}, {"active", c.active},
-                           {"satisfied", c.satisfied}, {"units", c.units}});
   nlohmann::json runs = nlohmann::json::array();
   for (const RunReport& r : s.runs)
     runs.push_back({{"stage", r.stage}, {"solver", r.solver}, {"termination", to_string(r.termination)},
@@ -57,20 +51,16 @@ nlohmann::json summary_json(const Problem& problem, const Summary& s) {
   out["objective"] = {{"name", to_string(s.objective)},
                       {"value_C_kg", json_or_null(s.objective_value.q_C_kg)},
                       {"charge_status", to_string(s.objective_value.status)}};
-  out["orbit"] = orbit;
-  out["peak"] = {{"q_h", json_or_null(s.peaks.q_h.q_C_kg)},
-                 {"q_g", json_or_null(s.peaks.q_g.q_C_kg)},
-                 {"q", json_or_null(s.peaks.q.q_C_kg)}};
+  out["orbit"] = orbit_json(s);
+  out["peak"] = peaks_json(s.peaks);
   out["peak_status"] = {{"q_h", to_string(s.peaks.q_h.status)},
                         {"q_g", to_string(s.peaks.q_g.status)},
                         {"q", to_string(s.peaks.q.status)}};
-  out["constraints"] = constraints;
+  out["constraints"] = constraints_json(s.constraints);
   out["solver"] = {{"pipeline", s.pipeline},       {"seed", s.seed},       {"evaluations", s.evaluations},
                    {"wall_time_s", s.wall_time_s}, {"message", s.message}, {"gradients", to_string(s.gradients)},
                    {"runs", runs}};
-  out["verification"] = {{"model", to_string(s.verification.law_set)},
-                         {"objective_C_kg", json_or_null(s.verification.objective_C_kg)},
-                         {"relative_difference", json_or_null(s.verification.relative_difference)}};
+  out["verification"] = verification_json(s.verification);
   out["units"] = {{"charges", "C/kg"}, {"a", "km"}, {"angles", "deg"}, {"wall_time", "s"},
                   {"evaluations", "law-set evaluations (averaged rates of one orbit)"}};
   return out;

@@ -1,0 +1,34 @@
+#include "summary_json.hpp"
+
+#include <string>
+
+#include "output.hpp"
+
+namespace qbal::cli {
+
+nlohmann::json orbit_json(const Summary& s) {
+  nlohmann::json orbit;
+  for (std::size_t k = 0; k < element_count; ++k)
+    orbit[std::string(element_key(static_cast<Element>(k)))] = s.orbit_edge_units[k];
+  return orbit;
+}
+
+nlohmann::json peaks_json(const PeakBalancingCharges& peaks) {
+  return {{"q_h", json_or_null(peaks.q_h.q_C_kg)}, {"q_g", json_or_null(peaks.q_g.q_C_kg)}, {"q", json_or_null(peaks.q.q_C_kg)}};
+}
+
+nlohmann::json constraints_json(const std::vector<ConstraintReport>& constraints) {
+  nlohmann::json out = nlohmann::json::array();
+  for (const ConstraintReport& c : constraints)
+    out.push_back({{"name", c.name}, {"units", c.units}, {"value", json_or_null(c.value)}, {"limit", c.limit},
+                   {"active", c.active}, {"satisfied", c.satisfied}});
+  return out;
+}
+
+nlohmann::json verification_json(const Verification& v) {
+  return {{"model", to_string(v.law_set)},
+          {"objective_C_kg", json_or_null(v.objective_C_kg)},
+          {"relative_difference", json_or_null(v.relative_difference)}};
+}
+
+}  // namespace qbal::cli

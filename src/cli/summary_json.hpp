@@ -1,0 +1,21 @@
+#pragma once
+// The parts of an optimization Summary (optimizer.hpp) that `qbal optimize --json` and the
+// limits records both print, so that the two spell them alike: edge units, C/kg, null where a
+// value is undefined.
+#include <nlohmann/json.hpp>
+#include <vector>
+
+#include "qbal/optimizer.hpp"
+
+namespace qbal::cli {
+
+// {"a_km", "e", "i_deg", "h_deg", "g_deg"} of the reported orbit.
+nlohmann::json orbit_json(const Summary& s);
+// {"q_h", "q_g", "q"} in C/kg, null where undefined.
+nlohmann::json peaks_json(const PeakBalancingCharges& peaks);
+// One object per constraint: name, units, value, limit, active, satisfied.
+nlohmann::json constraints_json(const std::vector<ConstraintReport>& constraints);
+// {"model", "objective_C_kg", "relative_difference"}: the optimum re-evaluated by the referee.
+nlohmann::json verification_json(const Verification& v);
+
+}  // namespace qbal::cli
