@@ -4,66 +4,28 @@
 
 #include <array>
 #include <charconv>
-#include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <fmt/format.h>
-#include <fstream>
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
 #include <sstream>
 #include <string>
-#include <sys/wait.h>
 #include <vector>
+
+#include "cli/workflow_cli.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
-
-struct Outcome {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-void write_file(const fs::path& path, const std::string& text) {
-  std::ofstream out(path, std::ios::binary);
-  out << text;
-}
+using workflow_cli::CliRun;
+using workflow_cli::qbal;
+using workflow_cli::slurp;
+using workflow_cli::write;
 
 class BatchCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() / fmt::format("qbal-batch-cli-{}-{}", ::getpid(), std::random_device{}());
-    fs::create_directories(dir_);
-  }
-  void TearDown() override {
-    std::error_code ec;
-    fs::remove_all(dir_, ec);
-  }
-
-  // Runs a shell command line (stdout and stderr captured in files of the test directory).
-  Outcome shell(const std::string& command) {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string line = fmt::format("{} >'{}' 2>'{}'", command, out.string(), err.string());
-    const int raw = std::system(line.c_str());
-    Outcome r;
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = read_file(out);
-    r.err = read_file(err);
-    return r;
-  }
-  Outcome qbal(const std::string& args) { return shell(fmt::format("'{}' {}", QBAL_CLI, args)); }
-
-  fs::path dir_;
+  workflow_cli::ScratchDir dir_;
 };
 
 // Splits one results.csv line, honouring quoted fields.
@@ -89,7 +51,7 @@ std::vector<std::string> csv_fields(const std::string& line) {
 
 // results.csv as a table: one map column -> text per data row.
 std::vector<std::map<std::string, std::string>> read_results(const fs::path& path) {
-  std::istringstream in(read_file(path));
+  std::istringstream in(slurp(path));
   std::string line;
   std::getline(in, line);
   const std::vector<std::string> header = csv_fields(line);
@@ -115,8 +77,8 @@ const std::string example = std::string(QBAL_SOURCE_DIR) + "/problems/cases_exam
 
 TEST_F(BatchCli, ExampleRunsExitsZeroWithBadRowsAndWritesTheThreeFiles) {
   const fs::path out = dir_ / "out";
-  const Outcome r = qbal(fmt::format("batch '{}' --out '{}'", example, out.string()));
-  ASSERT_EQ(r.status, 0) << r.err;
+  const CliRun r = qbal({"batch", example, "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("12 rows: 9 good, 3 bad"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("dipole earth (m = -z)"), std::string::npos) << r.out;
   for (const char* name : {"results.csv", "results.json", "report.html"}) EXPECT_TRUE(fs::exists(out / name)) << name;
@@ -135,7 +97,7 @@ TEST_F(BatchCli, ExampleRunsExitsZeroWithBadRowsAndWritesTheThreeFiles) {
   EXPECT_EQ(rows[7].at("peak_q_g_C_kg"), "");
   EXPECT_EQ(rows[7].at("feasible"), "false");
 
-  const nlohmann::json j = nlohmann::json::parse(read_file(out / "results.json"));
+  const nlohmann::json j = nlohmann::json::parse(slurp(out / "results.json"));
   EXPECT_EQ(j["summary"]["rows"], 12);
   EXPECT_EQ(j["summary"]["bad_rows"], 3);
   EXPECT_EQ(j["summary"]["feasible"], 5);
@@ -148,19 +110,18 @@ TEST_F(BatchCli, ExampleRunsExitsZeroWithBadRowsAndWritesTheThreeFiles) {
 
 TEST_F(BatchCli, EveryGoodRowEqualsQbalEvalForTheSameOrbit) {
   const fs::path out = dir_ / "out";
-  ASSERT_EQ(qbal(fmt::format("batch '{}' --out '{}'", example, out.string())).status, 0);
+  ASSERT_EQ(qbal({"batch", example, "--out", out.string()}).exit_code, 0);
   std::size_t compared = 0;
   for (const auto& row : read_results(out / "results.csv")) {
     if (!row.at("error").empty()) continue;
     const std::string window = row.at("theta_lo_deg") == row.at("theta_hi_deg")
                                    ? row.at("theta_lo_deg")
                                    : row.at("theta_lo_deg") + ":" + row.at("theta_hi_deg");
-    const Outcome r = qbal(fmt::format(
-        "eval --json --model {} --dipole {} --a-km {} --e {} --i-deg {} --h-deg {} --g-deg {} --srp-accel {} "
-        "--theta-deg {} --q-max {}",
-        row.at("model"), row.at("dipole"), row.at("a_km"), row.at("e"), row.at("i_deg"), row.at("h_deg"),
-        row.at("g_deg"), row.at("srp_accel_m_s2"), window, row.at("q_max_C_kg")));
-    ASSERT_EQ(r.status, 0) << r.err;
+    const CliRun r = qbal({"eval", "--json", "--model", row.at("model"), "--dipole", row.at("dipole"), "--a-km",
+                           row.at("a_km"), "--e", row.at("e"), "--i-deg", row.at("i_deg"), "--h-deg", row.at("h_deg"),
+                           "--g-deg", row.at("g_deg"), "--srp-accel", row.at("srp_accel_m_s2"), "--theta-deg", window,
+                           "--q-max", row.at("q_max_C_kg")});
+    ASSERT_EQ(r.exit_code, 0) << r.err;
     const nlohmann::json ev = nlohmann::json::parse(r.out);
     const auto same = [&](const nlohmann::json& value, const std::string& column) {
       if (value.is_null()) EXPECT_EQ(row.at(column), "") << row.at("name") << " " << column;
@@ -183,22 +144,25 @@ TEST_F(BatchCli, EveryGoodRowEqualsQbalEvalForTheSameOrbit) {
 
 TEST_F(BatchCli, AnUnusableFileExitsTwoNamingTheProblemAndWritesNothing) {
   const fs::path out = dir_ / "out";
-  const auto refused = [&](const std::string& cases, const std::string& expected, const std::string& flags = "") {
-    const Outcome r = qbal(fmt::format("batch '{}' --out '{}' {}", cases, out.string(), flags));
-    EXPECT_EQ(r.status, 2) << cases;
+  const auto refused = [&](const std::string& cases, const std::string& expected,
+                           const std::vector<std::string>& flags = {}) {
+    std::vector<std::string> args{"batch", cases, "--out", out.string()};
+    args.insert(args.end(), flags.begin(), flags.end());
+    const CliRun r = qbal(args);
+    EXPECT_EQ(r.exit_code, 2) << cases;
     EXPECT_NE(r.err.find(expected), std::string::npos) << r.err;
     EXPECT_FALSE(fs::exists(out)) << cases;
   };
   refused((dir_ / "missing.csv").string(), "is not allowed: a readable CSV file");
-  write_file(dir_ / "empty.csv", "# nothing but a comment\n");
+  write(dir_ / "empty.csv", "# nothing but a comment\n");
   refused((dir_ / "empty.csv").string(), "a file without a header line");
-  write_file(dir_ / "no_g.csv", "a_km,e,i_deg,h_deg\n7100,0.05,45,40\n");
+  write(dir_ / "no_g.csv", "a_km,e,i_deg,h_deg\n7100,0.05,45,40\n");
   refused((dir_ / "no_g.csv").string(), "missing: g_deg");
-  write_file(dir_ / "unknown.csv", "a_km,e,i_deg,h_deg,g_deg,mass\n7100,0.05,45,40,63,12\n");
+  write(dir_ / "unknown.csv", "a_km,e,i_deg,h_deg,g_deg,mass\n7100,0.05,45,40,63,12\n");
   refused((dir_ / "unknown.csv").string(), "\"mass\" is not one");
-  refused(example, "--model = kepler is not allowed", "--model kepler");
-  refused(example, "--theta-deg = 0:400 is not allowed", "--theta-deg 0:400");
-  refused(example, "--seed = given without --optimize is not allowed: only with --optimize", "--seed 3");
+  refused(example, "--model = kepler is not allowed", {"--model", "kepler"});
+  refused(example, "--theta-deg = 0:400 is not allowed", {"--theta-deg", "0:400"});
+  refused(example, "--seed = given without --optimize is not allowed: only with --optimize", {"--seed", "3"});
 }
 
 TEST_F(BatchCli, AFailedWriteLeavesNoPartialResultsAndKeepsTheEarlierOnes) {
@@ -206,20 +170,20 @@ TEST_F(BatchCli, AFailedWriteLeavesNoPartialResultsAndKeepsTheEarlierOnes) {
   // way (EFBIG: SIGXFSZ is ignored so that qbal sees the error instead of being killed).
   std::string text = "a_km,e,i_deg,h_deg,g_deg\n";
   for (int k = 0; k < 3000; ++k) text += fmt::format("{},0.01,{},10,20\n", 7000 + k, 1 + k % 170);
-  write_file(dir_ / "big.csv", text);
+  write(dir_ / "big.csv", text);
   const fs::path out = dir_ / "out";
   fs::create_directories(out);
-  write_file(out / "results.csv", "earlier complete results\n");
-  const Outcome r = shell(fmt::format("bash -c \"ulimit -f 256; trap '' XFSZ; exec '{}' batch '{}' --out '{}'\"", QBAL_CLI,
-                                  (dir_ / "big.csv").string(), out.string()));
-  EXPECT_EQ(r.status, 3) << r.err;
+  write(out / "results.csv", "earlier complete results\n");
+  const CliRun r =
+      workflow_cli::qbal_after("ulimit -f 256; trap '' XFSZ", {"batch", (dir_ / "big.csv").string(), "--out", out.string()});
+  EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_NE(r.err.find("results.csv failed"), std::string::npos) << r.err;
-  EXPECT_EQ(read_file(out / "results.csv"), "earlier complete results\n");
+  EXPECT_EQ(slurp(out / "results.csv"), "earlier complete results\n");
   std::vector<std::string> left;
   for (const auto& entry : fs::directory_iterator(out)) left.push_back(entry.path().filename().string());
   EXPECT_EQ(left, std::vector<std::string>{"results.csv"}) << "no temporary or later file is left behind";
   // The same batch without the limit succeeds, so the limit was the cause.
-  EXPECT_EQ(qbal(fmt::format("batch '{}' --out '{}'", (dir_ / "big.csv").string(), out.string())).status, 0);
+  EXPECT_EQ(qbal({"batch", (dir_ / "big.csv").string(), "--out", out.string()}).exit_code, 0);
   EXPECT_EQ(read_results(out / "results.csv").size(), 3000u);
 }
 
@@ -236,18 +200,17 @@ TEST_F(BatchCli, OutputsAreByteIdenticalAcrossThreadCounts) {
     text += fmt::format("o{},{},{},{},{},{},{}:{},{}\n", k, a, 0.3 * u(rng), 180 * u(rng), 360 * u(rng),
                         360 * u(rng), 0, 360 * u(rng), k % 97 == 0 ? "quadrature" : "secular");
   }
-  write_file(dir_ / "cases.csv", text);
+  write(dir_ / "cases.csv", text);
   std::array<std::string, 3> csv, json, html;
   const std::array<int, 3> threads{1, 2, 3};
   for (std::size_t k = 0; k < threads.size(); ++k) {
     const fs::path out = dir_ / fmt::format("out{}", threads[k]);
-    ASSERT_EQ(qbal(fmt::format("batch '{}' --out '{}' --threads {}", (dir_ / "cases.csv").string(), out.string(),
-                               threads[k]))
-                  .status,
+    ASSERT_EQ(qbal({"batch", (dir_ / "cases.csv").string(), "--out", out.string(), "--threads", std::to_string(threads[k])})
+                  .exit_code,
               0);
-    csv[k] = read_file(out / "results.csv");
-    json[k] = read_file(out / "results.json");
-    html[k] = read_file(out / "report.html");
+    csv[k] = slurp(out / "results.csv");
+    json[k] = slurp(out / "results.json");
+    html[k] = slurp(out / "report.html");
   }
   EXPECT_GT(csv[0].size(), 100000u);
   for (std::size_t k = 1; k < threads.size(); ++k) {
@@ -259,8 +222,8 @@ TEST_F(BatchCli, OutputsAreByteIdenticalAcrossThreadCounts) {
 
 TEST_F(BatchCli, JsonHoldsEveryRowOnlyUpToItsLimit) {
   const fs::path out = dir_ / "out";
-  ASSERT_EQ(qbal(fmt::format("batch '{}' --out '{}' --json-max-rows 5", example, out.string())).status, 0);
-  const nlohmann::json j = nlohmann::json::parse(read_file(out / "results.json"));
+  ASSERT_EQ(qbal({"batch", example, "--out", out.string(), "--json-max-rows", "5"}).exit_code, 0);
+  const nlohmann::json j = nlohmann::json::parse(slurp(out / "results.json"));
   EXPECT_FALSE(j.contains("rows"));
   EXPECT_EQ(j["rows_omitted"], "12 rows exceed --json-max-rows 5; every row is in results.csv");
   EXPECT_EQ(j["bad_rows"]["count"], 3);
@@ -268,21 +231,20 @@ TEST_F(BatchCli, JsonHoldsEveryRowOnlyUpToItsLimit) {
   EXPECT_EQ(j["bad_rows"]["first"][0]["line"], 13);
 
   const fs::path bare = dir_ / "bare";
-  ASSERT_EQ(qbal(fmt::format("batch '{}' --out '{}' --no-json", example, bare.string())).status, 0);
+  ASSERT_EQ(qbal({"batch", example, "--out", bare.string(), "--no-json"}).exit_code, 0);
   EXPECT_FALSE(fs::exists(bare / "results.json"));
   EXPECT_TRUE(fs::exists(bare / "results.csv"));
 }
 
 TEST_F(BatchCli, OptimizeSolvesEachRowsBoxAndReportsTheOptimum) {
-  write_file(dir_ / "boxes.csv",
+  write(dir_ / "boxes.csv",
              "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,perigee_altitude_min_km\n"
              "leo,6878:7378,0.001:0.1,45,0:360,0:360,0:360,300\n"
              "gso,42160,0.01:0.5,45,0:360,0:360,0:360,300\n"
              "reversed,7100,0.3:0.1,45,0,0,0,0\n");
   const fs::path out = dir_ / "out";
-  const Outcome r = qbal(fmt::format("batch '{}' --optimize --srp-accel 9.2e-5 --out '{}'", (dir_ / "boxes.csv").string(),
-                                     out.string()));
-  ASSERT_EQ(r.status, 0) << r.err;
+  const CliRun r = qbal({"batch", (dir_ / "boxes.csv").string(), "--optimize", "--srp-accel", "9.2e-5", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("3 rows: 2 good, 1 bad"), std::string::npos) << r.out;
   const auto rows = read_results(out / "results.csv");
   ASSERT_EQ(rows.size(), 3u);
@@ -296,13 +258,13 @@ TEST_F(BatchCli, OptimizeSolvesEachRowsBoxAndReportsTheOptimum) {
   EXPECT_EQ(rows[0].at("usable"), "true");
   EXPECT_EQ(number(rows[0].at("objective_C_kg")), number(rows[0].at("peak_q_C_kg")));  // objective peak_q
   EXPECT_EQ(rows[2].at("error"), "e = [0.3, 0.1] is not allowed: a range [lo, hi] with lo <= hi");
-  const nlohmann::json j = nlohmann::json::parse(read_file(out / "results.json"));
+  const nlohmann::json j = nlohmann::json::parse(slurp(out / "results.json"));
   EXPECT_EQ(j["mode"], "optimize");
   EXPECT_EQ(j["rows"][0]["optimum"]["a_km"].get<double>(), a);
   EXPECT_EQ(j["rows"][0]["box"]["a_km"], nlohmann::json::array({6878.0, 7378.0}));
   // Ranges without --optimize are bad rows, optimize-only columns an unusable file.
-  const Outcome plain = qbal(fmt::format("batch '{}' --out '{}'", (dir_ / "boxes.csv").string(), (dir_ / "plain").string()));
-  EXPECT_EQ(plain.status, 2);
+  const CliRun plain = qbal({"batch", (dir_ / "boxes.csv").string(), "--out", (dir_ / "plain").string()});
+  EXPECT_EQ(plain.exit_code, 2);
   EXPECT_NE(plain.err.find("perigee_altitude_min_km only with --optimize"), std::string::npos) << plain.err;
 }
 
@@ -319,20 +281,18 @@ struct Rendered {
 class ChromiumReport : public BatchCli {
  protected:
   void SetUp() override {
-    BatchCli::SetUp();
-    if (std::system("command -v chromium >/dev/null 2>&1") != 0)
+    if (!workflow_cli::on_path("chromium"))
       GTEST_SKIP() << "chromium is not installed (apt-get install chromium), so the report cannot be opened";
   }
 
   Rendered render(const fs::path& html) {
     const fs::path profile = dir_ / fmt::format("profile-{}", profiles_++);
     fs::create_directories(profile);
-    const Outcome r = shell(fmt::format(
-        "timeout 90 chromium --headless --no-sandbox --disable-gpu --disable-quic --no-first-run "
-        "--disable-background-networking --disable-component-update --disable-sync --user-data-dir='{}' "
-        "--enable-logging=stderr --v=1 --dump-dom '{}'",
-        profile.string(), url(html)));
-    return {r.status, r.out, r.err};
+    const CliRun r = workflow_cli::run({"timeout", "90", "chromium", "--headless", "--no-sandbox", "--disable-gpu",
+                                        "--disable-quic", "--no-first-run", "--disable-background-networking",
+                                        "--disable-component-update", "--disable-sync", "--user-data-dir=" + profile.string(),
+                                        "--enable-logging=stderr", "--v=1", "--dump-dom", url(html)});
+    return {r.exit_code, r.out, r.err};
   }
 
   static std::string url(const fs::path& html) { return "file://" + fs::absolute(html).string(); }
@@ -358,7 +318,7 @@ class ChromiumReport : public BatchCli {
 TEST_F(ChromiumReport, TheCheckCatchesABrokenPage) {
   // The control: a page with a failing script and a missing image must be flagged, or the real
   // test below would pass for the wrong reason.
-  write_file(dir_ / "broken.html",
+  write(dir_ / "broken.html",
              "<!DOCTYPE html><html><body><img src=\"missing.png\"><script>undefined_function();</script>"
              "</body></html>");
   const Rendered page = render(dir_ / "broken.html");
@@ -372,7 +332,7 @@ TEST_F(ChromiumReport, TheCheckCatchesABrokenPage) {
 
 TEST_F(ChromiumReport, TheReportOpensWithoutErrorsAndShowsTheSummaryTable) {
   const fs::path out = dir_ / "out";
-  ASSERT_EQ(qbal(fmt::format("batch '{}' --out '{}' --theta-deg 0:360", example, out.string())).status, 0);
+  ASSERT_EQ(qbal({"batch", example, "--out", out.string(), "--theta-deg", "0:360"}).exit_code, 0);
   const Rendered page = render(out / "report.html");
   ASSERT_EQ(page.status, 0) << page.log;
   const std::vector<std::string> problems = page_problems(page.log, out / "report.html");
@@ -385,7 +345,7 @@ TEST_F(ChromiumReport, TheReportOpensWithoutErrorsAndShowsTheSummaryTable) {
   EXPECT_NE(page.dom.find("<table id=\"bad-rows\">"), std::string::npos);
   EXPECT_NE(page.dom.find("<svg"), std::string::npos) << "the plots, inline";
   // Self-contained: nothing is fetched from anywhere.
-  const std::string html = read_file(out / "report.html");
+  const std::string html = slurp(out / "report.html");
   for (const char* external : {"src=", "href=\"http", "<link", "@import", "url(http"})
     EXPECT_EQ(html.find(external), std::string::npos) << external;
 }

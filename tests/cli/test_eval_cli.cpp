@@ -1,73 +1,24 @@
 // `qbal eval` as a user runs it: the binary at QBAL_CLI, its stdout, stderr and exit status.
 // The numbers it prints are checked against the library's evaluate() on the same request.
 #include <gtest/gtest.h>
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
-#include <cstdio>
-#include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
 
+#include "cli/workflow_cli.hpp"
 #include "qbal/evaluation.hpp"
-
-extern char** environ;
 
 namespace {
 
 using nlohmann::json;
 using qbal::units::deg_to_rad;
-
-struct CliRun {
-  int exit_code = -1;
-  std::string out, err;
-};
-
-std::string slurp(const std::filesystem::path& path) {
-  std::ifstream in(path);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-// Runs qbal with `args` (no shell involved), stdout and stderr captured through temporary files.
-CliRun qbal(const std::vector<std::string>& args) {
-  static int counter = 0;
-  const auto dir = std::filesystem::temp_directory_path();
-  const std::string stem = "qbal_eval_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
-  const auto out_path = dir / (stem + ".out"), err_path = dir / (stem + ".err");
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  std::vector<std::string> storage{QBAL_CLI};
-  storage.insert(storage.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& s : storage) argv.push_back(s.data());
-  argv.push_back(nullptr);
-  pid_t pid = 0;
-  CliRun run;
-  if (posix_spawn(&pid, QBAL_CLI, &actions, nullptr, argv.data(), environ) == 0) {
-    int status = 0;
-    ::waitpid(pid, &status, 0);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  }
-  posix_spawn_file_actions_destroy(&actions);
-  run.out = slurp(out_path);
-  run.err = slurp(err_path);
-  std::filesystem::remove(out_path);
-  std::filesystem::remove(err_path);
-  return run;
-}
+using workflow_cli::CliRun;
+using workflow_cli::qbal;
 
 json qbal_json(const std::vector<std::string>& args) {
   std::vector<std::string> with_json = args;

@@ -140,7 +140,7 @@ TEST(FiguresCliFailures, BadOutOrFailingGnuplotLeaveNoFile) {
   EXPECT_EQ(slurp(dir / "a_file"), "keep");
 
   make_failing_gnuplot(dir / "bin");
-  const CliRun failing = qbal({"figures", "--out", (dir / "figs").string()}, (dir / "bin").string());
+  const CliRun failing = qbal({"figures", "--out", (dir / "figs").string()}, path_first(dir / "bin"));
   EXPECT_EQ(failing.exit_code, 3) << failing.err;
   EXPECT_TRUE(files_in(dir / "figs").empty());
   EXPECT_EQ(files_in(dir.path()).size(), 3u);  // a_file, bin, bin/gnuplot

@@ -1,64 +1,29 @@
 // The `qbal limits` contract: exit codes, the files written (whole, or not at all), their content
 // and the pictures' format and size.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <cstdint>
-#include <cstdlib>
 #include <filesystem>
-#include <fstream>
 #include <nlohmann/json.hpp>
 #include <set>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
+
+#include "cli/workflow_cli.hpp"
 
 namespace {
 
 namespace fs = std::filesystem;
+using workflow_cli::CliRun;
+using workflow_cli::qbal;
+using workflow_cli::slurp;
 
 const std::string problems = std::string(QBAL_SOURCE_DIR) + "/problems/";
 
-struct Outcome {
-  int status = -1;
-  std::string out;
-  std::string err;
-};
-
-std::string read_file(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
 class LimitsCli : public ::testing::Test {
  protected:
-  void SetUp() override {
-    dir_ = fs::temp_directory_path() /
-           ("qbal-limits-cli-" + std::to_string(::getpid()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
-    fs::remove_all(dir_);
-    fs::create_directories(dir_);
-  }
-  void TearDown() override { fs::remove_all(dir_); }
-
-  // Runs qbal with `args` (and `env` before it, e.g. "PATH=/nowhere").
-  Outcome qbal(const std::string& args, const std::string& env = "") const {
-    const fs::path out = dir_ / "stdout.txt", err = dir_ / "stderr.txt";
-    const std::string command = (env.empty() ? "" : "env " + env + " ") + std::string(QBAL_CLI) + " " + args + " >" +
-                                out.string() + " 2>" + err.string();
-    const int raw = std::system(command.c_str());
-    Outcome r;
-    r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
-    r.out = read_file(out);
-    r.err = read_file(err);
-    fs::remove(out);
-    fs::remove(err);
-    return r;
-  }
-
   static std::set<std::string> names_in(const fs::path& dir) {
     std::set<std::string> names;
     if (!fs::exists(dir)) return names;
@@ -66,10 +31,16 @@ class LimitsCli : public ::testing::Test {
     return names;
   }
 
-  fs::path dir_;
+  workflow_cli::ScratchDir dir_;
 };
 
-bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+// `text` split at its spaces, as a shell would split a line without quotes.
+std::vector<std::string> words(const std::string& text) {
+  std::vector<std::string> out;
+  std::istringstream in(text);
+  for (std::string word; in >> word;) out.push_back(word);
+  return out;
+}
 
 // The data lines of a CSV (no '#' comments), the header first.
 std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
@@ -93,32 +64,17 @@ std::vector<std::vector<std::string>> csv_rows(const std::string& text) {
   return rows;
 }
 
-std::size_t column(const std::vector<std::string>& header, const std::string& name) {
-  for (std::size_t k = 0; k < header.size(); ++k)
-    if (header[k] == name) return k;
-  ADD_FAILURE() << "no column " << name;
-  return 0;
-}
-
-std::uint32_t big_endian(const std::string& bytes, std::size_t at) {
-  std::uint32_t v = 0;
-  for (std::size_t k = 0; k < 4; ++k) v = (v << 8) | static_cast<unsigned char>(bytes[at + k]);
-  return v;
-}
-
-// A PNG: its signature, an IHDR chunk first with the expected size, and an IEND chunk last.
+// A PNG: its signature, an IHDR chunk first with the expected size (png_size checks all three), and
+// an IEND chunk last.
 void expect_png(const fs::path& path, std::uint32_t width, std::uint32_t height) {
-  const std::string png = read_file(path);
+  const std::string png = slurp(path);
   ASSERT_GT(png.size(), 33u) << path;
-  EXPECT_EQ(png.substr(0, 8), std::string("\x89PNG\r\n\x1a\n", 8)) << path;
-  EXPECT_EQ(png.substr(12, 4), "IHDR") << path;
-  EXPECT_EQ(big_endian(png, 16), width) << path;
-  EXPECT_EQ(big_endian(png, 20), height) << path;
+  EXPECT_EQ(workflow_cli::png_size(path), std::make_pair(width, height)) << path;
   EXPECT_EQ(png.substr(png.size() - 8, 4), "IEND") << path;
 }
 
 void expect_svg(const fs::path& path, int width, int height) {
-  const std::string svg = read_file(path);
+  const std::string svg = slurp(path);
   EXPECT_NE(svg.find("<svg"), std::string::npos) << path;
   EXPECT_NE(svg.find("width=\"" + std::to_string(width) + "\" height=\"" + std::to_string(height) + "\""), std::string::npos)
       << path;
@@ -126,27 +82,27 @@ void expect_svg(const fs::path& path, int width, int height) {
 }
 
 TEST_F(LimitsCli, ChargeLimitStudyWritesCsvJsonAndPictures) {
-  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot is not installed";
+  if (!workflow_cli::on_path("gnuplot")) GTEST_SKIP() << "gnuplot is not installed";
   const fs::path out = dir_ / "out";
-  const Outcome r = qbal("limits " + problems + "leo_least_peak.toml --q-max 1e-5:0.1 --steps 12 --log --samples 3000 --out " +
-                     out.string());
-  ASSERT_EQ(r.status, 0) << r.err;
+  const CliRun r = qbal({"limits", problems + "leo_least_peak.toml", "--q-max", "1e-5:0.1", "--steps", "12", "--log",
+                        "--samples", "3000", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(names_in(out), (std::set<std::string>{"limits_q_max.csv", "limits_q_max.json", "limits_q_max.png",
                                                   "limits_q_max.svg"}));
   EXPECT_NE(r.out.find("one optimize() run serves every q_max"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("Clopper-Pearson"), std::string::npos) << r.out;
 
-  const std::string csv = read_file(out / "limits_q_max.csv");
+  const std::string csv = slurp(out / "limits_q_max.csv");
   for (const char* recorded : {"qbal ", "model: secular", "dipole: earth (m = -z)", "R_c = 9.2e-05 m/s^2",
                                "seed 1", "mt19937_64", "Clopper-Pearson", "one optimize() run"})
     EXPECT_NE(csv.find(recorded), std::string::npos) << recorded;
   const auto rows = csv_rows(csv);
   ASSERT_EQ(rows.size(), 13u);
   const auto& header = rows[0];
-  const std::size_t q = column(header, "q_max_C_kg"), feasible = column(header, "feasible"),
-                    role = column(header, "q_max_role"), least = column(header, "least_peak_C_kg"),
-                    fraction = column(header, "feasible_fraction"), lo = column(header, "fraction_ci95_lo"),
-                    hi = column(header, "fraction_ci95_hi"), active = column(header, "active_constraints");
+  const std::size_t q = workflow_cli::column_index(header, "q_max_C_kg"), feasible = workflow_cli::column_index(header, "feasible"),
+                    role = workflow_cli::column_index(header, "q_max_role"), least = workflow_cli::column_index(header, "least_peak_C_kg"),
+                    fraction = workflow_cli::column_index(header, "feasible_fraction"), lo = workflow_cli::column_index(header, "fraction_ci95_lo"),
+                    hi = workflow_cli::column_index(header, "fraction_ci95_hi"), active = workflow_cli::column_index(header, "active_constraints");
   EXPECT_EQ(std::stod(rows[1][q]), 1e-5);
   EXPECT_EQ(std::stod(rows[12][q]), 0.1);
   double previous = 0.0;
@@ -167,7 +123,7 @@ TEST_F(LimitsCli, ChargeLimitStudyWritesCsvJsonAndPictures) {
   }
   EXPECT_GT(previous, 0.0);
 
-  const auto record = nlohmann::json::parse(read_file(out / "limits_q_max.json"));
+  const auto record = nlohmann::json::parse(slurp(out / "limits_q_max.json"));
   EXPECT_EQ(record["command"], "limits");
   EXPECT_EQ(record["model"], "secular");
   EXPECT_EQ(record["dipole"], "earth");
@@ -183,39 +139,41 @@ TEST_F(LimitsCli, ChargeLimitStudyWritesCsvJsonAndPictures) {
 }
 
 TEST_F(LimitsCli, SameSeedSameFilesOtherSeedOtherSample) {
-  const std::string base = "limits " + problems + "inclination_free.toml --q-max 1e-4:0.1 --steps 6 --log --samples 2000 "
-                           "--no-picture --out ";
-  ASSERT_EQ(qbal(base + (dir_ / "a").string() + " --seed 5").status, 0);
-  ASSERT_EQ(qbal(base + (dir_ / "b").string() + " --seed 5").status, 0);
-  ASSERT_EQ(qbal(base + (dir_ / "c").string() + " --seed 6").status, 0);
+  const auto study = [&](const std::string& out, const std::string& seed) {
+    return qbal({"limits", problems + "inclination_free.toml", "--q-max", "1e-4:0.1", "--steps", "6", "--log", "--samples",
+                 "2000", "--no-picture", "--out", (dir_ / out).string(), "--seed", seed});
+  };
+  ASSERT_EQ(study("a", "5").exit_code, 0);
+  ASSERT_EQ(study("b", "5").exit_code, 0);
+  ASSERT_EQ(study("c", "6").exit_code, 0);
   for (const char* name : {"limits_q_max.csv", "limits_q_max.json"})
-    EXPECT_EQ(read_file(dir_ / "a" / name), read_file(dir_ / "b" / name)) << name;
-  EXPECT_NE(read_file(dir_ / "a" / "limits_q_max.csv"), read_file(dir_ / "c" / "limits_q_max.csv"));
-  EXPECT_EQ(nlohmann::json::parse(read_file(dir_ / "c" / "limits_q_max.json"))["method"]["seed"], 6);
+    EXPECT_EQ(slurp(dir_ / "a" / name), slurp(dir_ / "b" / name)) << name;
+  EXPECT_NE(slurp(dir_ / "a" / "limits_q_max.csv"), slurp(dir_ / "c" / "limits_q_max.csv"));
+  EXPECT_EQ(nlohmann::json::parse(slurp(dir_ / "c" / "limits_q_max.json"))["method"]["seed"], 6);
 }
 
 TEST_F(LimitsCli, JsonFlagPrintsTheRecordThatWasWritten) {
   const fs::path out = dir_ / "out";
-  const Outcome r = qbal("limits " + problems + "leo_paper.toml --q-max 1e-9:1e-3 --steps 3 --samples 100 --no-picture --json --out " +
-                     out.string());
-  ASSERT_EQ(r.status, 0) << r.err;
-  EXPECT_EQ(nlohmann::json::parse(r.out), nlohmann::json::parse(read_file(out / "limits_q_max.json")));
+  const CliRun r = qbal({"limits", problems + "leo_paper.toml", "--q-max", "1e-9:1e-3", "--steps", "3", "--samples", "100",
+                        "--no-picture", "--json", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_EQ(nlohmann::json::parse(r.out), nlohmann::json::parse(slurp(out / "limits_q_max.json")));
 }
 
 TEST_F(LimitsCli, ElementSweepTracesTheLeastPeak) {
-  if (!gnuplot_available()) GTEST_SKIP() << "gnuplot is not installed";
+  if (!workflow_cli::on_path("gnuplot")) GTEST_SKIP() << "gnuplot is not installed";
   const fs::path out = dir_ / "out";
-  const Outcome r = qbal("limits " + problems + "leo_least_peak.toml --sweep a_km --range 6600:42164 --steps 6 --log --out " +
-                     out.string());
-  ASSERT_EQ(r.status, 0) << r.err;
+  const CliRun r = qbal({"limits", problems + "leo_least_peak.toml", "--sweep", "a_km", "--range", "6600:42164", "--steps",
+                        "6", "--log", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_EQ(names_in(out), (std::set<std::string>{"limits_sweep_a_km.csv", "limits_sweep_a_km.json",
                                                   "limits_sweep_a_km.png", "limits_sweep_a_km.svg"}));
-  const auto rows = csv_rows(read_file(out / "limits_sweep_a_km.csv"));
+  const auto rows = csv_rows(slurp(out / "limits_sweep_a_km.csv"));
   ASSERT_EQ(rows.size(), 7u);
   const auto& header = rows[0];
-  const std::size_t a = column(header, "a_km"), least = column(header, "least_peak_C_kg"),
-                    feasible = column(header, "feasible"), status = column(header, "status"),
-                    orbit_a = column(header, "orbit_a_km");
+  const std::size_t a = workflow_cli::column_index(header, "a_km"), least = workflow_cli::column_index(header, "least_peak_C_kg"),
+                    feasible = workflow_cli::column_index(header, "feasible"), status = workflow_cli::column_index(header, "status"),
+                    orbit_a = workflow_cli::column_index(header, "orbit_a_km");
   EXPECT_EQ(std::stod(rows[1][a]), 6600.0);
   EXPECT_EQ(std::stod(rows[6][a]), 42164.0);
   // At 6600 km no orbit of the box reaches the 300 km perigee floor; at GSO the charge is far above 0.03 C/kg.
@@ -224,7 +182,7 @@ TEST_F(LimitsCli, ElementSweepTracesTheLeastPeak) {
   EXPECT_EQ(rows[6][feasible], "0");
   EXPECT_GT(std::stod(rows[6][least]), 0.03);
   for (std::size_t k = 2; k < rows.size(); ++k) EXPECT_NEAR(std::stod(rows[k][orbit_a]), std::stod(rows[k][a]), 1e-6);
-  const auto record = nlohmann::json::parse(read_file(out / "limits_sweep_a_km.json"));
+  const auto record = nlohmann::json::parse(slurp(out / "limits_sweep_a_km.json"));
   EXPECT_EQ(record["study"], "sweep");
   EXPECT_EQ(record["sweep"]["element"], "a_km");
   EXPECT_EQ(record["sweep"]["spacing"], "log");
@@ -255,13 +213,16 @@ TEST_F(LimitsCli, BadInputExitsWithTwoAndWritesNothing) {
   };
   for (const auto& [args, flag] : cases) {
     const fs::path out = dir_ / "out";
-    const Outcome r = qbal("limits " + file + " " + args + " --out " + out.string());
-    EXPECT_EQ(r.status, 2) << args << ": " << r.err;
+    std::vector<std::string> argv{"limits", file};
+    for (const std::string& word : words(args)) argv.push_back(word);
+    argv.insert(argv.end(), {"--out", out.string()});
+    const CliRun r = qbal(argv);
+    EXPECT_EQ(r.exit_code, 2) << args << ": " << r.err;
     EXPECT_NE(r.err.find(flag), std::string::npos) << args << ": " << r.err;
     EXPECT_TRUE(r.out.empty()) << args << ": " << r.out;
     EXPECT_TRUE(names_in(out).empty()) << args;
   }
-  EXPECT_EQ(qbal("limits " + (dir_ / "missing.toml").string() + " --q-max 1e-5:0.1").status, 2);
+  EXPECT_EQ(qbal({"limits", (dir_ / "missing.toml").string(), "--q-max", "1e-5:0.1"}).exit_code, 2);
 }
 
 TEST_F(LimitsCli, AFailedPictureLeavesThePreviousFilesWhole) {
@@ -269,20 +230,21 @@ TEST_F(LimitsCli, AFailedPictureLeavesThePreviousFilesWhole) {
   // them may reach the output directory, and what was there stays as it was.
   const fs::path out = dir_ / "out";
   fs::create_directories(out);
-  { std::ofstream(out / "limits_q_max.csv") << "previous\n"; }
-  const Outcome r = qbal("limits " + problems + "leo_paper.toml --q-max 1e-9:1e-3 --steps 3 --samples 100 --out " + out.string(),
-                     "PATH=" + (dir_ / "nowhere").string());
-  EXPECT_EQ(r.status, 3) << r.err;
+  workflow_cli::write(out / "limits_q_max.csv", "previous\n");
+  const CliRun r = qbal({"limits", problems + "leo_paper.toml", "--q-max", "1e-9:1e-3", "--steps", "3", "--samples", "100",
+                         "--out", out.string()},
+                        {{"PATH", (dir_ / "nowhere").string()}});
+  EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_NE(r.err.find("gnuplot"), std::string::npos) << r.err;
   EXPECT_EQ(names_in(out), (std::set<std::string>{"limits_q_max.csv"}));
-  EXPECT_EQ(read_file(out / "limits_q_max.csv"), "previous\n");
+  EXPECT_EQ(slurp(out / "limits_q_max.csv"), "previous\n");
   // And a run that succeeds replaces it whole.
-  ASSERT_EQ(qbal("limits " + problems + "leo_paper.toml --q-max 1e-9:1e-3 --steps 3 --samples 100 --no-picture --out " +
-                 out.string())
-                .status,
+  ASSERT_EQ(qbal({"limits", problems + "leo_paper.toml", "--q-max", "1e-9:1e-3", "--steps", "3", "--samples", "100",
+                  "--no-picture", "--out", out.string()})
+                .exit_code,
             0);
   EXPECT_EQ(names_in(out), (std::set<std::string>{"limits_q_max.csv", "limits_q_max.json"}));
-  EXPECT_EQ(csv_rows(read_file(out / "limits_q_max.csv")).size(), 4u);
+  EXPECT_EQ(csv_rows(slurp(out / "limits_q_max.csv")).size(), 4u);
 }
 
 }  // namespace

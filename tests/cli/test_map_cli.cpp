@@ -126,7 +126,7 @@ TEST_F(MapCli, FailingGnuplotLeavesNoFile) {
   const fs::path out = dir_ / "out";
   const CliRun run = qbal({"map", problem().string(), "--x", "e", "--y", "g_deg", "--nx", "20", "--ny", "20", "--out",
                            out.string()},
-                          (dir_ / "bin").string());
+                          path_first(dir_ / "bin"));
   EXPECT_EQ(run.exit_code, 3) << run.err;
   EXPECT_NE(run.err.find("simulated gnuplot failure"), std::string::npos) << run.err;
   EXPECT_TRUE(files_in(out).empty());

@@ -1,7 +1,8 @@
 #pragma once
-// What the tests of `qbal map`, `region` and `figures` share: running the binary at QBAL_CLI (no
-// shell), a private scratch directory, and checks of the files they write (CSV rows, PNG and SVG
-// headers).
+// What every test of the qbal binary shares: running it (or a helper program) without a shell and
+// capturing its stdout, stderr and exit status, with changes to the environment or, through bash,
+// resource limits; a private scratch directory; and checks of the files qbal writes (CSV rows, PNG
+// and SVG headers).
 #include <gtest/gtest.h>
 #include <fcntl.h>
 #include <spawn.h>
@@ -10,6 +11,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
@@ -38,7 +40,7 @@ class ScratchDir {
  public:
   ScratchDir() {
     std::random_device rd;
-    path_ = fs::temp_directory_path() / ("qbal_workflow_test_" + std::to_string(::getpid()) + "_" + std::to_string(rd()));
+    path_ = fs::temp_directory_path() / ("qbal_cli_scratch_" + std::to_string(::getpid()) + "_" + std::to_string(rd()));
     fs::create_directories(path_);
   }
   ~ScratchDir() {
@@ -59,44 +61,72 @@ struct CliRun {
   std::string out, err;
 };
 
-// Runs qbal with `args`; `path_prefix`, when given, is put in front of PATH (to substitute a gnuplot).
-inline CliRun qbal(const std::vector<std::string>& args, const std::string& path_prefix = "") {
+// Variables a child gets on top of (or instead of) the ones this test inherited.
+using EnvChanges = std::map<std::string, std::string>;
+
+// PATH with `dir` searched first (to substitute a gnuplot).
+inline EnvChanges path_first(const fs::path& dir) {
+  std::string value = dir.string();
+  if (const char* path = std::getenv("PATH"); path != nullptr) value.append(":").append(path);
+  return {{"PATH", value}};
+}
+
+// Runs `argv` (argv[0] looked up on PATH when it has no '/'), stdout and stderr captured through
+// temporary files; exit_code is -1 when it could not start or did not exit normally.
+inline CliRun run(const std::vector<std::string>& argv, const EnvChanges& env = {}) {
   static int counter = 0;
   const fs::path dir = fs::temp_directory_path();
-  const std::string stem = "qbal_workflow_cli_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const std::string stem = "qbal_cli_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
   const fs::path out_path = dir / (stem + ".out"), err_path = dir / (stem + ".err");
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
   posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  std::vector<std::string> storage{QBAL_CLI};
-  storage.insert(storage.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& s : storage) argv.push_back(s.data());
-  argv.push_back(nullptr);
+  std::vector<std::string> storage = argv;
+  std::vector<char*> child_argv;
+  for (auto& s : storage) child_argv.push_back(s.data());
+  child_argv.push_back(nullptr);
   std::vector<std::string> env_storage;
   for (char** e = environ; *e != nullptr; ++e) {
-    std::string entry(*e);
-    if (!path_prefix.empty() && entry.rfind("PATH=", 0) == 0) entry = "PATH=" + path_prefix + ":" + entry.substr(5);
-    env_storage.push_back(entry);
+    const std::string entry(*e);
+    if (!env.contains(entry.substr(0, entry.find('=')))) env_storage.push_back(entry);
   }
+  for (const auto& [name, value] : env) env_storage.push_back(std::string(name).append("=").append(value));
   std::vector<char*> envp;
   for (auto& s : env_storage) envp.push_back(s.data());
   envp.push_back(nullptr);
   pid_t pid = 0;
-  CliRun run;
-  if (posix_spawn(&pid, QBAL_CLI, &actions, nullptr, argv.data(), envp.data()) == 0) {
+  CliRun result;
+  if (posix_spawnp(&pid, child_argv[0], &actions, nullptr, child_argv.data(), envp.data()) == 0) {
     int status = 0;
     ::waitpid(pid, &status, 0);
-    run.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
   posix_spawn_file_actions_destroy(&actions);
-  run.out = slurp(out_path);
-  run.err = slurp(err_path);
+  result.out = slurp(out_path);
+  result.err = slurp(err_path);
   fs::remove(out_path);
   fs::remove(err_path);
-  return run;
+  return result;
 }
+
+// Runs the qbal under test with `args`.
+inline CliRun qbal(const std::vector<std::string>& args, const EnvChanges& env = {}) {
+  std::vector<std::string> argv{QBAL_CLI};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return run(argv, env);
+}
+
+// Runs qbal with `args` after the bash commands `setup` (e.g. "ulimit -f 256"), for what only a
+// shell sets on the process it then becomes: resource limits and ignored signals.
+inline CliRun qbal_after(const std::string& setup, const std::vector<std::string>& args) {
+  std::vector<std::string> argv{"bash", "-c", setup + "; exec \"$0\" \"$@\"", QBAL_CLI};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return run(argv);
+}
+
+// Whether `program` can be run from PATH (optional tools such as gnuplot and chromium).
+inline bool on_path(const std::string& program) { return run({"sh", "-c", "command -v \"$0\"", program}).exit_code == 0; }
 
 // A directory holding an executable `gnuplot` that fails the way a broken installation would.
 inline void make_failing_gnuplot(const fs::path& dir) {
@@ -105,16 +135,19 @@ inline void make_failing_gnuplot(const fs::path& dir) {
   fs::permissions(dir / "gnuplot", fs::perms::owner_all);
 }
 
+// Where `name` stands in a CSV header; a test failure when it is missing.
+inline std::size_t column_index(const std::vector<std::string>& header, const std::string& name) {
+  for (std::size_t k = 0; k < header.size(); ++k)
+    if (header[k] == name) return k;
+  ADD_FAILURE() << "no column " << name;
+  return 0;
+}
+
 // A CSV as written by qbal: '#' lines skipped, the first other line is the header.
 struct Csv {
   std::vector<std::string> columns;
   std::vector<std::vector<std::string>> rows;
-  std::size_t column(const std::string& name) const {
-    for (std::size_t k = 0; k < columns.size(); ++k)
-      if (columns[k] == name) return k;
-    ADD_FAILURE() << "no column " << name;
-    return 0;
-  }
+  std::size_t column(const std::string& name) const { return column_index(columns, name); }
 };
 
 inline std::vector<std::string> split(const std::string& line) {
