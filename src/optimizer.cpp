@@ -287,6 +287,7 @@ Verification verify(const EvaluationRequest& request, const Charge& objective, O
   referee.law_set = LawSet::quadrature;
   Verification v;
   v.objective_C_kg = objective_charge(evaluate(referee).peak, kind).q_C_kg;
+  if (v.objective_C_kg && objective.q_C_kg) v.difference_C_kg = *v.objective_C_kg - *objective.q_C_kg;
   if (v.objective_C_kg && objective.q_C_kg && *objective.q_C_kg > 0.0)
     v.relative_difference = std::abs(*v.objective_C_kg - *objective.q_C_kg) / *objective.q_C_kg;
   return v;

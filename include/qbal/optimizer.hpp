@@ -84,7 +84,8 @@ struct RunReport {
 struct Verification {
   LawSet law_set = LawSet::quadrature;
   std::optional<double> objective_C_kg;       // the objective re-evaluated with law_set
-  std::optional<double> relative_difference;  // |that - Summary::objective| / Summary::objective
+  std::optional<double> difference_C_kg;      // that - Summary::objective: meaningful where the optimum is near 0
+  std::optional<double> relative_difference;  // |that - Summary::objective| / Summary::objective (objective > 0)
 };
 
 struct Summary {

@@ -92,8 +92,9 @@ void print_table(const Problem& problem, const Summary& s) {
   fmt::print("(active: within {} of the limit, relative to its scale, or beyond it)\n\n", active_tolerance);
   fmt::print("solver: pipeline {} · seed {} · {} runs · {} law evaluations · gradients by {} · {:.3f} s\n",
              s.pipeline, s.seed, s.runs.size(), s.evaluations, to_string(s.gradients), s.wall_time_s);
-  fmt::print("verification: {} law set gives {} · relative difference {}\n", to_string(s.verification.law_set),
-             shown(s.verification.objective_C_kg, "C/kg"),
+  fmt::print("verification: {} law set gives {} · difference {} · relative difference {}\n",
+             to_string(s.verification.law_set), shown(s.verification.objective_C_kg, "C/kg"),
+             shown(s.verification.difference_C_kg, "C/kg"),
              s.verification.relative_difference ? fmt::format("{:.3e}", *s.verification.relative_difference)
                                                 : std::string("undefined"));
 }
@@ -131,8 +132,8 @@ void register_optimize_command(CLI::App& app) {
       "The optimum is re-checked on the exact peak and re-evaluated with the quadrature law set.\n"
       "--json prints one object: status, usable, feasible, objective {name, value_C_kg}, orbit {a_km, e,\n"
       "i_deg, h_deg, g_deg}, peak {q_h, q_g, q}, constraints [{name, value, limit, active}], solver\n"
-      "{pipeline, seed, evaluations, wall_time_s, message}, verification {model, relative_difference}, and\n"
-      "the model, dipole and constants used. Exit status: 0 a result (feasible or not), 2 bad input,\n"
+      "{pipeline, seed, evaluations, wall_time_s, message}, verification {model, objective_C_kg,\n"
+      "difference_C_kg, relative_difference}, and the model, dipole and constants used. Exit status: 0 a result (feasible or not), 2 bad input,\n"
       "3 solver or internal failure. Stages are reported on stderr once a run lasts a second.");
   cmd->add_option("FILE", opt->file, "problem file (TOML)")->required();
   cmd->add_option("--pipeline", opt->pipeline,

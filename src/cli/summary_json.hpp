@@ -15,7 +15,8 @@ nlohmann::json orbit_json(const Summary& s);
 nlohmann::json peaks_json(const PeakBalancingCharges& peaks);
 // One object per constraint: name, units, value, limit, active, satisfied.
 nlohmann::json constraints_json(const std::vector<ConstraintReport>& constraints);
-// {"model", "objective_C_kg", "relative_difference"}: the optimum re-evaluated by the referee.
+// {"model", "objective_C_kg", "difference_C_kg", "relative_difference"}: the optimum re-evaluated
+// by the referee, and how far that is from the reported objective.
 nlohmann::json verification_json(const Verification& v);
 
 }  // namespace qbal::cli

@@ -70,6 +70,8 @@ TEST(OptimizeCli, JsonContract) {
   EXPECT_TRUE(j["solver"]["message"].is_string());
   EXPECT_EQ(j["verification"]["model"], "quadrature");
   EXPECT_LT(j["verification"]["relative_difference"].get<double>(), 1e-10);
+  EXPECT_NEAR(j["verification"]["difference_C_kg"].get<double>(),
+              j["verification"]["objective_C_kg"].get<double>() - j["objective"]["value_C_kg"].get<double>(), 1e-18);
 
   // qbal eval at the reported orbit gives the reported peaks.
   const auto& o = j["orbit"];
