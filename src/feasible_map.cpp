@@ -61,7 +61,7 @@ std::optional<double> objective_peak_C_kg(const PointFeasibility& point, Objecti
 
 double perigee_shortfall(const Problem& problem, const Orbit& orbit) {
   // Relative, so that it compares with the charge margin (a ratio) in PointFeasibility::margin.
-  const double floor_m = problem.env.earth_radius_m + problem.constraints.perigee_altitude_min_m;
+  const double floor_m = perigee_radius_min_m(problem);
   return (floor_m - orbit.a_m * (1.0 - orbit.e)) / floor_m;
 }
 

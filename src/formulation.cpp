@@ -140,7 +140,7 @@ Formulation::Formulation(const Problem& problem) : problem_(problem) {
   const double altitude_min_m = problem_.constraints.perigee_altitude_min_m;
   if (!std::isfinite(altitude_min_m) || altitude_min_m < 0.0)
     throw InputError("constraints.perigee_altitude_min_km", units::m_to_km(altitude_min_m), "a finite altitude >= 0 (km)");
-  perigee_radius_min_m_ = problem_.env.earth_radius_m + altitude_min_m;
+  perigee_radius_min_m_ = perigee_radius_min_m(problem_);
   const double highest_perigee_m = problem_.range(Element::a).hi * (1.0 - problem_.range(Element::e).lo);
   if (!(highest_perigee_m >= perigee_radius_min_m_))
     throw InputError("constraints.perigee_altitude_min_km",
@@ -314,7 +314,7 @@ double EpigraphProblem::charge_scale_at(const Formulation& formulation, std::spa
 std::vector<double> EpigraphProblem::start_at(std::span<const double> u) const {
   std::vector<double> x(u.begin(), u.end());
   const double q = formulation_.peak_charge(u);
-  x.push_back(q * q / q_ref2_);
+  x.push_back(std::max(q * q / q_ref2_, 1.0));
   return x;
 }
 

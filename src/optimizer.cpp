@@ -154,7 +154,10 @@ class Pipeline {
       settings.algorithm = plan.global;
       settings.seed = seed;
       const DriverResult global = run_nlopt(penalized_, formulation_.box_centre(), settings);
-      if (const auto found = record("global", global, global.x)) best = polish_from("polish", found->u, plan.local, seed);
+      // The polish may end worse than its start (a local solver wandering off a zero-charge
+      // point, or stopping infeasible in its epigraph variable): the global point stays a candidate.
+      if (const auto found = record("global", global, global.x))
+        best = pick(found, polish_from("polish", found->u, plan.local, seed));
     } else {
       stage(fmt::format("sampling {} points of the box", sample_count));
       const auto starts = multistart_points(formulation_, seed);
@@ -187,13 +190,13 @@ class Pipeline {
     return record(name, result, result.x);
   }
 
-  // A run's point, if it has one; the epigraph's s is dropped.
+  // A run's point, if it has one (a refused run's x is only its start); the epigraph's s is dropped.
   std::optional<Outcome> record(const std::string& stage_name, const DriverResult& result, std::span<const double> x) {
     RunReport report{stage_name,     result.solver,      result.termination, result.usable,
                      result.message, result.evaluations, std::nullopt};
     const std::size_t n = formulation_.dimension();
     const bool has_point =
-        x.size() >= n && std::all_of(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n), [](double v) {
+        result.termination != Termination::invalid_problem && x.size() >= n && std::all_of(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n), [](double v) {
           return std::isfinite(v);
         });
     std::optional<Outcome> outcome;
@@ -260,11 +263,12 @@ std::vector<ConstraintReport> constraint_reports(const Problem& problem, const O
                                                  const std::array<double, element_count>& x, const Charge& objective) {
   std::vector<ConstraintReport> out;
   out.push_back(charge_limit_report(objective.q_C_kg, problem.constraints.q_max_C_kg));
-  const double radius_min_m = problem.env.earth_radius_m + problem.constraints.perigee_altitude_min_m;
-  const double altitude_m = orbit.a_m * (1.0 - orbit.e) - problem.env.earth_radius_m;
-  ConstraintReport perigee = bound_report("perigee_altitude_min", "km", units::m_to_km(altitude_m),
-                                          units::m_to_km(problem.constraints.perigee_altitude_min_m),
-                                          units::m_to_km(radius_min_m), true);
+  // Judged on radii in SI, as the optimizer's projection and the formulation judge it; shown as
+  // altitudes in km (a km difference of two rounded altitudes could read 1 ulp short).
+  const double radius_m = orbit.a_m * (1.0 - orbit.e), radius_min_m = perigee_radius_min_m(problem);
+  ConstraintReport perigee = bound_report("perigee_altitude_min", "km", radius_m, radius_min_m, radius_min_m, true);
+  perigee.value = units::m_to_km(radius_m - problem.env.earth_radius_m);
+  perigee.limit = units::m_to_km(problem.constraints.perigee_altitude_min_m);
   out.push_back(perigee);
   for (std::size_t k = 0; k < element_count; ++k) {
     const auto el = static_cast<Element>(k);
@@ -323,7 +327,7 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
   if (f.dimension() > 0) best = pipeline.run(plan, out.seed);
   const std::vector<double> u = best ? best->u : f.box_centre();
   std::array<double, element_count> x = f.elements_at(u);
-  const double radius_min_m = problem.env.earth_radius_m + problem.constraints.perigee_altitude_min_m;
+  const double radius_min_m = perigee_radius_min_m(problem);
   const bool meets_perigee = f.perigee_margin(u, {}) <= perigee_tolerance;
   if (meets_perigee) project_onto_perigee_limit(x, problem, radius_min_m);
   out.orbit = orbit_at(x);
@@ -364,6 +368,13 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
                               describe(out.objective_value.status, objective_element(out.peaks, problem.objective)));
   } else if (meets_perigee) {
     out.usable = true;
+    // The solver judged its own epigraph form, where an unmet s <= peak bound reads as
+    // infeasible; the orbit itself meets every constraint that the re-check judges, so the run
+    // merely failed to converge there.
+    if (out.status == Termination::infeasible) {
+      out.status = Termination::failure;
+      head += " (its epigraph variable unmet; the re-check at the orbit finds it usable)";
+    }
     const double q = *out.objective_value.q_C_kg;
     out.feasible = q <= problem.constraints.q_max_C_kg;
     out.message = out.feasible

@@ -5,8 +5,9 @@
 // Two forms are built on one evaluation core (Formulation):
 //  - EpigraphProblem, for gradient-based and local solvers: minimize s subject to
 //    (charge_j / q_ref)^2 - s <= 0 for each peak candidate j, and the perigee constraint; at the
-//    optimum s = (least peak / q_ref)^2. q_ref is the charge at the solver's start, so that s
-//    starts at 1 and every number the solver sees is O(1) whether charges are 1e-7 or 1 C/kg.
+//    optimum s = (least peak / q_ref)^2. q_ref is the charge at the solver's start (at least
+//    q_floor), so that s starts at 1 and every number the solver sees is O(1) whether charges
+//    are 1e-7 or 1 C/kg.
 //    Squares, not logs: a candidate's square is smooth where its rate crosses zero, where the log
 //    of the charge is singular and its linearization sends steps across the zero and back (optima
 //    at zero charge are common, e.g. with one sun date). s is bounded below by -1, not 0: on the
@@ -152,7 +153,9 @@ class EpigraphProblem final : public SmoothProblem {
   // The objective's peak at u, at least q_floor: a q_ref that makes s start at 1 there.
   static double charge_scale_at(const Formulation& formulation, std::span<const double> u);
 
-  // (u, s) with s the largest scaled squared charge at u: a start that meets every peak constraint.
+  // (u, s) with s the largest scaled squared charge at u, or 1 where that is smaller (a charge
+  // below q_floor): a start that meets every peak constraint, from which a derivative-free
+  // solver's first step in s (of the order of s) is not vanishingly small.
   std::vector<double> start_at(std::span<const double> u) const;
 
   std::size_t dimension() const override { return formulation_.dimension() + 1; }

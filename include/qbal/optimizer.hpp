@@ -48,9 +48,10 @@ void validate_pipeline(std::string_view pipeline);
 
 // Relative tolerances of the final re-check.
 // A point whose perigee is at most this fraction of the minimum perigee radius too low (0.7 m at
-// LEO) is moved onto the limit (e, or else a, adjusted) and counts as meeting it. NLopt meets the
-// constraint to 1e-10, but Ipopt relaxes every bound, constraints' included, by 1e-8 relative
-// (its bound_relax_factor).
+// LEO) is moved onto the limit (e, or else a, adjusted) and counts as meeting it. It is also
+// Ipopt's constr_viol_tol in the polish: Ipopt meets its general constraints only through slacks,
+// to within that tolerance, and the projection then puts the point on the limit exactly, so Ipopt
+// need not iterate on to the 1e-10 that NLopt meets.
 inline constexpr double perigee_tolerance = 1e-7;
 // A constraint is active when its value lies within this fraction of its scale from its limit
 // (scale: q_max for q_max, the minimum perigee radius for the perigee, the range's width for a
@@ -89,7 +90,9 @@ struct Verification {
 };
 
 struct Summary {
-  Termination status = Termination::failure;  // the run that gave the orbit; infeasible when its objective is undefined
+  // How the run that gave the orbit ended; infeasible only when no usable orbit was found (the
+  // perigee limit unmet, or the objective undefined), so a usable Summary is never "infeasible".
+  Termination status = Termination::failure;
   bool usable = false;    // the orbit meets the perigee limit and its objective is defined: worth reporting
   bool feasible = false;  // usable, and the objective's peak is <= q_max
   std::string message;

@@ -68,6 +68,12 @@ struct Problem {
   ElementRange& range(Element el) { return orbit[static_cast<std::size_t>(el)]; }
 };
 
+// The smallest perigee radius a(1 - e) the constraints allow (m): every judgement of the perigee
+// limit compares radii in SI with this, so that all of them agree to the last bit.
+inline double perigee_radius_min_m(const Problem& problem) {
+  return problem.env.earth_radius_m + problem.constraints.perigee_altitude_min_m;
+}
+
 // An error in a problem file: which file, which line (0 when the file as a whole is at fault, e.g. a
 // missing top-level key or an unreadable file), which key (dotted, "orbit.e"), what is allowed.
 // what() reads "FILE:LINE: KEY = VALUE is not allowed: ALLOWED" ("FILE: ..." when the line is 0).

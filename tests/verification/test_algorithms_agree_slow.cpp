@@ -70,7 +70,8 @@ INSTANTIATE_TEST_SUITE_P(GlobalThenPolish, EachPipeline,
                            return name;
                          });
 
-// Stochastic algorithms are seeded: the same seed gives the same orbit, bit for bit.
+// Stochastic algorithms are seeded: the same seed gives the same orbit, bit for bit, and another
+// seed another search (the seed is not ignored), echoed in the Summary.
 TEST(AlgorithmsAgree, SameSeedSameOrbit) {
   for (const std::string pipeline : {"auto", "GN_CRS2_LM", "GN_ISRES"}) {
     qbal::OptimizeOptions options;
@@ -78,8 +79,37 @@ TEST(AlgorithmsAgree, SameSeedSameOrbit) {
     options.seed = 42;
     const qbal::Summary first = qbal::optimize(leo(), options);
     const qbal::Summary second = qbal::optimize(leo(), options);
+    EXPECT_EQ(first.seed, 42u) << pipeline;
     EXPECT_EQ(first.orbit_edge_units, second.orbit_edge_units) << pipeline;
     EXPECT_EQ(first.evaluations, second.evaluations) << pipeline;
+    options.seed = 43;
+    const qbal::Summary other = qbal::optimize(leo(), options);
+    EXPECT_EQ(other.seed, 43u) << pipeline;
+    ASSERT_FALSE(other.runs.empty() || first.runs.empty());
+    EXPECT_NE(other.runs.front().objective_C_kg, first.runs.front().objective_C_kg)
+        << pipeline << ": seeds 42 and 43 gave the same first run";
+  }
+}
+
+// On problems whose optimum is a zero charge, a local polish can end worse than the global point
+// it started from: the pipeline then keeps the global point. And a usable result never reads
+// "infeasible" (the solver's epigraph view) next to "feasible" (the re-check at the orbit).
+TEST(AlgorithmsAgree, GlobalThenPolishNeverLosesTheGlobalPoint) {
+  for (const std::string file : {"inclination_free.toml", "gso_paper.toml"}) {
+    const qbal::Problem problem = qbal::load_problem(std::filesystem::path(QBAL_SOURCE_DIR) / "problems" / file);
+    for (const std::string pipeline : {"GN_DIRECT_L+ipopt", "GN_DIRECT_L+LN_COBYLA"}) {
+      qbal::OptimizeOptions options;
+      options.pipeline = pipeline;
+      const qbal::Summary s = qbal::optimize(problem, options);
+      const std::string label = file + " " + pipeline;
+      ASSERT_TRUE(s.usable) << label << ": " << s.message;
+      ASSERT_TRUE(s.objective_value.q_C_kg && s.runs.front().objective_C_kg) << label;
+      EXPECT_EQ(s.runs.front().stage, "global") << label;
+      // The re-check may move the point onto the perigee limit: a relative change of 1e-7 at most.
+      EXPECT_LE(*s.objective_value.q_C_kg, *s.runs.front().objective_C_kg * (1.0 + 1e-6))
+          << label << ": the result is worse than the global search's own point; " << s.message;
+      EXPECT_NE(s.status, qbal::Termination::infeasible) << label << ": " << s.message;
+    }
   }
 }
 

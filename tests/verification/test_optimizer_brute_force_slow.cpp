@@ -154,8 +154,6 @@ struct BruteForce {
   // COBYLA on the epigraph of the pieces, tau = charge / q_ref, restarted with a shrinking
   // initial step (and q_ref reset to the charge reached) until it stops improving.
   double refine(std::vector<double> u) const {
-    // A start mapped back from a reported orbit can sit a rounding error outside the unit box.
-    for (double& v : u) v = std::clamp(v, 0.0, 1.0);
     double step = 0.5 * grid_step;
     const std::size_t n = u.size();
     const std::size_t m = pieces(u).size();
@@ -213,12 +211,12 @@ struct BruteForce {
     return best;
   }
 
-  // In the unit box of the free elements (an orbit on a face of the box may be off it by rounding).
+  // In the unit box of the free elements (exactly, for an orbit inside the box).
   std::vector<double> unit_point(const std::array<double, qbal::element_count>& x) const {
     std::vector<double> u;
     for (const qbal::Element el : free) {
       const qbal::ElementRange& r = problem.range(el);
-      u.push_back(std::clamp((x[static_cast<std::size_t>(el)] - r.lo) / (r.hi - r.lo), 0.0, 1.0));
+      u.push_back((x[static_cast<std::size_t>(el)] - r.lo) / (r.hi - r.lo));
     }
     return u;
   }
@@ -238,10 +236,18 @@ void expect_agreement(const qbal::Problem& problem, const std::string& label) {
   ASSERT_TRUE(summary.usable) << label << ": " << summary.message;
   ASSERT_TRUE(summary.objective_value.q_C_kg) << label;
   const double found = *summary.objective_value.q_C_kg;
+  // The reported orbit lies in the problem's box, faces included, and meets the perigee limit.
+  const std::array<double, qbal::element_count> elements{summary.orbit.a_m, summary.orbit.e, summary.orbit.i_rad,
+                                                         summary.orbit.h_rad, summary.orbit.g_rad};
+  for (std::size_t k = 0; k < qbal::element_count; ++k) {
+    const qbal::ElementRange& r = problem.orbit[k];
+    ASSERT_TRUE(r.lo <= elements[k] && elements[k] <= r.hi)
+        << label << fmt::format(": element {} = {:.17g} outside [{:.17g}, {:.17g}]", k, elements[k], r.lo, r.hi);
+  }
+  ASSERT_GE(summary.orbit.a_m * (1.0 - summary.orbit.e), qbal::perigee_radius_min_m(problem)) << label;
   const BruteForce brute_force(problem);
   const double global = brute_force.solve();
-  const double local = brute_force.refine(brute_force.unit_point(
-      {summary.orbit.a_m, summary.orbit.e, summary.orbit.i_rad, summary.orbit.h_rad, summary.orbit.g_rad}));
+  const double local = brute_force.refine(brute_force.unit_point(elements));
   const double reference = std::min(global, local);
   // A zero optimum has no relative error: both must come within zero_charge of the box's scale.
   const double zero = zero_charge * brute_force.scale;
