@@ -1,0 +1,90 @@
+// The optimizer's final re-check (optimizer.hpp): the reported orbit lies in the box and meets
+// the perigee limit exactly, and the constraint report judges it as the optimizer did. On the
+// LEO problem the optimum lies on the perigee limit (q_g ~ 1/e pushes e up until it binds).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <filesystem>
+#include <fmt/format.h>
+#include <string>
+
+#include "qbal/optimizer.hpp"
+#include "qbal/problem.hpp"
+
+namespace {
+
+qbal::Problem leo_with(const std::string& a_km, const std::string& e, const std::string& perigee_km) {
+  return qbal::parse_problem(fmt::format(R"(name = "LEO variant"
+[environment]
+srp_accel_m_s2 = 9.2e-5
+sun_longitude_deg = [0, 360]
+[orbit]
+a_km = {}
+e = {}
+i_deg = 45
+h_deg = [0, 360]
+g_deg = [0, 360]
+[objective]
+minimize = "peak_q"
+[constraints]
+q_max_C_kg = 0.03
+perigee_altitude_min_km = {}
+)",
+                                         a_km, e, perigee_km));
+}
+
+const qbal::ConstraintReport& report(const qbal::Summary& s, const std::string& name) {
+  const auto it = std::find_if(s.constraints.begin(), s.constraints.end(),
+                               [&](const qbal::ConstraintReport& c) { return c.name == name; });
+  if (it == s.constraints.end()) throw std::runtime_error("no constraint " + name);
+  return *it;
+}
+
+void expect_in_box_on_the_limit(const qbal::Problem& problem, const std::string& label) {
+  const qbal::Summary s = qbal::optimize(problem);
+  ASSERT_TRUE(s.usable) << label << ": " << s.message;
+  const double elements[] = {s.orbit.a_m, s.orbit.e, s.orbit.i_rad, s.orbit.h_rad, s.orbit.g_rad};
+  for (std::size_t k = 0; k < qbal::element_count; ++k)
+    EXPECT_TRUE(problem.orbit[k].lo <= elements[k] && elements[k] <= problem.orbit[k].hi)
+        << label << fmt::format(": element {} = {:.17g} outside [{:.17g}, {:.17g}]", k, elements[k],
+                                problem.orbit[k].lo, problem.orbit[k].hi);
+  EXPECT_GE(s.orbit.a_m * (1.0 - s.orbit.e), qbal::perigee_radius_min_m(problem)) << label;
+  const qbal::ConstraintReport& perigee = report(s, "perigee_altitude_min");
+  EXPECT_TRUE(perigee.satisfied) << label << ": " << *perigee.value << " km against " << perigee.limit << " km";
+  EXPECT_TRUE(perigee.active) << label;
+  EXPECT_NE(s.status, qbal::Termination::infeasible) << label;
+}
+
+// Altitudes typed with decimals do not round to "unsatisfied" on the limit (km differences of
+// rounded radii did, for 300.0001 km).
+TEST(OptimizerRecheck, APerigeeLimitWithDecimalsIsMetExactly) {
+  for (const char* km : {"300", "300.0001", "123.4567", "299.9999", "410.25"})
+    expect_in_box_on_the_limit(leo_with("[6878, 7378]", "[0.001, 0.1]", km), std::string("perigee ") + km + " km");
+}
+
+// The perigee limit cuts the e range close to its lower end at the largest a (e <= 0.09486 at
+// a = 7378 km): projecting onto the limit must not push e below its range nor a above its.
+TEST(OptimizerRecheck, TheProjectionOntoThePerigeeLimitStaysInTheBox) {
+  expect_in_box_on_the_limit(leo_with("[6878, 7378]", "[0.094, 0.2]", "300"), "e from 0.094");
+  expect_in_box_on_the_limit(leo_with("[7000, 7378]", "[0.09, 0.0949]", "300"), "e up to 0.0949");
+  expect_in_box_on_the_limit(leo_with("7378", "[0.001, 0.3]", "300"), "a fixed");
+  expect_in_box_on_the_limit(leo_with("[6700, 9000]", "0.05", "300"), "e fixed");
+}
+
+TEST(OptimizerRecheck, TheChargeLimitReportJudgesAPeakAgainstQMax) {
+  const qbal::ConstraintReport below = qbal::charge_limit_report(0.01, 0.03);
+  EXPECT_TRUE(below.satisfied);
+  EXPECT_FALSE(below.active);
+  const qbal::ConstraintReport on = qbal::charge_limit_report(0.03 * (1.0 - 1e-7), 0.03);
+  EXPECT_TRUE(on.satisfied);
+  EXPECT_TRUE(on.active);
+  const qbal::ConstraintReport above = qbal::charge_limit_report(0.031, 0.03);
+  EXPECT_FALSE(above.satisfied);
+  EXPECT_TRUE(above.active);
+  const qbal::ConstraintReport undefined = qbal::charge_limit_report(std::nullopt, 0.03);
+  EXPECT_FALSE(undefined.satisfied);
+  EXPECT_TRUE(undefined.active);
+  EXPECT_EQ(undefined.units, "C/kg");
+}
+
+}  // namespace
