@@ -241,8 +241,14 @@ void Formulation::evaluate_at(std::span<const double> u, bool with_jacobian) con
   if (!with_jacobian) values_by_law_set(u, cache_.values);
   else if (gradient_source() == GradientSource::central_differences) finite_difference_jacobian(u);
   else automatic_jacobian(u);
-  for (const double v : cache_.values)
-    if (!std::isfinite(v)) throw InternalError("a squared charge is not finite; please report this problem");
+  const auto finite = [](const std::vector<double>& xs) {
+    return std::all_of(xs.begin(), xs.end(), [](double x) { return std::isfinite(x); });
+  };
+  if (!finite(cache_.values)) throw InternalError("a squared charge is not finite; please report this problem");
+  // A NaN derivative would steer a gradient solver silently.
+  if (with_jacobian && !finite(cache_.jacobian))
+    throw InternalError(fmt::format("a derivative of a squared charge ({}) is not finite; please report this problem",
+                                    to_string(gradient_source())));
   cache_.u.assign(u.begin(), u.end());
   cache_.has_jacobian = with_jacobian;
   cache_.valid = true;

@@ -362,7 +362,12 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
     out.objective_value = objective_charge(out.peaks, problem.objective);
   }
   out.constraints = constraint_reports(problem, out.orbit, x, out.objective_value);
-  if (meets_perigee && !out.objective_value.q_C_kg) {
+  // The box centre stands in for an orbit when no run returned one: evaluated, never a result.
+  const bool solver_point = best || f.dimension() == 0;
+  if (!solver_point) {
+    out.status = Termination::failure;
+    out.message = head + "; the orbit shown is the box centre, for reference only";
+  } else if (meets_perigee && !out.objective_value.q_C_kg) {
     out.status = Termination::infeasible;
     out.message = fmt::format("{}; {} is {}", head, objective_name,
                               describe(out.objective_value.status, objective_element(out.peaks, problem.objective)));
