@@ -188,7 +188,7 @@ NativeStatus describe_ipopt_status(int status) {
     case Ipopt::Restoration_Failed:
       return {Termination::failure, "the restoration phase failed (the problem may be locally infeasible)"};
     case Ipopt::Error_In_Step_Computation: return {Termination::failure, "error in the step computation"};
-    case Ipopt::Maximum_CpuTime_Exceeded: return {Termination::time_limit, "stopped after the maximum CPU time"};
+    case Ipopt::Maximum_CpuTime_Exceeded: return {Termination::time_limit, "stopped after the maximum CPU time (so the point depends on the machine's speed: the same seed may not reproduce it)"};
     case Ipopt::Not_Enough_Degrees_Of_Freedom:
       return {Termination::invalid_problem, "not enough degrees of freedom (too many equality constraints)"};
     case Ipopt::Invalid_Problem_Definition: return {Termination::invalid_problem, "invalid problem definition"};

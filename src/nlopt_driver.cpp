@@ -267,7 +267,7 @@ NativeStatus describe_nlopt_result(int code) {
       return {Termination::converged, "the point moved by less than xtol_rel between iterations"};
     case nlopt::MAXEVAL_REACHED:
       return {Termination::evaluation_limit, "stopped after the maximum number of evaluations"};
-    case nlopt::MAXTIME_REACHED: return {Termination::time_limit, "stopped after the maximum run time"};
+    case nlopt::MAXTIME_REACHED: return {Termination::time_limit, "stopped after the maximum run time (so the point depends on the machine's speed and load: the same seed may not reproduce it)"};
     case nlopt::FAILURE: return {Termination::failure, "NLopt failed (generic failure)"};
     case nlopt::INVALID_ARGS:
       return {Termination::invalid_problem, "NLopt refused the arguments (bounds, constraints or settings)"};

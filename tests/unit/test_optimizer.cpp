@@ -13,24 +13,13 @@
 
 namespace {
 
-qbal::Problem leo_with(const std::string& a_km, const std::string& e, const std::string& perigee_km) {
-  return qbal::parse_problem(fmt::format(R"(name = "LEO variant"
-[environment]
-srp_accel_m_s2 = 9.2e-5
-sun_longitude_deg = [0, 360]
-[orbit]
-a_km = {}
-e = {}
-i_deg = 45
-h_deg = [0, 360]
-g_deg = [0, 360]
-[objective]
-minimize = "peak_q"
-[constraints]
-q_max_C_kg = 0.03
-perigee_altitude_min_km = {}
-)",
-                                         a_km, e, perigee_km));
+// The bundled LEO problem with another box in a and e (km and [lo, hi]) and perigee limit (km).
+qbal::Problem leo_with(qbal::ElementRange a_km, qbal::ElementRange e, double perigee_km) {
+  qbal::Problem p = qbal::load_problem(std::filesystem::path(QBAL_SOURCE_DIR) / "problems" / "leo_least_peak.toml");
+  p.range(qbal::Element::a) = {a_km.lo * 1e3, a_km.hi * 1e3};
+  p.range(qbal::Element::e) = e;
+  p.constraints.perigee_altitude_min_m = perigee_km * 1e3;
+  return p;
 }
 
 const qbal::ConstraintReport& report(const qbal::Summary& s, const std::string& name) {
@@ -58,17 +47,17 @@ void expect_in_box_on_the_limit(const qbal::Problem& problem, const std::string&
 // Altitudes typed with decimals do not round to "unsatisfied" on the limit (km differences of
 // rounded radii did, for 300.0001 km).
 TEST(OptimizerRecheck, APerigeeLimitWithDecimalsIsMetExactly) {
-  for (const char* km : {"300", "300.0001", "123.4567", "299.9999", "410.25"})
-    expect_in_box_on_the_limit(leo_with("[6878, 7378]", "[0.001, 0.1]", km), std::string("perigee ") + km + " km");
+  for (const double km : {300.0, 300.0001, 123.4567, 299.9999, 410.25})
+    expect_in_box_on_the_limit(leo_with({6878, 7378}, {0.001, 0.1}, km), fmt::format("perigee {} km", km));
 }
 
 // The perigee limit cuts the e range close to its lower end at the largest a (e <= 0.09486 at
 // a = 7378 km): projecting onto the limit must not push e below its range nor a above its.
 TEST(OptimizerRecheck, TheProjectionOntoThePerigeeLimitStaysInTheBox) {
-  expect_in_box_on_the_limit(leo_with("[6878, 7378]", "[0.094, 0.2]", "300"), "e from 0.094");
-  expect_in_box_on_the_limit(leo_with("[7000, 7378]", "[0.09, 0.0949]", "300"), "e up to 0.0949");
-  expect_in_box_on_the_limit(leo_with("7378", "[0.001, 0.3]", "300"), "a fixed");
-  expect_in_box_on_the_limit(leo_with("[6700, 9000]", "0.05", "300"), "e fixed");
+  expect_in_box_on_the_limit(leo_with({6878, 7378}, {0.094, 0.2}, 300), "e from 0.094");
+  expect_in_box_on_the_limit(leo_with({7000, 7378}, {0.09, 0.0949}, 300), "e up to 0.0949");
+  expect_in_box_on_the_limit(leo_with({7378, 7378}, {0.001, 0.3}, 300), "a fixed");
+  expect_in_box_on_the_limit(leo_with({6700, 9000}, {0.05, 0.05}, 300), "e fixed");
 }
 
 TEST(OptimizerRecheck, TheChargeLimitReportJudgesAPeakAgainstQMax) {
