@@ -5,5 +5,7 @@ foreach(file ${files})
   get_filename_component(name ${file} NAME_WE)
   add_executable(${name} ${file})
   target_link_libraries(${name} PRIVATE qbal benchmark::benchmark Threads::Threads fmt::fmt qbal_warnings)
+  # tests/support: the seeded orbit populations that the tests of the same code draw.
+  target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 endforeach()

@@ -16,6 +16,7 @@
 #include "qbal/balance.hpp"
 #include "qbal/batch_peak.hpp"
 #include "qbal/law_set.hpp"
+#include "support/random_orbits.hpp"
 
 namespace {
 
@@ -27,7 +28,7 @@ struct Case {
   qbal::SunWindow window;
 };
 
-// LEO to beyond GSO, e in [1e-3, 0.8], i in [1, 179] deg, perigee above ground; partial windows
+// The orbits of tests/support/random_orbits.hpp, each with a partial window
 // of 1..179 deg at a random start (the full-year benchmark ignores them).
 std::vector<Case> random_cases(std::uint64_t case_seed) {
   const qbal::Environment env;
@@ -35,9 +36,7 @@ std::vector<Case> random_cases(std::uint64_t case_seed) {
   std::uniform_real_distribution<double> unit(0.0, 1.0);
   std::vector<Case> out;
   while (out.size() < orbit_count) {
-    const qbal::Orbit o = qbal::orbit_from_km_deg(6700.0 + 38300.0 * unit(rng), 1e-3 + 0.799 * unit(rng),
-                                                  1.0 + 178.0 * unit(rng), 360.0 * unit(rng), 360.0 * unit(rng));
-    if (o.a_m * (1.0 - o.e) < env.earth_radius_m) continue;
+    const qbal::Orbit o = qbal::test_support::random_orbit(rng, env);
     const double lo = qbal::units::two_pi * unit(rng);
     out.push_back({o, {lo, lo + qbal::units::deg_to_rad(1.0 + 178.0 * unit(rng))}});
   }

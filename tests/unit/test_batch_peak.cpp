@@ -16,6 +16,7 @@
 #include "qbal/errors.hpp"
 #include "qbal/law_set.hpp"
 #include "qbal/vector_trig.hpp"
+#include "support/random_orbits.hpp"
 
 namespace {
 
@@ -62,19 +63,7 @@ TEST(SincosMany, RefusesOutputsOfAnotherSize) {
   EXPECT_THROW(qbal::sincos_many(x, s, c), qbal::InputError);
 }
 
-// Orbits from LEO to beyond GSO with the perigee above ground, every angle varying.
-std::vector<Orbit> random_orbits(std::size_t count, std::uint64_t seed) {
-  const qbal::Environment env;
-  std::mt19937_64 rng(seed);
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  std::vector<Orbit> out;
-  while (out.size() < count) {
-    const Orbit o = qbal::orbit_from_km_deg(6700.0 + 38300.0 * unit(rng), 1e-3 + 0.799 * unit(rng),
-                                            1.0 + 178.0 * unit(rng), 360.0 * unit(rng), 360.0 * unit(rng));
-    if (o.a_m * (1.0 - o.e) >= env.earth_radius_m) out.push_back(o);
-  }
-  return out;
-}
+using qbal::test_support::random_orbits;
 
 qbal::OrbitAngles<double> nudged(qbal::OrbitAngles<double> t, int which, double ulps) {
   double* value[] = {&t.sin_i, &t.cos_i, &t.sin_h, &t.cos_h, &t.sin_g, &t.cos_g};

@@ -18,6 +18,7 @@
 #include "qbal/law_set.hpp"
 #include "qbal/paper_laws.hpp"
 #include "qbal/quadrature_laws.hpp"
+#include "support/random_orbits.hpp"
 
 namespace {
 
@@ -39,15 +40,7 @@ Environment paper_env(double srp_accel_m_s2 = 9.2e-5) {
 // shared/physics.md's worked point.
 const Orbit worked_point{7100e3, 0.05, deg_to_rad(45.0), 0.7, 1.1};
 
-// Random orbits over LEO..beyond GSO, e in [1e-3, 0.8], i in [1, 179] deg, perigee above ground.
-Orbit random_orbit(std::mt19937_64& rng, const Environment& env) {
-  std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (;;) {
-    const Orbit o = qbal::orbit_from_km_deg(6700.0 + 38300.0 * unit(rng), 1e-3 + 0.799 * unit(rng),
-                                            1.0 + 178.0 * unit(rng), 360.0 * unit(rng), 360.0 * unit(rng));
-    if (o.a_m * (1.0 - o.e) >= env.earth_radius_m) return o;
-  }
-}
+using qbal::test_support::random_orbit;
 
 struct PaperTerms {
   double eta, s, c, s1, c1, sqrt_a_mu, c_e, big_e;
