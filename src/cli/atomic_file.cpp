@@ -7,6 +7,8 @@
 #include <system_error>
 #include <unistd.h>
 
+#include "interrupt_cleanup.hpp"
+
 namespace qbal::cli {
 
 namespace fs = std::filesystem;
@@ -17,6 +19,7 @@ void write_file_atomically(const fs::path& path, const std::function<void(std::o
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(fmt::format("cannot create directory {}: {}", dir.string(), ec.message()));
   const fs::path tmp = dir / fmt::format(".{}.tmp-{}-{}", path.filename().string(), ::getpid(), std::random_device{}());
+  const RemoveOnInterrupt interrupted(tmp);
   try {
     {
       std::ofstream out(tmp, std::ios::binary | std::ios::trunc);

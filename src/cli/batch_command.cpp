@@ -18,6 +18,7 @@
 
 #include "atomic_file.hpp"
 #include "commands.hpp"
+#include "interrupt_cleanup.hpp"
 #include "gnuplot.hpp"
 #include "output.hpp"
 #include "progress.hpp"
@@ -334,6 +335,7 @@ std::string plots_svg(const BatchSummary& s, double default_q_max, BatchMode mod
 
   const fs::path svg = fs::temp_directory_path() /
                        fmt::format("qbal-batch-{}-{}.svg", ::getpid(), std::random_device{}());
+  const RemoveOnInterrupt interrupted(svg);
   const std::string placeholder = "{output}";
   script.replace(script.find(placeholder), placeholder.size(), svg.string());
   std::string text;

@@ -9,6 +9,8 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include "interrupt_cleanup.hpp"
+
 namespace qbal::cli {
 
 namespace fs = std::filesystem;
@@ -20,6 +22,7 @@ void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs
   const std::string stem = fmt::format("qbal-gnuplot-{}-{}", ::getpid(), reinterpret_cast<std::uintptr_t>(&script));
   const fs::path script_path = dir / (stem + ".gp");
   const fs::path log_path = dir / (stem + ".log");
+  const RemoveOnInterrupt interrupted_script(script_path), interrupted_log(log_path);
   {
     std::ofstream out(script_path);
     out << script;

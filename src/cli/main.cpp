@@ -6,10 +6,12 @@
 #include <string_view>
 
 #include "commands.hpp"
+#include "interrupt_cleanup.hpp"
 #include "output.hpp"
 #include "qbal/errors.hpp"
 
 int main(int argc, char** argv) {
+  qbal::cli::install_interrupt_cleanup();
   CLI::App app{
       "qbal " QBAL_VERSION " - charge per unit mass (C/kg) that lets the Lorentz force cancel the drift that\n"
       "solar radiation pressure causes in the node h and the argument of perigee g.\n"

@@ -12,6 +12,7 @@
 
 #include "atomic_file.hpp"
 #include "gnuplot.hpp"
+#include "interrupt_cleanup.hpp"
 #include "output.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/number_text.hpp"
@@ -135,6 +136,7 @@ fs::path make_scratch_directory() {
 StagedOutputs::StagedOutputs(fs::path directory, std::string flag) : directory_(std::move(directory)) {
   check_output_directory(directory_, flag);
   scratch_ = make_scratch_directory();
+  interrupt_guards_.push_back(std::make_unique<RemoveOnInterrupt>(scratch_));
 }
 
 StagedOutputs::~StagedOutputs() {
@@ -144,6 +146,7 @@ StagedOutputs::~StagedOutputs() {
 
 fs::path StagedOutputs::scratch_file(const std::string& name, std::string_view bytes) {
   const fs::path path = scratch_ / name;
+  interrupt_guards_.push_back(std::make_unique<RemoveOnInterrupt>(path));
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
   out.flush();
@@ -161,6 +164,7 @@ void StagedOutputs::add(const std::string& name, std::vector<std::string> parts)
 
 fs::path StagedOutputs::picture(const std::string& name) {
   pending_pictures_.push_back(name);
+  interrupt_guards_.push_back(std::make_unique<RemoveOnInterrupt>(scratch_ / name));
   return scratch_ / name;
 }
 

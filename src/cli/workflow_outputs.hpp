@@ -6,11 +6,13 @@
 #include <array>
 #include <filesystem>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <string_view>
 #include <vector>
 
+#include "interrupt_cleanup.hpp"
 #include "qbal/problem.hpp"
 
 namespace qbal::cli {
@@ -71,6 +73,8 @@ class StagedOutputs {
   std::map<std::string, std::vector<std::string>> texts_;
   std::vector<std::string> pending_pictures_;
   std::vector<std::string> pictures_;
+  // The scratch directory and its files, until the destructor has removed them.
+  std::vector<std::unique_ptr<RemoveOnInterrupt>> interrupt_guards_;
 };
 
 // A gnuplot string literal (double-quoted, escaped; newlines become line breaks).

@@ -132,6 +132,27 @@ TEST_F(MapCli, FailingGnuplotLeavesNoFile) {
   EXPECT_TRUE(files_in(out).empty());
 }
 
+// Interrupted (SIGINT, as Ctrl-C sends it) while computing: the scratch directory for the pictures
+// is gone from TMPDIR, and the output directory holds what it held before, untouched. The quadrature
+// law set makes the map take seconds, so the signal at 0.5 s lands mid-run.
+TEST_F(MapCli, AnInterruptedRunLeavesNothingBehind) {
+  std::string slow = problem_toml;
+  const std::string paper = "model = \"paper\"";
+  ASSERT_NE(slow.find(paper), std::string::npos);
+  write(dir_ / "slow.toml", slow.replace(slow.find(paper), paper.size(), "model = \"quadrature\""));
+  const fs::path tmp = dir_ / "tmp", out = dir_ / "out";
+  fs::create_directories(tmp);
+  fs::create_directories(out);
+  write(out / "earlier.csv", "an earlier result\n");
+  const CliRun run_ = run({"timeout", "-s", "INT", "0.5", QBAL_CLI, "map", (dir_ / "slow.toml").string(), "--x", "e",
+                           "--y", "g_deg", "--nx", "300", "--ny", "300", "--out", out.string()},
+                          {{"TMPDIR", tmp.string()}});
+  ASSERT_EQ(run_.exit_code, 124) << "the map ended before the interrupt; " << run_.err;
+  EXPECT_TRUE(files_in(tmp).empty()) << files_in(tmp).front();
+  ASSERT_EQ(files_in(out).size(), 1u) << files_in(out).back();
+  EXPECT_EQ(slurp(out / "earlier.csv"), "an earlier result\n");
+}
+
 TEST_F(MapCli, BadInputIsRefusedWithExitTwoAndNoFile) {
   write(dir_ / "a_file", "not a directory");
   const std::string p = problem().string();
