@@ -1,16 +1,18 @@
 // Evaluations per second of the secular peak: secular_rates + peak_charges (max |q_h| and |q_g|
 // over a window of sun longitude) on random precomputed orbits, every element varying from one
 // evaluation to the next so that no trigonometry is shared, one orbit at a time (secular_peak/*)
-// and through the batch path (batch_secular_peak/*, batch_peak.hpp). Target: >= 5e7
-// evaluations/s on 2 cores (items_per_second of the threads:2 rows, which sum both threads over
-// wall-clock time).
+// and through the batch path (batch_secular_peak/*, batch_peak.hpp), on one core and on all of
+// them. Target: >= 5e7 evaluations/s on 2 cores (items_per_second of the threads:2 rows on a
+// 2-core machine; each row sums all its threads over wall-clock time).
 //
 //   build/<dir>/bench/bench_peak --benchmark_repetitions=3 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <random>
+#include <thread>
 #include <vector>
 
 #include "qbal/balance.hpp"
@@ -104,14 +106,17 @@ void BM_BatchSecularPeak(benchmark::State& state) {
 
 }  // namespace
 
-BENCHMARK(BM_FourSincos)->Name("floor/four_sincos")->Threads(1)->Threads(2)->UseRealTime();
-BENCHMARK(BM_SecularPeak<true>)->Name("secular_peak/full_year")->Threads(1)->Threads(2)->UseRealTime();
-BENCHMARK(BM_SecularPeak<false>)->Name("secular_peak/partial_window")->Threads(1)->Threads(2)->UseRealTime();
-BENCHMARK(BM_BatchSecularPeak<true>)->Name("batch_secular_peak/full_year")->Threads(1)->Threads(2)->UseRealTime();
+// One core, then all of them (the threads:N row with N = this machine's hardware threads).
+const int all_cores = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+
+BENCHMARK(BM_FourSincos)->Name("floor/four_sincos")->Threads(1)->Threads(all_cores)->UseRealTime();
+BENCHMARK(BM_SecularPeak<true>)->Name("secular_peak/full_year")->Threads(1)->Threads(all_cores)->UseRealTime();
+BENCHMARK(BM_SecularPeak<false>)->Name("secular_peak/partial_window")->Threads(1)->Threads(all_cores)->UseRealTime();
+BENCHMARK(BM_BatchSecularPeak<true>)->Name("batch_secular_peak/full_year")->Threads(1)->Threads(all_cores)->UseRealTime();
 BENCHMARK(BM_BatchSecularPeak<false>)
     ->Name("batch_secular_peak/partial_window")
     ->Threads(1)
-    ->Threads(2)
+    ->Threads(all_cores)
     ->UseRealTime();
 
 BENCHMARK_MAIN();
