@@ -299,6 +299,10 @@ Verification verify(const EvaluationRequest& request, const Charge& objective, O
 
 }  // namespace
 
+Termination usable_summary_status(Termination run_termination) {
+  return run_termination == Termination::infeasible ? Termination::failure : run_termination;
+}
+
 ConstraintReport charge_limit_report(const std::optional<double>& peak_C_kg, double q_max_C_kg) {
   if (!peak_C_kg) return {"q_max", "C/kg", std::nullopt, q_max_C_kg, true, false};
   return bound_report("q_max", "C/kg", *peak_C_kg, q_max_C_kg, q_max_C_kg, false);
@@ -373,11 +377,8 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
                               describe(out.objective_value.status, objective_element(out.peaks, problem.objective)));
   } else if (meets_perigee) {
     out.usable = true;
-    // The solver judged its own epigraph form, where an unmet s <= peak bound reads as
-    // infeasible; the orbit itself meets every constraint that the re-check judges, so the run
-    // merely failed to converge there.
-    if (out.status == Termination::infeasible) {
-      out.status = Termination::failure;
+    if (out.status != usable_summary_status(out.status)) {
+      out.status = usable_summary_status(out.status);
       head += " (its epigraph variable unmet; the re-check at the orbit finds it usable)";
     }
     const double q = *out.objective_value.q_C_kg;

@@ -67,6 +67,12 @@ struct ConstraintReport {
   bool satisfied = false;      // on the allowed side of the limit
 };
 
+// Summary::status of a usable result from the termination of the run that found it. A solver
+// judges its own epigraph form, where an unmet bound s >= (charge / q_ref)^2 reads as infeasible;
+// when the re-check at the orbit finds every constraint met, the run merely did not converge
+// there: failure. Every other termination stands.
+Termination usable_summary_status(Termination run_termination);
+
 // The q_max entry of Summary::constraints for an objective peak (empty where undefined: then
 // active and not satisfied); limits studies call it to judge one optimum at many q_max.
 ConstraintReport charge_limit_report(const std::optional<double>& peak_C_kg, double q_max_C_kg);

@@ -1,15 +1,21 @@
 #include "gnuplot.hpp"
 
+#include <cerrno>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
+#include <fcntl.h>
 #include <fmt/format.h>
 #include <fstream>
+#include <spawn.h>
 #include <sstream>
 #include <stdexcept>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include "interrupt_cleanup.hpp"
+
+extern char** environ;
 
 namespace qbal::cli {
 
@@ -28,14 +34,31 @@ void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs
     out << script;
     if (!out) throw std::runtime_error(fmt::format("cannot write gnuplot script {}", script_path.string()));
   }
-  const std::string command = fmt::format("gnuplot '{}' >'{}' 2>&1", script_path.string(), log_path.string());
-  const int status = std::system(command.c_str());
+  // posix_spawn, not std::system: system() ignores SIGINT in qbal while gnuplot runs, so a Ctrl-C
+  // sent to qbal alone would be lost, and qbal could not pass a signal on to gnuplot.
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  std::string program = "gnuplot", script_argument = script_path.string();
+  char* argv[] = {program.data(), script_argument.data(), nullptr};
+  pid_t pid = 0;
+  const int spawn_error = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  int status = 0;
+  if (spawn_error == 0) {
+    const InterruptForwarding forwarding(pid);
+    while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+    }
+  }
   std::ostringstream log;
   log << std::ifstream(log_path).rdbuf();
   std::error_code ec;
   fs::remove(script_path, ec);
   fs::remove(log_path, ec);
-  if (status != 0 || !WIFEXITED(status) || WEXITSTATUS(status) != 0)
+  if (spawn_error != 0)
+    throw std::runtime_error(fmt::format("cannot run gnuplot (is gnuplot-nox installed?): {}", std::strerror(spawn_error)));
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw std::runtime_error(fmt::format("gnuplot failed (is gnuplot-nox installed?): {}", log.str()));
   for (const auto& p : outputs)
     if (!fs::exists(p) || fs::file_size(p) == 0)

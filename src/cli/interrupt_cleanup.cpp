@@ -5,6 +5,7 @@
 #include <climits>
 #include <csignal>
 #include <cstring>
+#include <sys/wait.h>
 #include <unistd.h>
 
 namespace qbal::cli {
@@ -20,22 +21,41 @@ struct Slot {
 
 constexpr std::size_t slot_count = 256;
 std::array<Slot, slot_count> slots;
+std::atomic<pid_t> child{0};
 
 extern "C" void remove_registered_and_reraise(int signal_number) {
-  // Files first, so that the directories holding them are empty when rmdir comes.
+  // The child first, so that it writes nothing more into what is removed next.
+  if (const pid_t pid = child.load(); pid > 0) {
+    ::kill(pid, signal_number);
+    ::waitpid(pid, nullptr, 0);
+  }
+  // Files, then the directories holding them, empty by then.
   for (Slot& s : slots)
     if (s.state.load() == ready) ::unlink(s.path);
   for (Slot& s : slots)
     if (s.state.load() == ready) ::rmdir(s.path);
-  std::signal(signal_number, SIG_DFL);
-  std::raise(signal_number);
+  struct sigaction default_action {};
+  default_action.sa_handler = SIG_DFL;
+  ::sigaction(signal_number, &default_action, nullptr);
+  ::raise(signal_number);
 }
 
 }  // namespace
 
 void install_interrupt_cleanup() {
-  static_assert(std::atomic<int>::is_always_lock_free, "the handler needs lock-free slot states");
-  for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) std::signal(signal_number, remove_registered_and_reraise);
+  static_assert(std::atomic<int>::is_always_lock_free && std::atomic<pid_t>::is_always_lock_free,
+                "the handler needs lock-free state");
+  for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) {
+    struct sigaction current {};
+    ::sigaction(signal_number, nullptr, &current);
+    // An ignored signal stays ignored: under nohup, or started in the background by a script, qbal
+    // must go on as before rather than die of a SIGHUP or SIGINT it was meant not to see.
+    if (current.sa_handler == SIG_IGN) continue;
+    struct sigaction cleanup {};
+    cleanup.sa_handler = remove_registered_and_reraise;
+    sigemptyset(&cleanup.sa_mask);
+    ::sigaction(signal_number, &cleanup, nullptr);
+  }
 }
 
 RemoveOnInterrupt::RemoveOnInterrupt(const std::filesystem::path& path) {
@@ -54,5 +74,8 @@ RemoveOnInterrupt::RemoveOnInterrupt(const std::filesystem::path& path) {
 RemoveOnInterrupt::~RemoveOnInterrupt() {
   if (slot_ >= 0) slots[static_cast<std::size_t>(slot_)].state.store(free_slot);
 }
+
+InterruptForwarding::InterruptForwarding(pid_t pid) { child.store(pid); }
+InterruptForwarding::~InterruptForwarding() { child.store(0); }
 
 }  // namespace qbal::cli

@@ -10,10 +10,12 @@
 // registered (a warning is not worth a failed run).
 #include <cstddef>
 #include <filesystem>
+#include <sys/types.h>
 
 namespace qbal::cli {
 
-// Installs the handler; main calls it once.
+// Installs the handler for the signals that are not ignored (an ignored one, as under nohup,
+// stays ignored); main calls it once.
 void install_interrupt_cleanup();
 
 // Registers `path` (a file, or a directory whose files are registered too) for its lifetime.
@@ -26,6 +28,16 @@ class RemoveOnInterrupt {
 
  private:
   std::ptrdiff_t slot_ = -1;  // -1: not registered
+};
+
+// While it lives, the handler first passes the signal on to child process `pid` (gnuplot) and
+// waits for it, so that the child writes nothing into what the handler then removes.
+class InterruptForwarding {
+ public:
+  explicit InterruptForwarding(pid_t pid);
+  ~InterruptForwarding();
+  InterruptForwarding(const InterruptForwarding&) = delete;
+  InterruptForwarding& operator=(const InterruptForwarding&) = delete;
 };
 
 }  // namespace qbal::cli

@@ -4,6 +4,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <csignal>
+#include <string_view>
 #include <nlohmann/json.hpp>
 
 #include "cli/workflow_cli.hpp"
@@ -132,9 +134,9 @@ TEST_F(MapCli, FailingGnuplotLeavesNoFile) {
   EXPECT_TRUE(files_in(out).empty());
 }
 
-// Interrupted (SIGINT, as Ctrl-C sends it) while computing: the scratch directory for the pictures
-// is gone from TMPDIR, and the output directory holds what it held before, untouched. The quadrature
-// law set makes the map take seconds, so the signal at 0.5 s lands mid-run.
+// Interrupted (SIGINT, as Ctrl-C sends it) mid-run: the scratch directory for the pictures is gone
+// from TMPDIR, and the output directory holds what it held before, untouched. The signal is sent
+// once the scratch directory exists, while a one-thread quadrature map still has seconds to go.
 TEST_F(MapCli, AnInterruptedRunLeavesNothingBehind) {
   std::string slow = problem_toml;
   const std::string paper = "model = \"paper\"";
@@ -144,10 +146,46 @@ TEST_F(MapCli, AnInterruptedRunLeavesNothingBehind) {
   fs::create_directories(tmp);
   fs::create_directories(out);
   write(out / "earlier.csv", "an earlier result\n");
-  const CliRun run_ = run({"timeout", "-s", "INT", "0.5", QBAL_CLI, "map", (dir_ / "slow.toml").string(), "--x", "e",
-                           "--y", "g_deg", "--nx", "300", "--ny", "300", "--out", out.string()},
-                          {{"TMPDIR", tmp.string()}});
-  ASSERT_EQ(run_.exit_code, 124) << "the map ended before the interrupt; " << run_.err;
+
+  std::vector<std::string> args{QBAL_CLI, "map", (dir_ / "slow.toml").string(), "--x", "e", "--y", "g_deg", "--nx",
+                                "400", "--ny", "400", "--threads", "1", "--out", out.string()};
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  std::vector<std::string> env{"TMPDIR=" + tmp.string()};
+  for (char** e = environ; *e != nullptr; ++e)
+    if (std::string_view(*e).rfind("TMPDIR=", 0) != 0) env.emplace_back(*e);
+  std::vector<char*> envp;
+  for (std::string& e : env) envp.push_back(e.data());
+  envp.push_back(nullptr);
+  // SIGINT at its default in the child whatever this test inherited (an ignored SIGINT would stay
+  // ignored in qbal, by design).
+  posix_spawnattr_t attributes;
+  posix_spawnattr_init(&attributes);
+  sigset_t defaults;
+  sigemptyset(&defaults);
+  sigaddset(&defaults, SIGINT);
+  posix_spawnattr_setsigdefault(&attributes, &defaults);
+  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  ASSERT_EQ(posix_spawn(&pid, QBAL_CLI, &actions, &attributes, argv.data(), envp.data()), 0);
+  posix_spawn_file_actions_destroy(&actions);
+  posix_spawnattr_destroy(&attributes);
+
+  bool staged = false;
+  for (int k = 0; k < 3000 && !staged; ++k) {
+    staged = !files_in(tmp).empty();
+    if (!staged) ::usleep(10000);
+  }
+  ::kill(pid, SIGINT);
+  int status = 0;
+  ::waitpid(pid, &status, 0);
+  ASSERT_TRUE(staged) << "no scratch directory appeared in TMPDIR within 30 s";
+  ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT)
+      << "qbal was not ended by the interrupt (it finished first, or handled it otherwise): status " << status;
   EXPECT_TRUE(files_in(tmp).empty()) << files_in(tmp).front();
   ASSERT_EQ(files_in(out).size(), 1u) << files_in(out).back();
   EXPECT_EQ(slurp(out / "earlier.csv"), "an earlier result\n");

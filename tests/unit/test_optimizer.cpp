@@ -55,9 +55,23 @@ TEST(OptimizerRecheck, APerigeeLimitWithDecimalsIsMetExactly) {
 // a = 7378 km): projecting onto the limit must not push e below its range nor a above its.
 TEST(OptimizerRecheck, TheProjectionOntoThePerigeeLimitStaysInTheBox) {
   expect_in_box_on_the_limit(leo_with({6878, 7378}, {0.094, 0.2}, 300), "e from 0.094");
+  // e's range starts exactly where the limit cuts it at a = 7378 km: projecting through e alone
+  // would step below e_lo by rounding (the projection before daad7d3 returned e_lo - 1.6e-14).
+  const double e_at_limit = 1.0 - (qbal::Environment{}.earth_radius_m + 300e3) / 7378e3;
+  expect_in_box_on_the_limit(leo_with({6878, 7378}, {e_at_limit, 0.2}, 300), "e from the limit");
   expect_in_box_on_the_limit(leo_with({7000, 7378}, {0.09, 0.0949}, 300), "e up to 0.0949");
   expect_in_box_on_the_limit(leo_with({7378, 7378}, {0.001, 0.3}, 300), "a fixed");
   expect_in_box_on_the_limit(leo_with({6700, 9000}, {0.05, 0.05}, 300), "e fixed");
+}
+
+// A usable result never reads "infeasible" next to "feasible": the solver's epigraph view of
+// infeasibility becomes "did not converge"; every other ending stands.
+TEST(OptimizerRecheck, AUsableResultIsNeverReportedInfeasible) {
+  using qbal::Termination;
+  EXPECT_EQ(qbal::usable_summary_status(Termination::infeasible), Termination::failure);
+  for (const Termination t : {Termination::converged, Termination::roundoff_limited, Termination::evaluation_limit,
+                              Termination::time_limit, Termination::failure})
+    EXPECT_EQ(qbal::usable_summary_status(t), t) << to_string(t);
 }
 
 TEST(OptimizerRecheck, TheChargeLimitReportJudgesAPeakAgainstQMax) {
