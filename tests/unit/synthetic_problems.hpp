@@ -199,19 +199,28 @@ class SphereProblem : public SmoothProblem {
   double upper_;
 };
 
-// Forwards to another problem and counts the calls.
-class CountingProblem : public SmoothProblem {
+// Another problem's box and constraints, for wrappers that watch or sabotage its evaluations.
+class ForwardingProblem : public SmoothProblem {
  public:
-  explicit CountingProblem(const SmoothProblem& inner) : inner_(inner) {}
-
-  mutable std::size_t objective_calls = 0;
-  mutable std::size_t inequality_calls = 0;
-
+  explicit ForwardingProblem(const SmoothProblem& inner) : inner_(inner) {}
   std::size_t dimension() const override { return inner_.dimension(); }
   std::vector<double> lower_bounds() const override { return inner_.lower_bounds(); }
   std::vector<double> upper_bounds() const override { return inner_.upper_bounds(); }
   std::size_t inequality_count() const override { return inner_.inequality_count(); }
   std::string inequality_name(std::size_t j) const override { return inner_.inequality_name(j); }
+
+ protected:
+  const SmoothProblem& inner_;
+};
+
+// Forwards to another problem and counts the calls.
+class CountingProblem : public ForwardingProblem {
+ public:
+  explicit CountingProblem(const SmoothProblem& inner) : ForwardingProblem(inner) {}
+
+  mutable std::size_t objective_calls = 0;
+  mutable std::size_t inequality_calls = 0;
+
   double objective(std::span<const double> x, std::span<double> grad) const override {
     ++objective_calls;
     return inner_.objective(x, grad);
@@ -220,9 +229,6 @@ class CountingProblem : public SmoothProblem {
     ++inequality_calls;
     return inner_.inequality(j, x, grad);
   }
-
- private:
-  const SmoothProblem& inner_;
 };
 
 // Deliberately not a std::exception: a driver that translated or sliced it would be caught out.
@@ -232,7 +238,7 @@ struct SabotageError {
 
 // Forwards to another problem until the targeted kind of call has been made `calls_before_throw`
 // times, then throws SabotageError{tag} from the next one; counts any call made after the throw.
-class SabotagedProblem : public SmoothProblem {
+class SabotagedProblem : public ForwardingProblem {
  public:
   enum class Target {
     objective,            // any objective call
@@ -242,16 +248,11 @@ class SabotagedProblem : public SmoothProblem {
   };
 
   SabotagedProblem(const SmoothProblem& inner, Target target, std::size_t calls_before_throw, int tag)
-      : inner_(inner), target_(target), remaining_(calls_before_throw), tag_(tag) {}
+      : ForwardingProblem(inner), target_(target), remaining_(calls_before_throw), tag_(tag) {}
 
   mutable bool thrown = false;
   mutable std::size_t calls_after_throw = 0;
 
-  std::size_t dimension() const override { return inner_.dimension(); }
-  std::vector<double> lower_bounds() const override { return inner_.lower_bounds(); }
-  std::vector<double> upper_bounds() const override { return inner_.upper_bounds(); }
-  std::size_t inequality_count() const override { return inner_.inequality_count(); }
-  std::string inequality_name(std::size_t j) const override { return inner_.inequality_name(j); }
   double objective(std::span<const double> x, std::span<double> grad) const override {
     check(target_ == Target::objective || (target_ == Target::objective_gradient && !grad.empty()));
     return inner_.objective(x, grad);
@@ -275,7 +276,6 @@ class SabotagedProblem : public SmoothProblem {
     --remaining_;
   }
 
-  const SmoothProblem& inner_;
   Target target_;
   mutable std::size_t remaining_;
   int tag_;

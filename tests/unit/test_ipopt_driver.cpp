@@ -13,12 +13,15 @@
 #include <vector>
 
 #include "qbal/errors.hpp"
+#include "unit/driver_checks.hpp"
 #include "unit/synthetic_problems.hpp"
 
 namespace qbal {
 namespace {
 
 using test::ContradictoryProblem;
+using test::expect_every_code_in_own_words;
+using test::expect_input_error;
 using test::CountingProblem;
 using test::DiskProblem;
 using test::EpigraphProblem;
@@ -186,17 +189,6 @@ TEST(IpoptDriver, IgnoresAnIpoptOptFileInTheWorkingDirectory) {
 
 // --- refusals -----------------------------------------------------------------------------------
 
-template <class Run>
-void expect_input_error(Run&& run, const std::string& field, const std::vector<std::string>& mentions) {
-  try {
-    run();
-    ADD_FAILURE() << "no InputError for " << field;
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.field(), field) << e.what();
-    for (const std::string& m : mentions) EXPECT_NE(std::string(e.what()).find(m), std::string::npos) << e.what();
-  }
-}
-
 TEST(IpoptDriverRefuses, AStartOutsideTheBox) {
   expect_input_error([] { run_ipopt(disk, std::vector<double>{-1.7, 0.0}); }, "x0[0]", {"-1.7", "[-1.6, 1.2]"});
   expect_input_error([] { run_ipopt(disk, std::vector<double>{0.0, 0.0, 0.0}); }, "x0", {"3 values"});
@@ -227,11 +219,7 @@ TEST(IpoptDriverRefuses, InvalidSettings) {
 // --- translations -------------------------------------------------------------------------------
 
 TEST(IpoptDriver, TranslatesEveryApplicationReturnStatus) {
-  struct Expected {
-    Ipopt::ApplicationReturnStatus status;
-    Termination termination;
-  };
-  const Expected all[] = {
+  const std::pair<int, Termination> all[] = {
       {Ipopt::Solve_Succeeded, Termination::converged},
       {Ipopt::Solved_To_Acceptable_Level, Termination::converged},
       {Ipopt::Infeasible_Problem_Detected, Termination::infeasible},
@@ -252,18 +240,7 @@ TEST(IpoptDriver, TranslatesEveryApplicationReturnStatus) {
       {Ipopt::Insufficient_Memory, Termination::failure},
       {Ipopt::Internal_Error, Termination::failure},
   };
-  std::set<std::string> messages;
-  for (const Expected& e : all) {
-    const NativeStatus status = describe_ipopt_status(e.status);
-    EXPECT_EQ(status.termination, e.termination) << e.status;
-    EXPECT_FALSE(status.message.empty()) << e.status;
-    messages.insert(status.message);
-  }
-  EXPECT_EQ(messages.size(), std::size(all)) << "two statuses share a message";
-
-  const NativeStatus unknown = describe_ipopt_status(999);
-  EXPECT_EQ(unknown.termination, Termination::failure);
-  EXPECT_NE(unknown.message.find("999"), std::string::npos);
+  expect_every_code_in_own_words(all, describe_ipopt_status, 999);
 }
 
 }  // namespace

@@ -13,12 +13,15 @@
 #include <vector>
 
 #include "qbal/errors.hpp"
+#include "unit/driver_checks.hpp"
 #include "unit/synthetic_problems.hpp"
 
 namespace qbal {
 namespace {
 
 using test::ContradictoryProblem;
+using test::expect_every_code_in_own_words;
+using test::expect_input_error;
 using test::CountingProblem;
 using test::DiskProblem;
 using test::EpigraphProblem;
@@ -318,17 +321,6 @@ TEST(NloptDriver, AgsAcceptsFiveVariables) {
 
 // --- refusals -----------------------------------------------------------------------------------
 
-template <class Run>
-void expect_input_error(Run&& run, const std::string& field, const std::vector<std::string>& mentions) {
-  try {
-    run();
-    ADD_FAILURE() << "no InputError for " << field;
-  } catch (const InputError& e) {
-    EXPECT_EQ(e.field(), field) << e.what();
-    for (const std::string& m : mentions) EXPECT_NE(std::string(e.what()).find(m), std::string::npos) << e.what();
-  }
-}
-
 DriverResult run_on(const SmoothProblem& problem, std::vector<double> x0, const std::string& algorithm,
                     const std::string& local = "") {
   NloptSettings settings;
@@ -458,11 +450,7 @@ TEST(NloptDriver, AcceptsTheDocumentedAlgorithmNames) {
 }
 
 TEST(NloptDriver, TranslatesEveryNloptResult) {
-  struct Expected {
-    nlopt::result code;
-    Termination termination;
-  };
-  const Expected all[] = {
+  const std::pair<int, Termination> all[] = {
       {nlopt::SUCCESS, Termination::converged},
       {nlopt::STOPVAL_REACHED, Termination::converged},
       {nlopt::FTOL_REACHED, Termination::converged},
@@ -475,18 +463,7 @@ TEST(NloptDriver, TranslatesEveryNloptResult) {
       {nlopt::ROUNDOFF_LIMITED, Termination::roundoff_limited},
       {nlopt::FORCED_STOP, Termination::callback_error},
   };
-  std::set<std::string> messages;
-  for (const Expected& e : all) {
-    const NativeStatus status = describe_nlopt_result(e.code);
-    EXPECT_EQ(status.termination, e.termination) << e.code;
-    EXPECT_FALSE(status.message.empty()) << e.code;
-    messages.insert(status.message);
-  }
-  EXPECT_EQ(messages.size(), std::size(all)) << "two codes share a message";
-
-  const NativeStatus unknown = describe_nlopt_result(42);
-  EXPECT_EQ(unknown.termination, Termination::failure);
-  EXPECT_NE(unknown.message.find("42"), std::string::npos);
+  expect_every_code_in_own_words(all, describe_nlopt_result, 42);
 }
 
 }  // namespace

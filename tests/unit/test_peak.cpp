@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <string>
@@ -35,7 +36,8 @@ double sampled_peak(const SunLinear<double>& x, const SunWindow& w) {
   return best;
 }
 
-void expect_matches_sampling(const SunLinear<double>& x, const SunWindow& w) {
+// Returns |closed - sampled| / sampled, for the tests to print their worst case.
+double expect_matches_sampling(const SunLinear<double>& x, const SunWindow& w) {
   const double closed = qbal::peak_magnitude(x, w);
   const double sampled = sampled_peak(x, w);
   const double amplitude = std::hypot(x.cos_coeff, x.sin_coeff);
@@ -44,6 +46,7 @@ void expect_matches_sampling(const SunLinear<double>& x, const SunWindow& w) {
   EXPECT_GE(closed, sampled - rounding * amplitude);  // never below what is attained
   EXPECT_LE(closed, sampled + sampling_tolerance * sampled);
   EXPECT_LE(closed, amplitude * (1.0 + rounding));  // an end value may round one ulp above hypot
+  return sampled > 0.0 ? std::abs(closed - sampled) / sampled : std::abs(closed - sampled);
 }
 
 SunLinear<double> random_linear(std::mt19937_64& rng) {
@@ -55,12 +58,14 @@ SunLinear<double> random_linear(std::mt19937_64& rng) {
 
 TEST(PeakMagnitude, FullYearIsTheAmplitude) {
   std::mt19937_64 rng(7);
+  double worst = 0.0;
   for (int k = 0; k < 20; ++k) {
     const auto x = random_linear(rng);
-    expect_matches_sampling(x, SunWindow::full_year());
+    worst = std::max(worst, expect_matches_sampling(x, SunWindow::full_year()));
     EXPECT_NEAR(qbal::peak_magnitude(x, SunWindow::full_year()), std::hypot(x.cos_coeff, x.sin_coeff),
                 rounding * std::hypot(x.cos_coeff, x.sin_coeff));
   }
+  std::printf("full year: closed form vs %d-point sampled maximum, worst relative difference %.2e\n", samples, worst);
 }
 
 // Windows of every kind: arbitrary, crossing 0/360 (written as [350, 370] deg or [-10, 10] deg),
@@ -96,7 +101,10 @@ std::vector<SunWindow> partial_windows(std::mt19937_64& rng) {
 
 TEST(PeakMagnitude, PartialWindowsMatchDenseSampling) {
   std::mt19937_64 rng(11);
-  for (const SunWindow& w : partial_windows(rng)) expect_matches_sampling(random_linear(rng), w);
+  double worst = 0.0;
+  for (const SunWindow& w : partial_windows(rng)) worst = std::max(worst, expect_matches_sampling(random_linear(rng), w));
+  std::printf("partial windows: closed form vs %d-point sampled maximum, worst relative difference %.2e\n", samples,
+              worst);
 }
 
 // A peak phi + k pi sitting exactly on or next to an end of the window.
