@@ -55,13 +55,6 @@ constexpr std::array<Element, element_count> elements{Element::a, Element::e, El
 
 const ColumnSpec& spec(CaseColumn column) { return column_specs[static_cast<std::size_t>(column)]; }
 
-std::string_view trim(std::string_view s) {
-  const auto first = s.find_first_not_of(" \t");
-  if (first == std::string_view::npos) return {};
-  const auto last = s.find_last_not_of(" \t");
-  return s.substr(first, last - first + 1);
-}
-
 // Splits at commas into `fields`; returns the number of fields, which may exceed fields.size()
 // (then only the first fields.size() are stored).
 std::size_t split_fields(std::string_view text, std::span<std::string_view> fields) {
@@ -454,7 +447,7 @@ BatchRow optimize_case(const CaseLayout& layout, const CaseLine& row, const Batc
 
 std::optional<double> BatchRow::judged_peak_C_kg() const {
   if (evaluation) return evaluation->peak.q.q_C_kg;
-  if (optimum && optimum->summary.usable) return optimum->summary.objective_value.q_C_kg;
+  if (optimum) return least_peak_C_kg(optimum->summary);
   return std::nullopt;
 }
 

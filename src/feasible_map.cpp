@@ -39,15 +39,6 @@ PointStatus point_status(ChargeStatus status) {
   throw InternalError("unknown ChargeStatus value");
 }
 
-const Charge& objective_charge(const PeakBalancingCharges& peak, ObjectiveKind objective) {
-  switch (objective) {
-    case ObjectiveKind::peak_q: return peak.q;
-    case ObjectiveKind::peak_q_h: return peak.q_h;
-    case ObjectiveKind::peak_q_g: return peak.q_g;
-  }
-  throw InternalError("unknown ObjectiveKind value");
-}
-
 }  // namespace
 
 std::optional<double> objective_peak_C_kg(const PointFeasibility& point, ObjectiveKind objective) {

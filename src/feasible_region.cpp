@@ -76,7 +76,12 @@ class RegionScanner {
                                                             close_enough, iterations);
       // The final bracket keeps the signs of its ends: the feasible side is the one we came from.
       root = ascending ? a : b;
-      if (margin(root) > 0.0) root = ascending ? b : a;  // the other end was an exact zero
+      PointFeasibility at = evaluate(root);
+      if (at.margin > 0.0) {  // the other end was an exact zero
+        root = ascending ? b : a;
+        at = evaluate(root);
+      }
+      return {root, active_limit(at, root)};
     }
     return {root, active_limit(evaluate(root), root)};
   }

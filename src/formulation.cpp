@@ -141,8 +141,8 @@ Formulation::Formulation(const Problem& problem) : problem_(problem) {
   if (!std::isfinite(altitude_min_m) || altitude_min_m < 0.0)
     throw InputError("constraints.perigee_altitude_min_km", units::m_to_km(altitude_min_m), "a finite altitude >= 0 (km)");
   perigee_radius_min_m_ = perigee_radius_min_m(problem_);
-  const double highest_perigee_m = problem_.range(Element::a).hi * (1.0 - problem_.range(Element::e).lo);
-  if (!(highest_perigee_m >= perigee_radius_min_m_))
+  const double highest_perigee_m = highest_perigee_radius_m(problem_);
+  if (!box_reaches_perigee_limit(problem_))
     throw InputError("constraints.perigee_altitude_min_km",
                      units::m_to_km(problem_.constraints.perigee_altitude_min_m),
                      fmt::format("at most {} km, the highest perigee altitude in the box (a_km max, e min)",

@@ -95,10 +95,6 @@ FractionEstimate feasible_fraction(const BoxSample& sample, double q_max_C_kg) {
   return estimate_fraction(static_cast<std::size_t>(feasible), sample.orbits.size());
 }
 
-std::optional<double> least_peak_C_kg(const Summary& optimum) {
-  return optimum.usable ? optimum.objective_value.q_C_kg : std::nullopt;
-}
-
 std::string_view to_string(ChargeLimitRole role) {
   switch (role) {
     case ChargeLimitRole::slack: return "slack";

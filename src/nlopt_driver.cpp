@@ -257,6 +257,11 @@ std::vector<std::string> nlopt_algorithm_names() {
 
 bool is_nlopt_algorithm(std::string_view name) { return lookup(name) != nullptr; }
 
+bool is_global_nlopt_algorithm(std::string_view name) {
+  const Algorithm* a = lookup(name);
+  return a != nullptr && is_global(*a);
+}
+
 NativeStatus describe_nlopt_result(int code) {
   switch (code) {
     case nlopt::SUCCESS: return {Termination::converged, "NLopt reported success"};

@@ -4,15 +4,11 @@
 #include <cmath>
 
 namespace qbal {
-namespace {
-
 std::string_view trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t");
   if (first == std::string_view::npos) return {};
   return s.substr(first, s.find_last_not_of(" \t") - first + 1);
 }
-
-}  // namespace
 
 std::optional<double> parse_finite_number(std::string_view text) {
   std::string_view digits = trim(text);

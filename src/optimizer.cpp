@@ -27,9 +27,6 @@ constexpr std::size_t sample_count = 4096;
 constexpr std::size_t start_count = 32;
 constexpr double start_separation = 0.125;
 
-// NLopt's naming: G... are global searches (GN_*, G_MLSL*), the rest local or wrappers.
-bool is_global_algorithm(std::string_view name) { return name.starts_with("G"); }
-
 std::string accepted_pipelines() {
   return fmt::format(
       "auto, ipopt, an NLopt algorithm ({}), or GLOBAL+LOCAL: an NLopt global algorithm followed by an NLopt local "
@@ -52,14 +49,14 @@ Plan plan_for(std::string_view pipeline) {
   const auto plus = pipeline.find('+');
   if (plus == std::string_view::npos) {
     if (!is_nlopt_algorithm(pipeline)) refuse("not a pipeline name");
-    if (is_global_algorithm(pipeline)) return {std::string(pipeline), std::string(default_polish), false};
+    if (is_global_nlopt_algorithm(pipeline)) return {std::string(pipeline), std::string(default_polish), false};
     return {"", std::string(pipeline), false};
   }
   const std::string_view global = pipeline.substr(0, plus);
   const std::string_view local = pipeline.substr(plus + 1);
-  if (!is_nlopt_algorithm(global) || !is_global_algorithm(global))
+  if (!is_nlopt_algorithm(global) || !is_global_nlopt_algorithm(global))
     refuse(fmt::format("\"{}\" before the + is not an NLopt global algorithm", global));
-  if (local != ipopt_name && (!is_nlopt_algorithm(local) || is_global_algorithm(local)))
+  if (local != ipopt_name && (!is_nlopt_algorithm(local) || is_global_nlopt_algorithm(local)))
     refuse(fmt::format("\"{}\" after the + is neither an NLopt local algorithm nor ipopt", local));
   return {std::string(global), std::string(local), false};
 }
@@ -139,7 +136,7 @@ class Pipeline {
 
   const Formulation& formulation() const { return formulation_; }
   const std::vector<RunReport>& runs() const { return runs_; }
-  const DriverResult& result_of(const Outcome& o) const { return results_[o.run_index]; }
+  const RunReport& run_of(const Outcome& o) const { return runs_[o.run_index]; }
 
   void stage(const std::string& text) const {
     if (options_.on_stage) options_.on_stage(text, elapsed_s());
@@ -156,7 +153,7 @@ class Pipeline {
       const DriverResult global = run_nlopt(penalized_, formulation_.box_centre(), settings);
       // The polish may end worse than its start (a local solver wandering off a zero-charge
       // point, or stopping infeasible in its epigraph variable): the global point stays a candidate.
-      if (const auto found = record("global", global, global.x))
+      if (const auto found = record("global", global))
         best = pick(found, polish_from("polish", found->u, plan.local, seed));
     } else {
       stage(fmt::format("sampling {} points of the box", sample_count));
@@ -187,27 +184,26 @@ class Pipeline {
                                      std::uint64_t seed) {
     stage(fmt::format("{} with {}", name, local));
     const DriverResult result = run_polish(formulation_, u, local, seed);
-    return record(name, result, result.x);
+    return record(name, result);
   }
 
   // A run's point, if it has one (a refused run's x is only its start); the epigraph's s is dropped.
-  std::optional<Outcome> record(const std::string& stage_name, const DriverResult& result, std::span<const double> x) {
+  std::optional<Outcome> record(const std::string& stage_name, const DriverResult& result) {
     RunReport report{stage_name,     result.solver,      result.termination, result.usable,
                      result.message, result.evaluations, std::nullopt};
     const std::size_t n = formulation_.dimension();
-    const bool has_point =
-        result.termination != Termination::invalid_problem && x.size() >= n && std::all_of(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n), [](double v) {
-          return std::isfinite(v);
-        });
+    const std::span<const double> x = result.x;
+    const bool has_point = result.termination != Termination::invalid_problem && x.size() >= n &&
+                           std::all_of(x.begin(), x.begin() + static_cast<std::ptrdiff_t>(n),
+                                       [](double v) { return std::isfinite(v); });
     std::optional<Outcome> outcome;
     if (has_point) {
       const auto u = x.first(n);
       outcome = Outcome{std::vector<double>(u.begin(), u.end()), formulation_.peak_charge(u),
-                        formulation_.perigee_margin(u, {}) <= perigee_tolerance, result.usable, results_.size()};
+                        formulation_.perigee_margin(u, {}) <= perigee_tolerance, result.usable, runs_.size()};
       report.objective_C_kg = outcome->peak_C_kg;
     }
     runs_.push_back(std::move(report));
-    results_.push_back(result);
     return outcome;
   }
 
@@ -216,7 +212,6 @@ class Pipeline {
   Formulation formulation_;
   PenalizedPeakProblem penalized_;
   std::vector<RunReport> runs_;
-  std::vector<DriverResult> results_;
 };
 
 // Moves a point whose perigee is within perigee_tolerance below the limit onto it, through e when
@@ -235,15 +230,6 @@ void project_onto_perigee_limit(std::array<double, element_count>& x, const Prob
     a = std::min(a_range.hi, radius_min_m / (1.0 - e));
     while (a * (1.0 - e) < radius_min_m && a < a_range.hi) a = std::min(a_range.hi, std::nextafter(a, INFINITY));
   }
-}
-
-const Charge& objective_charge(const PeakBalancingCharges& peaks, ObjectiveKind kind) {
-  switch (kind) {
-    case ObjectiveKind::peak_q: return peaks.q;
-    case ObjectiveKind::peak_q_h: return peaks.q_h;
-    case ObjectiveKind::peak_q_g: return peaks.q_g;
-  }
-  throw InternalError("unknown ObjectiveKind value");
 }
 
 std::string_view objective_element(const PeakBalancingCharges& peaks, ObjectiveKind kind) {
@@ -332,7 +318,7 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
   const std::vector<double> u = best ? best->u : f.box_centre();
   std::array<double, element_count> x = f.elements_at(u);
   const double radius_min_m = perigee_radius_min_m(problem);
-  const bool meets_perigee = f.perigee_margin(u, {}) <= perigee_tolerance;
+  const bool meets_perigee = best ? best->meets_perigee : f.perigee_margin(u, {}) <= perigee_tolerance;
   if (meets_perigee) project_onto_perigee_limit(x, problem, radius_min_m);
   out.orbit = orbit_at(x);
   for (std::size_t k = 0; k < element_count; ++k) out.orbit_edge_units[k] = to_edge_units(static_cast<Element>(k), x[k]);
@@ -341,9 +327,9 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
   const std::string q_max_text = format_number(problem.constraints.q_max_C_kg);
   std::string head;
   if (best) {
-    const DriverResult& result = pipeline.result_of(*best);
-    out.status = result.termination;
-    head = fmt::format("{} ({}): {}", out.pipeline, result.solver, result.message);
+    const RunReport& run = pipeline.run_of(*best);
+    out.status = run.termination;
+    head = fmt::format("{} ({}): {}", out.pipeline, run.solver, run.message);
   } else if (f.dimension() > 0) {
     out.status = Termination::failure;
     head = fmt::format("{}: no solver run returned a finite point", out.pipeline);

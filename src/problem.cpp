@@ -61,6 +61,15 @@ std::string_view to_string(ObjectiveKind kind) {
   throw InternalError("unknown ObjectiveKind value");
 }
 
+const Charge& objective_charge(const PeakBalancingCharges& peaks, ObjectiveKind kind) {
+  switch (kind) {
+    case ObjectiveKind::peak_q: return peaks.q;
+    case ObjectiveKind::peak_q_h: return peaks.q_h;
+    case ObjectiveKind::peak_q_g: return peaks.q_g;
+  }
+  throw InternalError("unknown ObjectiveKind value");
+}
+
 ObjectiveKind parse_objective(std::string_view text, std::string_view field) {
   for (const auto kind : {ObjectiveKind::peak_q, ObjectiveKind::peak_q_h, ObjectiveKind::peak_q_g})
     if (text == to_string(kind)) return kind;
@@ -386,14 +395,14 @@ void check_perigee(const Document& doc, const Problem& problem, const Entry& a_e
                    const std::optional<Entry>& altitude_entry) {
   const double a_m = problem.range(Element::a).hi;
   const double e = problem.range(Element::e).lo;
-  const double highest_altitude_m = a_m * (1.0 - e) - problem.env.earth_radius_m;
+  const double highest_altitude_m = highest_perigee_radius_m(problem) - problem.env.earth_radius_m;
   const std::string where = fmt::format("a = {} km, e = {}", format_number(units::m_to_km(a_m)), format_number(e));
   if (highest_altitude_m < 0.0)
     doc.reject(a_entry, fmt::format("a box holding an orbit whose perigee radius a(1 - e) is at least the Earth's "
                                     "radius {} km; the highest in this box is {:.3f} km ({})",
                                     format_number(units::m_to_km(problem.env.earth_radius_m)),
-                                    units::m_to_km(a_m * (1.0 - e)), where));
-  if (altitude_entry && highest_altitude_m < problem.constraints.perigee_altitude_min_m)
+                                    units::m_to_km(highest_perigee_radius_m(problem)), where));
+  if (altitude_entry && !box_reaches_perigee_limit(problem))
     doc.reject(*altitude_entry, fmt::format("at most {:.3f} km, the highest perigee altitude a(1 - e) - R_E in the "
                                             "orbit box ({})",
                                             units::m_to_km(highest_altitude_m), where));

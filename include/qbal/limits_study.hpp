@@ -90,9 +90,6 @@ FractionEstimate feasible_fraction(const BoxSample& sample, double q_max_C_kg);
 
 // ---- Charge-limit study ----
 
-// The optimum's objective peak when the optimum is worth reporting (Summary::usable), else empty.
-std::optional<double> least_peak_C_kg(const Summary& optimum);
-
 // The part q_max plays at the optimum.
 enum class ChargeLimitRole {
   slack,              // the least peak is below q_max by more than active_tolerance

@@ -42,6 +42,8 @@ struct NloptSettings {
 // Names the driver accepts as NloptSettings::algorithm, e.g. for --help and error messages.
 std::vector<std::string> nlopt_algorithm_names();
 bool is_nlopt_algorithm(std::string_view name);
+// A global search among them (GN_DIRECT_L, GN_CRS2_LM, ...); false for local ones, wrappers and unknown names.
+bool is_global_nlopt_algorithm(std::string_view name);
 
 // An nlopt::result (as an int) in words, e.g. for DriverResult::message; unknown codes are failures.
 NativeStatus describe_nlopt_result(int code);

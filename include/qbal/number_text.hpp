@@ -8,6 +8,9 @@
 
 namespace qbal {
 
+// `text` without the spaces and tabs at either end.
+std::string_view trim(std::string_view text);
+
 // The whole of `text` as a finite double: decimal or exponent notation, an optional leading '+'
 // or '-', spaces and tabs around it ignored. nullopt for anything else, including an empty text,
 // trailing characters, inf, nan and values beyond the double range.

@@ -119,6 +119,11 @@ struct Summary {
   Verification verification;
 };
 
+// The optimum's objective peak when the optimum is worth reporting (Summary::usable), else empty.
+inline std::optional<double> least_peak_C_kg(const Summary& optimum) {
+  return optimum.usable ? optimum.objective_value.q_C_kg : std::nullopt;
+}
+
 // Throws InputError for an unknown pipeline, a problem the formulation refuses (formulation.hpp),
 // a q_max that is not a finite positive charge, or an algorithm unsuitable for the problem (the
 // driver's message says what would work). Solver failures are reported in the Summary.

@@ -8,6 +8,7 @@
 #include <string>
 #include <string_view>
 
+#include "qbal/balance.hpp"
 #include "qbal/environment.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/law_set.hpp"
@@ -42,6 +43,8 @@ enum class ObjectiveKind {
 };
 std::string_view to_string(ObjectiveKind kind);
 ObjectiveKind parse_objective(std::string_view text, std::string_view field);
+// The peak the objective minimizes, from the peaks of an evaluation.
+const Charge& objective_charge(const PeakBalancingCharges& peaks, ObjectiveKind kind);
 
 struct ProblemConstraints {
   double q_max_C_kg = 0.03;              // the technology limit on the objective's peak charge
@@ -72,6 +75,15 @@ struct Problem {
 // limit compares radii in SI with this, so that all of them agree to the last bit.
 inline double perigee_radius_min_m(const Problem& problem) {
   return problem.env.earth_radius_m + problem.constraints.perigee_altitude_min_m;
+}
+// The highest perigee radius in the box (m): at the largest a and the smallest e.
+inline double highest_perigee_radius_m(const Problem& problem) {
+  return problem.range(Element::a).hi * (1.0 - problem.range(Element::e).lo);
+}
+// Whether any orbit of the box meets the perigee limit: the loader, the formulation and the
+// map's per-cell optimization all ask this one question.
+inline bool box_reaches_perigee_limit(const Problem& problem) {
+  return highest_perigee_radius_m(problem) >= perigee_radius_min_m(problem);
 }
 
 // An error in a problem file: which file, which line (0 when the file as a whole is at fault, e.g. a

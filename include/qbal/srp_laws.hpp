@@ -56,11 +56,4 @@ SrpRates<T> secular_srp_rates(const OrbitT<T>& o, const OrbitAngles<T>& angles, 
   return r;
 }
 
-template <class T>
-SrpRates<T> secular_srp_rates(const OrbitT<T>& o, const Environment& env) {
-  using std::sqrt;
-  return secular_srp_rates(o, orbit_angles(o), T(sqrt(1.0 - o.e * o.e)), mean_motion(o.a_m, env.mu_m3_s2),
-                           obliquity_trig(env), env);
-}
-
 }  // namespace qbal

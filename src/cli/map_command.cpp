@@ -70,8 +70,7 @@ MapOptions::CellEvaluator optimizing_evaluator(const Problem& problem, const Map
     }
     // Where no orbit of the cell clears the perigee floor there is nothing to optimize (and the
     // optimizer refuses such a box): the cell is infeasible at any value of the rest.
-    const Orbit highest_perigee{sub.range(Element::a).hi, sub.range(Element::e).lo, 0.0, 0.0, 0.0};
-    if (perigee_shortfall(sub, highest_perigee) > 0.0) {
+    if (!box_reaches_perigee_limit(sub)) {
       optimal[cell] = point;
       return point_feasibility(problem, orbit_at(point));
     }
