@@ -21,6 +21,7 @@
 #include "interrupt_cleanup.hpp"
 #include "gnuplot.hpp"
 #include "output.hpp"
+#include "workflow_outputs.hpp"
 #include "progress.hpp"
 #include "qbal/batch.hpp"
 #include "qbal/errors.hpp"
@@ -74,10 +75,6 @@ std::string read_cases_text(const std::string& path) {
   std::ostringstream text;
   text << in.rdbuf();
   return std::move(text).str();
-}
-
-std::string dipole_words(DipolePolarity p) {
-  return fmt::format("{} (m = {}z)", to_string(p), p == DipolePolarity::paper ? "+" : "-");
 }
 
 ordered_json margin_json(const BatchRow& row) {
@@ -420,7 +417,7 @@ std::string defaults_table(const BatchOptions& options, const CasesFile& cases) 
       "</table>\n"
       "<p class=\"note\">The defaults hold for rows without the column; a column overrides them row by row "
       "(docs/batch.md).</p>\n",
-      given, to_string(d.law_set), dipole_words(d.env.dipole), d.env.srp_accel_m_s2,
+      given, to_string(d.law_set), describe_polarity(d.env.dipole), d.env.srp_accel_m_s2,
       units::rad_to_deg(d.window.lo_rad), units::rad_to_deg(d.window.hi_rad), d.q_max_C_kg, optimize_rows);
 }
 
@@ -583,7 +580,7 @@ void run_batch_command(const BatchCommandOptions& opt) {
                *peak_to_limit(worst));
   }
   fmt::print("defaults: model {} · dipole {} · R_c {} m/s^2 · sun longitude [{}, {}] deg · q_max {} C/kg\n",
-             to_string(d.law_set), dipole_words(d.env.dipole), d.env.srp_accel_m_s2,
+             to_string(d.law_set), describe_polarity(d.env.dipole), d.env.srp_accel_m_s2,
              units::rad_to_deg(d.window.lo_rad), units::rad_to_deg(d.window.hi_rad), d.q_max_C_kg);
   fmt::print("wrote {}: results.csv, {}report.html\n", dir.string(),
              opt.no_json ? "" : json_rows ? "results.json (all rows), " : "results.json (summary; rows in the CSV), ");

@@ -99,15 +99,19 @@ std::string joined_or_none(const std::vector<std::string>& names, std::string_vi
   return names.empty() ? std::string("none") : fmt::format("{}", fmt::join(names, separator));
 }
 
+// The optimum's constraints other than q_max, whose role a q_max sweep gives per point.
+std::vector<ConstraintReport> constraints_but_q_max(const Summary& s) {
+  std::vector<ConstraintReport> out;
+  std::copy_if(s.constraints.begin(), s.constraints.end(), std::back_inserter(out),
+               [](const ConstraintReport& c) { return c.name != "q_max"; });
+  return out;
+}
+
 std::string orbit_text(const Summary& s) {
   const auto& x = s.orbit_edge_units;
   return fmt::format("a = {:.6g} km, e = {:.4g}, i = {:.4g} deg, h = {:.4g} deg, g = {:.4g} deg", x[0], x[1], x[2], x[3], x[4]);
 }
 
-std::string window_text(const Problem& p) {
-  if (p.window.lo_rad == p.window.hi_rad) return fmt::format("{:g} deg", units::rad_to_deg(p.window.lo_rad));
-  return fmt::format("{:g}..{:g} deg", units::rad_to_deg(p.window.lo_rad), units::rad_to_deg(p.window.hi_rad));
-}
 
 std::string constants_text(const Environment& env) {
   return fmt::format("R_c = {} m/s^2, mu = {} km^3/s^2, B0 = {} T km^3, omega_E = {} rad/s, obliquity = {} deg, "
@@ -121,10 +125,10 @@ std::string csv_preamble(const Problem& problem, std::string_view what, std::str
   return fmt::format(
       "# qbal {} limits: {}; {} records everything\n"
       "# problem: {} ({})\n"
-      "# model: {}; dipole: {}; objective: {}; sun longitude {}; perigee altitude >= {} km\n"
+      "# model: {}; dipole: {}; objective: {}; {}; perigee altitude >= {} km\n"
       "# constants: {}\n",
       QBAL_VERSION, what, record_name, problem.source, problem.name, to_string(problem.law_set),
-      describe_polarity(problem.env.dipole), to_string(problem.objective), window_text(problem),
+      describe_polarity(problem.env.dipole), to_string(problem.objective), describe_window(problem.window),
       units::m_to_km(problem.constraints.perigee_altitude_min_m), constants_text(problem.env));
 }
 
@@ -247,10 +251,7 @@ nlohmann::json limits_record(const Problem& problem, const LimitsStudy& study, c
   record["problem_file_q_max_C_kg"] = record["q_max_C_kg"];
   record.erase("q_max_C_kg");
   record["q_max_sweep_C_kg"] = {{"lo", sweep.lo}, {"hi", sweep.hi}, {"steps", sweep.steps}, {"spacing", spacing_name(sweep.log_spacing)}};
-  std::vector<ConstraintReport> without_q_max;
-  std::copy_if(study.optimum.constraints.begin(), study.optimum.constraints.end(), std::back_inserter(without_q_max),
-               [](const ConstraintReport& c) { return c.name != "q_max"; });
-  record["optimum"] = optimum_json(study.optimum, without_q_max);
+  record["optimum"] = optimum_json(study.optimum, constraints_but_q_max(study.optimum));
   record["optimum"]["note"] = std::string(one_run_note) + "; q_max's role is given per point";
   nlohmann::json by_status = nlohmann::json::object();
   for (const SampledOrbit& o : study.sample.orbits) {
@@ -296,9 +297,9 @@ nlohmann::json render_limits_picture(StagedOutputs& outputs, const std::string& 
   data += "EOD\n";
   const std::string objective(to_string(problem.objective));
   const std::string title = fmt::format(
-      "qbal limits: the technology limit q_max against {}\nlaw set: {}, dipole: {}; {} over sun longitude {}; "
+      "qbal limits: the technology limit q_max against {}\nlaw set: {}, dipole: {}; {} over {}; "
       "perigee altitude >= {:g} km\n{}",
-      problem.name, to_string(problem.law_set), describe_polarity(problem.env.dipole), objective, window_text(problem),
+      problem.name, to_string(problem.law_set), describe_polarity(problem.env.dipole), objective, describe_window(problem.window),
       units::m_to_km(problem.constraints.perigee_altitude_min_m),
       least ? fmt::format("least {} = {:.4e} C/kg at {}\n(one optimize() run: the least peak does not depend on q_max)",
                           objective, *least, orbit_text(study.optimum))
@@ -370,14 +371,11 @@ unset multiplot
 
 void print_limits(const Problem& problem, const LimitsStudy& study) {
   const std::string objective(to_string(problem.objective));
-  fmt::print("qbal limits: {} ({})\nlaw set {}, dipole {}; {} over sun longitude {}\n", problem.name, problem.source,
-             to_string(problem.law_set), describe_polarity(problem.env.dipole), objective, window_text(problem));
+  fmt::print("qbal limits: {} ({})\nlaw set {}, dipole {}; {} over {}\n", problem.name, problem.source,
+             to_string(problem.law_set), describe_polarity(problem.env.dipole), objective, describe_window(problem.window));
   if (const auto least = least_peak_C_kg(study.optimum)) {
-    std::vector<ConstraintReport> others;
-    std::copy_if(study.optimum.constraints.begin(), study.optimum.constraints.end(), std::back_inserter(others),
-                 [](const ConstraintReport& c) { return c.name != "q_max"; });
     fmt::print("least {} = {:.6e} C/kg at {}; active there: {}\n", objective, *least, orbit_text(study.optimum),
-               joined_or_none(active_names(others), ", "));
+               joined_or_none(active_names(constraints_but_q_max(study.optimum)), ", "));
     fmt::print("feasible exactly for q_max >= {:.6e} C/kg; below it q_max blocks\n", *least);
   } else {
     fmt::print("no usable optimum, so no q_max makes the problem feasible: {}\n", study.optimum.message);
@@ -559,9 +557,9 @@ nlohmann::json render_sweep_picture(StagedOutputs& outputs, const std::string& s
   const std::string objective(to_string(problem.objective));
   const std::string title = fmt::format(
       "qbal limits: least {} against {}, the other free elements optimized at each value\n{}\nlaw set: {}, dipole: {}; "
-      "sun longitude {}; perigee altitude >= {:g} km",
+      "{}; perigee altitude >= {:g} km",
       objective, element_label(el), problem.name, to_string(problem.law_set), describe_polarity(problem.env.dipole),
-      window_text(problem), units::m_to_km(problem.constraints.perigee_altitude_min_m));
+      describe_window(problem.window), units::m_to_km(problem.constraints.perigee_altitude_min_m));
   const std::string body = fmt::format(
       R"(set title {title}
 {logx}set xrange [{lo:.17g}:{hi:.17g}]
@@ -608,9 +606,9 @@ plot {q_max:.17g} with lines lw 2 dt 2 lc rgb '#444444' title {q_max_title}, \
 void print_sweep(const Problem& problem, const ElementSweep& sweep) {
   const Element el = sweep.element;
   fmt::print("qbal limits: least {} against {} ({}), the other free elements optimized at each value\n"
-             "law set {}, dipole {}; sun longitude {}; feasible: least peak <= q_max = {} C/kg\n",
+             "law set {}, dipole {}; {}; feasible: least peak <= q_max = {} C/kg\n",
              to_string(problem.objective), element_key(el), problem.name, to_string(problem.law_set),
-             describe_polarity(problem.env.dipole), window_text(problem), problem.constraints.q_max_C_kg);
+             describe_polarity(problem.env.dipole), describe_window(problem.window), problem.constraints.q_max_C_kg);
   fmt::print("{:>12}  {:>14}  {:<8}  {}\n", element_key(el), "least (C/kg)", "feasible", "active constraints / why not");
   for (const ElementSweepPoint& p : sweep.points) {
     const double shown = to_edge_units(el, p.value_si);
@@ -619,7 +617,7 @@ void print_sweep(const Problem& problem, const ElementSweep& sweep) {
       continue;
     }
     const auto least = least_peak_C_kg(*p.optimum);
-    fmt::print("{:>12.6g}  {:>14}  {:<8}  {}\n", shown, least ? fmt::format("{:.6e}", *least) : "undefined",
+    fmt::print("{:>12.6g}  {:>14}  {:<8}  {}\n", shown, format_optional(least),
                p.optimum->feasible ? "yes" : "no",
                p.optimum->usable ? joined_or_none(active_names(p.optimum->constraints), ", ") : p.optimum->message);
   }

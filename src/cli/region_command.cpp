@@ -7,6 +7,7 @@
 #include "commands.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/feasible_region.hpp"
+#include "output.hpp"
 #include "workflow_outputs.hpp"
 
 namespace qbal::cli {
@@ -42,7 +43,7 @@ nlohmann::json boundary_json(const Problem& problem, const FeasibleRegion& regio
   const std::optional<double> peak = peak_at(problem, region, b.value);
   return {{"value", to_edge_units(region.element, b.value)},
           {"kind", to_string(b.kind)},
-          {"peak_C_kg", peak ? nlohmann::json(*peak) : nlohmann::json(nullptr)}};
+          {"peak_C_kg", json_or_null(peak)}};
 }
 
 void print_json(const Problem& problem, const FeasibleRegion& region, const RegionOptions& options) {
