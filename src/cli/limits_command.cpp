@@ -462,15 +462,7 @@ struct ResolvedSweep {
 
 ResolvedSweep resolve_sweep(const LimitsCommandOptions& opt, const Problem& problem) {
   const Element element = parse_element(opt.sweep, "--sweep");
-  ElementRange range = problem.range(element);
-  if (!opt.range.empty()) {
-    range = parse_edge_range(opt.range, element, "--range");
-  } else if (range.fixed()) {
-    throw InputError("--sweep", opt.sweep,
-                     fmt::format("an element that ranges in the problem, or a range given with --range LO:HI ({} is "
-                                 "fixed at {:.6g} in {})",
-                                 opt.sweep, to_edge_units(element, range.lo), problem.source));
-  }
+  const ElementRange range = varied_range(problem, element, opt.sweep, "--sweep", opt.range, "--range");
   const std::size_t steps = checked_steps(opt.steps);
   const std::string_view field = opt.range.empty() ? "--sweep" : "--range";
   // Checked in the units the user typed, so that messages show km and degrees.

@@ -89,15 +89,8 @@ MapAxis make_axis(const Problem& problem, const std::string& key, int count, con
                   const char* key_flag, const char* count_flag, const char* range_flag) {
   const Element element = parse_element(key, key_flag);
   if (count < 2) throw InputError(count_flag, std::to_string(count), "at least 2 points per axis");
-  MapAxis axis{element, problem.range(element), static_cast<std::size_t>(count)};
-  if (!range.empty()) {
-    axis.range = parse_edge_range(range, element, range_flag);
-  } else if (axis.range.fixed()) {
-    throw InputError(key_flag, key,
-                     fmt::format("an element that ranges in the problem, or a range given with {} LO:HI ({} is fixed "
-                                 "at {:.6g} in {})",
-                                 range_flag, key, to_edge_units(element, axis.range.lo), problem.source));
-  }
+  const MapAxis axis{element, varied_range(problem, element, key, key_flag, range, range_flag),
+                     static_cast<std::size_t>(count)};
   validate(axis, range.empty() ? key_flag : range_flag);
   return axis;
 }
@@ -232,9 +225,7 @@ CellMark mark_of(const PointFeasibility& c, const Problem& problem, const std::a
 }
 
 // "peak |q|", "peak |q_h|" or "peak |q_g|": what the picture shows.
-std::string objective_symbol(ObjectiveKind objective) {
-  return objective == ObjectiveKind::peak_q ? "peak |q|" : objective == ObjectiveKind::peak_q_h ? "peak |q_h|" : "peak |q_g|";
-}
+std::string objective_symbol(ObjectiveKind objective) { return fmt::format("peak |{}|", objective_charge_name(objective)); }
 
 struct MarkStyle {
   CellMark mark;

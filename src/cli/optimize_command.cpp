@@ -28,15 +28,6 @@ struct OptimizeCommandOptions {
   bool json = false;
 };
 
-std::string objective_element(ObjectiveKind kind) {
-  switch (kind) {
-    case ObjectiveKind::peak_q: return "q";
-    case ObjectiveKind::peak_q_h: return "q_h";
-    case ObjectiveKind::peak_q_g: return "q_g";
-  }
-  throw InternalError("unknown ObjectiveKind value");
-}
-
 nlohmann::json summary_json(const Problem& problem, const Summary& s) {
   nlohmann::json out = problem_record(problem);
   nlohmann::json runs = nlohmann::json::array();
@@ -82,7 +73,7 @@ void print_table(const Problem& problem, const Summary& s) {
   fmt::print("orbit: a = {:.10g} km, e = {:.10g}, i = {:.10g} deg, h = {:.10g} deg, g = {:.10g} deg\n", x[0], x[1], x[2],
              x[3], x[4]);
   fmt::print("objective: minimize {} (peak |{}| over the window) = {}\n", to_string(s.objective),
-             objective_element(s.objective), format_charge(s.objective_value) + (s.objective_value.q_C_kg ? " C/kg" : ""));
+             objective_charge_name(s.objective), format_charge(s.objective_value) + (s.objective_value.q_C_kg ? " C/kg" : ""));
   fmt::print("peaks at the optimum: q_h {} · q_g {} · q {} (C/kg)\n\n", format_charge(s.peaks.q_h),
              format_charge(s.peaks.q_g), format_charge(s.peaks.q));
   fmt::print("{:<24}{:>22}{:>22}{:>10}{:>12}\n", "constraint", "value", "limit", "active", "satisfied");

@@ -91,15 +91,7 @@ void run_region(const RegionCommandOptions& opt) {
   const Problem problem = load_problem(opt.file);
   const Element element = parse_element(opt.vary, "--vary");
   if (opt.scan < 2) throw InputError("--scan", std::to_string(opt.scan), "at least 2 scan points");
-  ElementRange range = problem.range(element);
-  if (!opt.range.empty()) {
-    range = parse_edge_range(opt.range, element, "--range");
-  } else if (range.fixed()) {
-    throw InputError("--vary", opt.vary,
-                     fmt::format("an element that ranges in the problem, or a range given with --range LO:HI ({} is "
-                                 "fixed at {:.6g} in {})",
-                                 opt.vary, to_edge_units(element, range.lo), problem.source));
-  }
+  const ElementRange range = varied_range(problem, element, opt.vary, "--vary", opt.range, "--range");
   RegionOptions options;
   options.scan_points = static_cast<std::size_t>(opt.scan);
   const FeasibleRegion region = feasible_region(problem, element, range, options);

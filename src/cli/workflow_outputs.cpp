@@ -100,6 +100,15 @@ std::string describe_held_elements(const Problem& problem, const std::array<doub
   return text;
 }
 
+std::string objective_charge_name(ObjectiveKind kind) {
+  switch (kind) {
+    case ObjectiveKind::peak_q: return "q";
+    case ObjectiveKind::peak_q_h: return "q_h";
+    case ObjectiveKind::peak_q_g: return "q_g";
+  }
+  throw InternalError("unknown ObjectiveKind value");
+}
+
 ElementRange parse_edge_range(std::string_view text, Element element, std::string_view field) {
   if (const auto range = parse_number_range(text))
     return {from_edge_units(element, range->first), from_edge_units(element, range->second)};
@@ -107,6 +116,18 @@ ElementRange parse_edge_range(std::string_view text, Element element, std::strin
   throw InputError(std::string(field), std::string(text),
                    fmt::format("a range LO:HI of {}{}, e.g. {}", element_key(element), unit.empty() ? "" : " in " + unit,
                                element == Element::e ? "0.01:0.1" : "0:90"));
+}
+
+ElementRange varied_range(const Problem& problem, Element element, const std::string& key, std::string_view key_flag,
+                          const std::string& range_text, std::string_view range_flag) {
+  if (!range_text.empty()) return parse_edge_range(range_text, element, range_flag);
+  const ElementRange& range = problem.range(element);
+  if (range.fixed())
+    throw InputError(std::string(key_flag), key,
+                     fmt::format("an element that ranges in the problem, or a range given with {} LO:HI ({} is fixed "
+                                 "at {:.6g} in {})",
+                                 range_flag, key, to_edge_units(element, range.lo), problem.source));
+  return range;
 }
 
 namespace {

@@ -39,7 +39,16 @@ std::string describe_held_elements(const Problem& problem, const std::array<doub
 
 // Parses "LO:HI" in the element's edge units (km, deg or none) into an SI range. Throws InputError
 // naming `field`.
+// "q", "q_h" or "q_g": the charge an objective minimizes the peak of.
+std::string objective_charge_name(ObjectiveKind kind);
+
 ElementRange parse_edge_range(std::string_view text, Element element, std::string_view field);
+
+// The range an element is varied over: `range_text` (LO:HI in edge units, flag `range_flag`) when
+// given, else the problem's own range, which must then not be fixed (InputError naming
+// `key_flag` and the key as typed).
+ElementRange varied_range(const Problem& problem, Element element, const std::string& key, std::string_view key_flag,
+                          const std::string& range_text, std::string_view range_flag);
 
 // Output files of one run. Text outputs are kept in memory, pictures are drawn by gnuplot into a
 // private scratch directory; commit() writes each into the output directory with
