@@ -3,6 +3,7 @@
 // elements under a perturbing acceleration, split into radial R, transverse T and normal W parts.
 #include <Eigen/Core>
 
+#include "qbal/elements.hpp"
 #include "qbal/orbit.hpp"
 
 namespace qbal {
@@ -22,14 +23,6 @@ OrbitPoint orbit_point_at_eccentric_anomaly(const Orbit& o, const PerifocalFrame
                                             double eccentric_anomaly_rad, double mu_m3_s2);
 OrbitPoint orbit_point_at_true_anomaly(const Orbit& o, const PerifocalFrame<double>& frame,
                                        double true_anomaly_rad, double mu_m3_s2);
-
-struct ElementRates {
-  double a_m_s;    // da/dt
-  double e_per_s;  // de/dt
-  double i_rad_s;  // di/dt
-  double h_rad_s;  // dh/dt
-  double g_rad_s;  // dg/dt
-};
 
 // Rates caused by the acceleration `accel` (m/s^2, equatorial frame) at `point`.
 // Singular places: g_rad_s has 1/e (infinite at e = 0); h_rad_s and g_rad_s have 1/sin i.

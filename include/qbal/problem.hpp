@@ -9,6 +9,7 @@
 #include <string_view>
 
 #include "qbal/balance.hpp"
+#include "qbal/elements.hpp"
 #include "qbal/environment.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/law_set.hpp"
@@ -17,9 +18,6 @@
 
 namespace qbal {
 
-// The five orbit elements a problem can fix or free, in this order everywhere.
-enum class Element : std::size_t { a = 0, e = 1, i = 2, h = 3, g = 4 };
-inline constexpr std::size_t element_count = 5;
 // File / CLI names: "a_km", "e", "i_deg", "h_deg", "g_deg".
 std::string_view element_key(Element element);
 // Throws InputError naming `field` for an unknown name.
