@@ -1,0 +1,715 @@
+// qbal._core: the C++ library seen from Python. NumPy arrays in and out, km/deg/C/kg at this
+// edge as everywhere else, every qbal::InputError turned into qbal.InputError (a ValueError) with
+// the field, value and allowed values as attributes. The pure-Python layer (python/qbal) adds
+// broadcasting, the Problem fields and the Summary class; docs/python.md is the user's guide.
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <exception>
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <limits>
+#include <optional>
+#include <span>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "qbal/batch_peak.hpp"
+#include "qbal/errors.hpp"
+#include "qbal/evaluation.hpp"
+#include "qbal/feasible_map.hpp"
+#include "qbal/feasible_region.hpp"
+#include "qbal/limits_study.hpp"
+#include "qbal/optimizer.hpp"
+#include "qbal/problem.hpp"
+
+namespace py = pybind11;
+
+namespace qbal {
+namespace {
+
+// ---- Errors ----
+
+PyObject* input_error_type = nullptr;
+PyObject* solver_error_type = nullptr;
+
+void raise_input_error(const InputError& error) {
+  py::object exception = py::reinterpret_borrow<py::object>(input_error_type)(error.what());
+  exception.attr("field") = error.field();
+  exception.attr("value") = error.value();
+  exception.attr("allowed") = error.allowed();
+  if (const auto* file_error = dynamic_cast<const ProblemFileError*>(&error)) {
+    exception.attr("file") = file_error->file();
+    exception.attr("line") = file_error->line();
+  }
+  PyErr_SetObject(input_error_type, exception.ptr());
+}
+
+// Every exception of the library reaches Python as one: InputError as qbal.InputError, a broken
+// invariant or a solver that threw (InternalError, nlopt's exceptions) as qbal.SolverError. Memory
+// and Python's own errors keep pybind11's translation.
+void translate(std::exception_ptr thrown) {
+  try {
+    if (thrown) std::rethrow_exception(thrown);
+  } catch (const InputError& error) {
+    raise_input_error(error);
+  } catch (const py::error_already_set&) {
+    throw;
+  } catch (const py::builtin_exception&) {
+    throw;
+  } catch (const std::bad_alloc&) {
+    throw;
+  } catch (const std::exception& error) {
+    PyErr_SetString(solver_error_type, error.what());
+  }
+}
+
+// ---- Small conversions ----
+
+double as_number(py::handle value, std::string_view field) {
+  try {
+    return value.cast<double>();
+  } catch (const py::cast_error&) {
+    throw InputError(std::string(field), py::repr(value).cast<std::string>(), "a number");
+  }
+}
+
+std::string as_text(py::handle value, std::string_view field, std::string_view allowed) {
+  if (!py::isinstance<py::str>(value))
+    throw InputError(std::string(field), py::repr(value).cast<std::string>(), std::string(allowed));
+  return value.cast<std::string>();
+}
+
+// A sun longitude (deg): a number is one date, a pair (lo, hi) a window.
+SunWindow as_window(py::handle value) {
+  constexpr std::string_view field = "sun_longitude_deg";
+  if (py::isinstance<py::str>(value) || !py::isinstance<py::sequence>(value))
+    return SunWindow::at(units::deg_to_rad(as_number(value, field)));
+  const auto pair = value.cast<py::sequence>();
+  if (pair.size() != 2)
+    throw InputError(std::string(field), py::repr(value).cast<std::string>(), "a number or a pair (lo, hi) in deg");
+  return {units::deg_to_rad(as_number(pair[0], field)), units::deg_to_rad(as_number(pair[1], field))};
+}
+
+py::object optional_value(const std::optional<double>& value) {
+  return value ? py::object(py::float_(*value)) : py::object(py::none());
+}
+
+double value_or_nan(const std::optional<double>& value) {
+  return value.value_or(std::numeric_limits<double>::quiet_NaN());
+}
+
+py::dict edge_unit_elements(const std::array<double, element_count>& si) {
+  py::dict out;
+  for (const Element el : all_elements) out[py::str(std::string(element_key(el)))] = to_edge_units(el, si[index(el)]);
+  return out;
+}
+
+std::uint64_t as_seed(py::handle value) {
+  if (!py::isinstance<py::int_>(value) || value.cast<py::int_>() < py::int_(0))
+    throw InputError("seed", py::repr(value).cast<std::string>(), "an integer >= 0");
+  return value.cast<std::uint64_t>();
+}
+
+// ---- Settings: one table for qbal.Problem(**fields) and qbal.evaluate(..., **settings) ----
+
+// An element: a number fixes it, a pair (lo, hi) is a free range (in its edge unit).
+ElementRange as_range(py::handle value, Element el) {
+  const std::string field(element_key(el));
+  if (!py::isinstance<py::str>(value) && py::isinstance<py::sequence>(value)) {
+    const auto pair = value.cast<py::sequence>();
+    if (pair.size() != 2)
+      throw InputError(field, py::repr(value).cast<std::string>(), "a number or a pair (lo, hi)");
+    return {from_edge_units(el, as_number(pair[0], field)), from_edge_units(el, as_number(pair[1], field))};
+  }
+  const double v = from_edge_units(el, as_number(value, field));
+  return {v, v};
+}
+
+// One row per keyword: its name, its documentation (units included), whether qbal.evaluate takes
+// it too (otherwise only qbal.Problem does), and how it sets a Problem. A new setting of the
+// library is one more row here: qbal.Problem, qbal.evaluate and their docstrings read this table.
+struct Field {
+  const char* name;
+  const char* doc;
+  bool evaluate;
+  void (*apply)(Problem& problem, py::handle value);
+};
+
+template <Element el>
+void set_element(Problem& p, py::handle v) {
+  p.range(el) = as_range(v, el);
+}
+
+const std::array<Field, 20> fields{{
+    {"name", "a name for reports (text)", false,
+     [](Problem& p, py::handle v) { p.name = as_text(v, "name", "a text"); }},
+    {"model",
+     "law set: 'secular' (time averages, the default; qbal.evaluate runs it on the vectorized batch path), "
+     "'paper' (the paper's printed laws) or 'quadrature' (numerical averages of the actual forces)",
+     true,
+     [](Problem& p, py::handle v) {
+       p.law_set = parse_law_set(as_text(v, "model", "'secular', 'paper' or 'quadrature'"), "model");
+     }},
+    {"dipole", "dipole polarity: 'earth' (m = -z, the real Earth, default) or 'paper' (m = +z, the paper's signs)",
+     true,
+     [](Problem& p, py::handle v) {
+       p.env.dipole = parse_dipole_polarity(as_text(v, "dipole", "'earth' or 'paper'"), "dipole");
+     }},
+    {"srp_accel_m_s2", "SRP acceleration R_c (m/s^2); default 9.2e-5, the paper's LEO case (4.2e-5 at GSO)", true,
+     [](Problem& p, py::handle v) { p.env.srp_accel_m_s2 = as_number(v, "srp_accel_m_s2"); }},
+    {"sun_longitude_deg",
+     "sun true longitude (deg): a number is one date, a pair (lo, hi) a window over which the peaks are "
+     "taken exactly; default 0 in qbal.evaluate, (0, 360) (a whole year) in qbal.Problem",
+     true, [](Problem& p, py::handle v) { p.window = as_window(v); }},
+    {"mu_km3_s2", "Earth's GM (km^3/s^2); default 398600", true,
+     [](Problem& p, py::handle v) { p.env.mu_m3_s2 = as_number(v, "mu_km3_s2") * 1e9; }},
+    {"dipole_T_km3", "dipole strength B0 (T km^3); default 8e6", true,
+     [](Problem& p, py::handle v) { p.env.dipole_T_m3 = as_number(v, "dipole_T_km3") * 1e9; }},
+    {"earth_rotation_rad_s", "Earth's rotation rate omega_E (rad/s); default pi/43200", true,
+     [](Problem& p, py::handle v) { p.env.earth_rotation_rad_s = as_number(v, "earth_rotation_rad_s"); }},
+    {"obliquity_deg", "obliquity of the ecliptic (deg); default 23.439", true,
+     [](Problem& p, py::handle v) { p.env.obliquity_rad = units::deg_to_rad(as_number(v, "obliquity_deg")); }},
+    {"earth_radius_km", "Earth's radius (km), for the perigee altitude; default 6378.137", true,
+     [](Problem& p, py::handle v) { p.env.earth_radius_m = units::km_to_m(as_number(v, "earth_radius_km")); }},
+    {"q_max_C_kg", "technology limit on the peak charge (C/kg); default 0.03", true,
+     [](Problem& p, py::handle v) { p.constraints.q_max_C_kg = as_number(v, "q_max_C_kg"); }},
+    {"a_km", "semi-major axis (km): a number fixes it, a pair (lo, hi) is a free range; required", false,
+     set_element<Element::a>},
+    {"e", "eccentricity, in [0, 1): a number or a pair (lo, hi); required", false, set_element<Element::e>},
+    {"i_deg", "inclination (deg, 0..180): a number or a pair (lo, hi); required", false, set_element<Element::i>},
+    {"h_deg", "longitude of the ascending node (deg): a number or a pair (lo, hi); required", false,
+     set_element<Element::h>},
+    {"g_deg", "argument of perigee (deg): a number or a pair (lo, hi); required", false, set_element<Element::g>},
+    {"minimize", "objective: 'peak_q' (default; the larger of peak |q_h| and |q_g|), 'peak_q_h' or 'peak_q_g'", false,
+     [](Problem& p, py::handle v) {
+       p.objective = parse_objective(as_text(v, "minimize", "'peak_q', 'peak_q_h' or 'peak_q_g'"), "minimize");
+     }},
+    {"perigee_altitude_min_km", "least perigee altitude a (1 - e) - R_E (km); default 0", false,
+     [](Problem& p, py::handle v) {
+       p.constraints.perigee_altitude_min_m = units::km_to_m(as_number(v, "perigee_altitude_min_km"));
+     }},
+    {"pipeline", "solver pipeline: 'auto' (default), 'ipopt', an NLopt algorithm, or 'GLOBAL+LOCAL'", false,
+     [](Problem& p, py::handle v) { p.solver.pipeline = parse_pipeline(as_text(v, "pipeline", "a pipeline name")); }},
+    {"seed", "seed of the solvers' random starts (an integer >= 0); default 1", false,
+     [](Problem& p, py::handle v) { p.solver.seed = as_seed(v); }},
+}};
+
+// Applies keyword values through the table; `evaluate` restricts it to qbal.evaluate's rows.
+void apply_fields(Problem& problem, const py::dict& values, bool evaluate) {
+  for (const auto& [key, value] : values) {
+    const auto name = key.cast<std::string>();
+    const auto row = std::find_if(fields.begin(), fields.end(), [&](const Field& f) {
+      return name == f.name && (f.evaluate || !evaluate);
+    });
+    if (row != fields.end()) {
+      row->apply(problem, value);
+      continue;
+    }
+    std::string names;
+    for (const auto& f : fields)
+      if (f.evaluate || !evaluate) names += (names.empty() ? "" : ", ") + std::string(f.name);
+    throw InputError(name, py::repr(value).cast<std::string>(),
+                     std::string(evaluate ? "a keyword of qbal.evaluate: " : "a field of qbal.Problem: ") + names);
+  }
+}
+
+// qbal.Problem(**fields): checked by the library's one validation, validate(const Problem&).
+Problem problem_from_fields(const py::kwargs& values) {
+  Problem problem;
+  problem.name = "qbal.Problem";
+  problem.source = "<qbal.Problem>";
+  for (const Element el : all_elements)
+    if (!values.contains(std::string(element_key(el))))
+      throw InputError(std::string(element_key(el)), "missing", "a number, or a pair (lo, hi) for a free range");
+  apply_fields(problem, values, false);
+  validate(problem);
+  return problem;
+}
+
+// qbal.evaluate's settings, checked as evaluate() checks them, before any thread starts.
+EvaluationRequest request_from(const py::dict& settings) {
+  Problem problem;
+  problem.window = SunWindow::at(0.0);
+  problem.constraints.q_max_C_kg = technology_limit_C_kg;
+  apply_fields(problem, settings, true);
+  EvaluationRequest request;
+  request.law_set = problem.law_set;
+  request.env = problem.env;
+  request.window = problem.window;
+  request.q_max_C_kg = problem.constraints.q_max_C_kg;
+  validate(request.env);
+  validate(request.window);
+  validate_q_max(request.q_max_C_kg);
+  return request;
+}
+
+// ---- evaluate: the arrays ----
+
+// The five element arrays (km, -, deg, deg, deg): float64 views of one shape, any strides (the
+// Python layer broadcasts them without copying), read in place in C order.
+struct ElementArrays {
+  std::vector<py::ssize_t> shape;
+  std::array<const char*, element_count> data{};
+  std::array<std::vector<py::ssize_t>, element_count> strides;
+  std::size_t size = 1;
+
+  // The multi-index of flat element k, as it names an element in messages: "[2, 3]".
+  std::string index_text(std::size_t k) const {
+    if (shape.empty()) return "";
+    std::vector<std::size_t> index(shape.size());
+    for (std::size_t d = shape.size(); d-- > 0;) {
+      const auto extent = static_cast<std::size_t>(shape[d]);
+      index[d] = k % extent;
+      k /= extent;
+    }
+    return fmt::format("[{}]", fmt::join(index, ", "));
+  }
+
+  // Orbits k0, k0 + 1, ... (C order) in SI, as many as `out` holds.
+  void read(std::size_t k0, std::span<Orbit> out) const {
+    const std::size_t rank = shape.size();
+    std::vector<py::ssize_t> index(rank);
+    std::array<const char*, element_count> at = data;
+    std::size_t rest = k0;
+    for (std::size_t d = rank; d-- > 0;) {
+      index[d] = static_cast<py::ssize_t>(rest % static_cast<std::size_t>(shape[d]));
+      rest /= static_cast<std::size_t>(shape[d]);
+      for (std::size_t j = 0; j < element_count; ++j) at[j] += index[d] * strides[j][d];
+    }
+    for (Orbit& orbit : out) {
+      std::array<double, element_count> v;
+      for (std::size_t j = 0; j < element_count; ++j) std::memcpy(&v[j], at[j], sizeof(double));
+      orbit = orbit_from_km_deg(v[0], v[1], v[2], v[3], v[4]);
+      for (std::size_t d = rank; d-- > 0;) {  // the next multi-index, last axis fastest
+        for (std::size_t j = 0; j < element_count; ++j) at[j] += strides[j][d];
+        if (++index[d] < shape[d]) break;
+        for (std::size_t j = 0; j < element_count; ++j) at[j] -= shape[d] * strides[j][d];
+        index[d] = 0;
+      }
+    }
+  }
+};
+
+ElementArrays element_arrays(const std::array<py::array_t<double>, element_count>& arrays) {
+  ElementArrays in;
+  in.shape.assign(arrays[0].shape(), arrays[0].shape() + arrays[0].ndim());
+  for (const py::ssize_t extent : in.shape) in.size *= static_cast<std::size_t>(extent);
+  for (std::size_t j = 0; j < element_count; ++j) {
+    const auto& a = arrays[j];
+    if (std::vector<py::ssize_t>(a.shape(), a.shape() + a.ndim()) != in.shape)
+      throw InputError(std::string(element_key(all_elements[j])), fmt::format("an array of {} dimensions", a.ndim()),
+                       "arrays broadcast to one shape (qbal.evaluate does it)");
+    in.data[j] = reinterpret_cast<const char*>(a.data());
+    in.strides[j].assign(a.strides(), a.strides() + a.ndim());
+  }
+  return in;
+}
+
+// The outputs, C-contiguous, of the input's shape.
+struct EvaluateOutputs {
+  py::array_t<double> peak_q_h, peak_q_g, peak_q;
+  py::array_t<std::uint8_t> status_q_h, status_q_g, status_q;
+  py::array_t<bool> feasible;
+
+  explicit EvaluateOutputs(const std::vector<py::ssize_t>& shape)
+      : peak_q_h(shape), peak_q_g(shape), peak_q(shape), status_q_h(shape), status_q_g(shape), status_q(shape),
+        feasible(shape) {}
+
+  struct Pointers {
+    double *q_h, *q_g, *q;
+    std::uint8_t *s_h, *s_g, *s;
+    bool* feasible;
+
+    void write(std::size_t k, const PeakBalancingCharges& peaks, double q_max_C_kg) const {
+      q_h[k] = value_or_nan(peaks.q_h.q_C_kg);
+      q_g[k] = value_or_nan(peaks.q_g.q_C_kg);
+      q[k] = value_or_nan(peaks.q.q_C_kg);
+      s_h[k] = static_cast<std::uint8_t>(peaks.q_h.status);
+      s_g[k] = static_cast<std::uint8_t>(peaks.q_g.status);
+      s[k] = static_cast<std::uint8_t>(peaks.q.status);
+      feasible[k] = peaks.q.q_C_kg.has_value() && *peaks.q.q_C_kg <= q_max_C_kg;
+    }
+  };
+  Pointers pointers() {
+    return {peak_q_h.mutable_data(),   peak_q_g.mutable_data(),   peak_q.mutable_data(), status_q_h.mutable_data(),
+            status_q_g.mutable_data(), status_q.mutable_data(), feasible.mutable_data()};
+  }
+
+  py::dict to_dict() const {
+    using namespace py::literals;
+    return py::dict("peak_q_h_C_kg"_a = peak_q_h, "peak_q_g_C_kg"_a = peak_q_g, "peak_q_C_kg"_a = peak_q,
+                    "q_h_status"_a = status_q_h, "q_g_status"_a = status_q_g, "q_status"_a = status_q,
+                    "feasible"_a = feasible);
+  }
+};
+
+// Batch charges at most this large (C/kg, 33 times the technology limit), finite and nonzero, are
+// taken as the batch computed them. Anything else may sit on or near a singular place, which only
+// the one-orbit path classifies (balance.hpp: sin i below 1e-15, a Lorentz rate per q below
+// 1e-12 B0 / a^3), so those orbits are evaluated again there.
+constexpr double batch_charge_limit_C_kg = 1.0;
+
+bool ordinary_batch_charge(double q_C_kg) { return q_C_kg > 0.0 && q_C_kg <= batch_charge_limit_C_kg; }
+
+PeakBalancingCharges secular_peaks(const Orbit& orbit, const PeakCharges& batch, const Environment& env,
+                                   const SunWindow& window) {
+  if (ordinary_batch_charge(batch.q_h) && ordinary_batch_charge(batch.q_g))
+    return {{batch.q_h, ChargeStatus::ok}, {batch.q_g, ChargeStatus::ok},
+            {std::max(batch.q_h, batch.q_g), ChargeStatus::ok}};
+  return peak_balancing_charges(secular_rates(orbit, env), orbit, env, window);
+}
+
+// Orbits per chunk of a worker: the chunk's orbits and charges (160 kB) stay in L2.
+constexpr std::size_t chunk_size = 4096;
+// Below this many orbits one thread does it all: starting threads would cost more.
+constexpr std::size_t min_orbits_per_thread = 16384;
+
+struct WorkerError {
+  std::size_t orbit = std::numeric_limits<std::size_t>::max();
+  std::exception_ptr error;
+};
+
+// Orbits [begin, end): validated one by one (an InputError names the element), then the secular
+// law set through the batch path, the others through evaluate() orbit by orbit.
+void evaluate_range(const ElementArrays& in, const EvaluationRequest& request, std::size_t begin, std::size_t end,
+                    const EvaluateOutputs::Pointers& out, WorkerError& failure) {
+  std::vector<Orbit> orbits(std::min(chunk_size, end - begin));
+  std::vector<PeakCharges> batch(orbits.size());
+  std::size_t k = begin;
+  try {
+    for (std::size_t start = begin; start < end; start += chunk_size) {
+      const std::size_t n = std::min(chunk_size, end - start);
+      const std::span<Orbit> chunk(orbits.data(), n);
+      in.read(start, chunk);
+      if (request.law_set == LawSet::secular) {
+        for (k = start; k < start + n; ++k) validate(chunk[k - start], request.env);
+        secular_peak_charges(chunk, request.env, request.window, std::span(batch.data(), n));
+        for (k = start; k < start + n; ++k)
+          out.write(k, secular_peaks(chunk[k - start], batch[k - start], request.env, request.window),
+                    request.q_max_C_kg);
+      } else {
+        EvaluationRequest one = request;
+        for (k = start; k < start + n; ++k) {
+          one.orbit = chunk[k - start];
+          out.write(k, evaluate(one).peak, request.q_max_C_kg);
+        }
+      }
+    }
+  } catch (const InputError& error) {
+    failure = {k, std::make_exception_ptr(
+                      InputError(error.field() + in.index_text(k), error.value(), error.allowed()))};
+  } catch (...) {
+    failure = {k, std::current_exception()};
+  }
+}
+
+py::dict evaluate_arrays(const std::array<py::array_t<double>, element_count>& arrays, const py::dict& settings) {
+  const EvaluationRequest request = request_from(settings);
+  const ElementArrays in = element_arrays(arrays);
+  EvaluateOutputs outputs(in.shape);
+  const EvaluateOutputs::Pointers out = outputs.pointers();
+  {
+    py::gil_scoped_release release;
+    const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
+    const std::size_t threads = std::clamp<std::size_t>(in.size / min_orbits_per_thread, 1, hardware);
+    std::vector<WorkerError> failures(threads);
+    std::vector<std::thread> workers;
+    const std::size_t per_thread = (in.size + threads - 1) / threads;
+    for (std::size_t t = 0; t < threads; ++t) {
+      const std::size_t begin = std::min(in.size, t * per_thread), end = std::min(in.size, begin + per_thread);
+      if (t + 1 == threads) {
+        evaluate_range(in, request, begin, end, out, failures[t]);
+      } else {
+        workers.emplace_back([&, t, begin, end] { evaluate_range(in, request, begin, end, out, failures[t]); });
+      }
+    }
+    for (std::thread& worker : workers) worker.join();
+    // The first element at fault, whatever the thread count.
+    const auto first = std::min_element(failures.begin(), failures.end(),
+                                        [](const WorkerError& x, const WorkerError& y) { return x.orbit < y.orbit; });
+    if (first->error) std::rethrow_exception(first->error);
+  }
+  return outputs.to_dict();
+}
+
+// ---- Problems ----
+
+py::tuple edge_range(const Problem& p, Element el) {
+  return py::make_tuple(to_edge_units(el, p.range(el).lo), to_edge_units(el, p.range(el).hi));
+}
+
+Element element_named(const std::string& key, std::string_view field) { return parse_element(key, field); }
+
+// ---- Summary ----
+
+py::dict constraint_dict(const ConstraintReport& c) {
+  py::dict out;
+  out["name"] = c.name;
+  out["units"] = c.units;
+  out["value"] = optional_value(c.value);
+  out["limit"] = c.limit;
+  out["active"] = c.active;
+  out["satisfied"] = c.satisfied;
+  return out;
+}
+
+py::list constraint_list(const std::vector<ConstraintReport>& constraints) {
+  py::list out;
+  for (const auto& c : constraints) out.append(constraint_dict(c));
+  return out;
+}
+
+py::dict summary_dict(const Summary& s) {
+  py::dict out;
+  out["status"] = std::string(to_string(s.status));
+  out["usable"] = s.usable;
+  out["feasible"] = s.feasible;
+  out["message"] = s.message;
+  out["orbit"] = edge_unit_elements({s.orbit.a_m, s.orbit.e, s.orbit.i_rad, s.orbit.h_rad, s.orbit.g_rad});
+  out["objective"] = std::string(to_string(s.objective));
+  out["objective_C_kg"] = optional_value(s.objective_value.q_C_kg);
+  out["objective_status"] = std::string(to_string(s.objective_value.status));
+  out["peak_q_C_kg"] = optional_value(s.peaks.q.q_C_kg);
+  out["peak_q_h_C_kg"] = optional_value(s.peaks.q_h.q_C_kg);
+  out["peak_q_g_C_kg"] = optional_value(s.peaks.q_g.q_C_kg);
+  out["peak_q_status"] = std::string(to_string(s.peaks.q.status));
+  out["peak_q_h_status"] = std::string(to_string(s.peaks.q_h.status));
+  out["peak_q_g_status"] = std::string(to_string(s.peaks.q_g.status));
+  out["constraints"] = constraint_list(s.constraints);
+  out["pipeline"] = s.pipeline;
+  out["seed"] = s.seed;
+  out["evaluations"] = s.evaluations;
+  out["gradients"] = std::string(to_string(s.gradients));
+  out["wall_time_s"] = s.wall_time_s;
+  py::list runs;
+  for (const auto& r : s.runs) {
+    py::dict run;
+    run["stage"] = r.stage;
+    run["solver"] = r.solver;
+    run["termination"] = std::string(to_string(r.termination));
+    run["usable"] = r.usable;
+    run["message"] = r.message;
+    run["evaluations"] = r.evaluations;
+    run["objective_C_kg"] = optional_value(r.objective_C_kg);
+    runs.append(run);
+  }
+  out["runs"] = runs;
+  py::dict verification;
+  verification["model"] = std::string(to_string(s.verification.law_set));
+  verification["objective_C_kg"] = optional_value(s.verification.objective_C_kg);
+  verification["difference_C_kg"] = optional_value(s.verification.difference_C_kg);
+  verification["relative_difference"] = optional_value(s.verification.relative_difference);
+  out["verification"] = verification;
+  return out;
+}
+
+OptimizeOptions optimize_options(const std::optional<std::string>& pipeline, const std::optional<std::uint64_t>& seed) {
+  OptimizeOptions options;
+  if (pipeline) options.pipeline = parse_pipeline(*pipeline);
+  options.seed = seed;
+  return options;
+}
+
+py::dict optimize_problem(const Problem& problem, const std::optional<std::string>& pipeline,
+                          const std::optional<std::uint64_t>& seed) {
+  Summary summary;
+  {
+    py::gil_scoped_release release;
+    summary = optimize(problem, optimize_options(pipeline, seed));
+  }
+  return summary_dict(summary);
+}
+
+// ---- Maps, regions, limits ----
+
+MapAxis map_axis(const std::string& key, double lo_edge, double hi_edge, std::size_t count, std::string_view field) {
+  const Element el = element_named(key, field);
+  return {el, {from_edge_units(el, lo_edge), from_edge_units(el, hi_edge)}, count};
+}
+
+py::array_t<double> axis_values(const MapAxis& axis) {
+  py::array_t<double> out(static_cast<py::ssize_t>(axis.count));
+  for (std::size_t k = 0; k < axis.count; ++k) out.mutable_data()[k] = to_edge_units(axis.element, axis.value(k));
+  return out;
+}
+
+py::dict map_problem(const Problem& problem, const std::string& x, double x_lo, double x_hi, std::size_t nx,
+                     const std::string& y, double y_lo, double y_hi, std::size_t ny) {
+  const MapAxis x_axis = map_axis(x, x_lo, x_hi, nx, "x"), y_axis = map_axis(y, y_lo, y_hi, ny, "y");
+  FeasibleMap map;
+  {
+    py::gil_scoped_release release;
+    map = feasible_map(problem, x_axis, y_axis);
+  }
+  const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(ny), static_cast<py::ssize_t>(nx)};
+  py::array_t<double> q(shape), q_h(shape), q_g(shape), margin(shape);
+  py::array_t<std::uint8_t> status(shape);
+  py::array_t<bool> feasible(shape);
+  for (std::size_t k = 0; k < map.cells.size(); ++k) {
+    const PointFeasibility& cell = map.cells[k];
+    q.mutable_data()[k] = value_or_nan(cell.peak_q_C_kg);
+    q_h.mutable_data()[k] = value_or_nan(cell.peak_q_h_C_kg);
+    q_g.mutable_data()[k] = value_or_nan(cell.peak_q_g_C_kg);
+    margin.mutable_data()[k] = cell.margin;
+    status.mutable_data()[k] = static_cast<std::uint8_t>(cell.status);
+    feasible.mutable_data()[k] = cell.feasible;
+  }
+  py::dict out;
+  out["x"] = x;
+  out["y"] = y;
+  out[py::str(x)] = axis_values(map.x);
+  out[py::str(y)] = axis_values(map.y);
+  out["peak_q_C_kg"] = q;
+  out["peak_q_h_C_kg"] = q_h;
+  out["peak_q_g_C_kg"] = q_g;
+  out["margin"] = margin;
+  out["status"] = status;
+  out["feasible"] = feasible;
+  out["reference"] = edge_unit_elements(map.reference);
+  return out;
+}
+
+py::dict region_problem(const Problem& problem, const std::string& vary, const std::optional<std::pair<double, double>>& range,
+                        std::size_t scan_points, double relative_tolerance) {
+  const Element el = element_named(vary, "vary");
+  RegionOptions options;
+  options.scan_points = scan_points;
+  options.relative_tolerance = relative_tolerance;
+  FeasibleRegion region;
+  {
+    py::gil_scoped_release release;
+    region = range ? feasible_region(problem, el,
+                                     ElementRange{from_edge_units(el, range->first), from_edge_units(el, range->second)},
+                                     options)
+                   : feasible_region(problem, el, options);
+  }
+  const std::string key(element_key(el));
+  py::list intervals;
+  for (const FeasibleInterval& interval : region.intervals) {
+    py::dict d;
+    d[py::str("lo_" + key)] = to_edge_units(el, interval.lo.value);
+    d["lo_kind"] = std::string(to_string(interval.lo.kind));
+    d[py::str("hi_" + key)] = to_edge_units(el, interval.hi.value);
+    d["hi_kind"] = std::string(to_string(interval.hi.kind));
+    intervals.append(d);
+  }
+  py::dict out;
+  out["vary"] = key;
+  out["range"] = py::make_tuple(to_edge_units(el, region.range.lo), to_edge_units(el, region.range.hi));
+  out["reference"] = edge_unit_elements(region.reference);
+  out["intervals"] = intervals;
+  return out;
+}
+
+py::dict limits_problem(const Problem& problem, double q_lo, double q_hi, std::size_t steps, bool log_spacing,
+                        std::size_t samples, const std::optional<std::string>& pipeline,
+                        const std::optional<std::uint64_t>& seed) {
+  LimitsStudyOptions options;
+  options.q_max_C_kg = {q_lo, q_hi, steps, log_spacing};
+  options.samples = samples;
+  options.optimize = optimize_options(pipeline, seed);
+  LimitsStudy study;
+  {
+    py::gil_scoped_release release;
+    study = limits_study(problem, options);
+  }
+  const auto n = static_cast<py::ssize_t>(study.points.size());
+  py::array_t<double> q_max(n), fraction(n), standard_error(n), lower(n), upper(n);
+  py::array_t<bool> feasible(n);
+  py::list roles;
+  for (py::ssize_t k = 0; k < n; ++k) {
+    const ChargeLimitPoint& p = study.points[static_cast<std::size_t>(k)];
+    q_max.mutable_data()[k] = p.q_max_C_kg;
+    feasible.mutable_data()[k] = p.feasible;
+    fraction.mutable_data()[k] = p.fraction.fraction;
+    standard_error.mutable_data()[k] = p.fraction.standard_error;
+    lower.mutable_data()[k] = p.fraction.lower;
+    upper.mutable_data()[k] = p.fraction.upper;
+    roles.append(std::string(to_string(p.role)));
+  }
+  using namespace py::literals;
+  return py::dict("q_max_C_kg"_a = q_max, "feasible"_a = feasible, "role"_a = roles, "fraction"_a = fraction,
+                  "fraction_standard_error"_a = standard_error, "fraction_lower"_a = lower,
+                  "fraction_upper"_a = upper, "samples"_a = study.sample.orbits.size(),
+                  "seed"_a = study.sample.seed,
+                  "least_sampled_peak_C_kg"_a = optional_value(study.least_sampled_peak_C_kg),
+                  "sample_beats_optimum"_a = study.sample_beats_optimum, "optimum"_a = summary_dict(study.optimum));
+}
+
+template <class Enum, std::size_t N>
+py::list enum_names(const std::array<Enum, N>& values) {
+  py::list out;
+  for (const Enum v : values) out.append(std::string(to_string(v)));
+  return out;
+}
+
+}  // namespace
+}  // namespace qbal
+
+PYBIND11_MODULE(_core, m) {
+  using namespace qbal;
+  m.doc() = "qbal's C++ library; use the package qbal, not this module.";
+
+  input_error_type = PyErr_NewExceptionWithDoc(
+      "qbal.InputError",
+      "Input outside the domain of the laws or of a setting. A ValueError with the attributes `field` (the "
+      "field or keyword, with the element's index for arrays), `value` (as typed) and `allowed`.",
+      PyExc_ValueError, nullptr);
+  solver_error_type = PyErr_NewExceptionWithDoc(
+      "qbal.SolverError",
+      "A solver found no usable orbit (see the attribute `summary`, when there is one) or stopped in a state "
+      "the library does not expect.",
+      PyExc_RuntimeError, nullptr);
+  m.attr("InputError") = py::handle(input_error_type);
+  m.attr("SolverError") = py::handle(solver_error_type);
+  py::register_exception_translator(&translate);
+  m.def("raise_input_error", [](std::string field, std::string value, std::string allowed) {
+    throw InputError(std::move(field), std::move(value), std::move(allowed));
+  });
+
+  m.attr("charge_status_names") = enum_names(std::array{ChargeStatus::ok, ChargeStatus::circular_orbit,
+                                                        ChargeStatus::equatorial_orbit, ChargeStatus::no_authority});
+  m.attr("point_status_names") =
+      enum_names(std::array{PointStatus::ok, PointStatus::circular_orbit, PointStatus::equatorial_orbit,
+                            PointStatus::no_authority, PointStatus::perigee_too_low});
+  m.attr("technology_limit_C_kg") = technology_limit_C_kg;
+  py::list table;
+  for (const auto& f : fields) table.append(py::make_tuple(f.name, f.doc, f.evaluate));
+  m.attr("fields") = table;
+  m.attr("pipeline_names") = pipeline_names();
+
+  m.def("evaluate", &evaluate_arrays, py::arg("arrays"), py::arg("settings"));
+
+  py::class_<Problem>(m, "Problem")
+      .def(py::init(&problem_from_fields))
+      .def_static("load", [](const std::string& path) { return load_problem(path); })
+      .def_static("parse", [](const std::string& text, const std::string& source) { return parse_problem(text, source); })
+      .def_readonly("name", &Problem::name)
+      .def_readonly("source", &Problem::source)
+      .def_property_readonly("model", [](const Problem& p) { return std::string(to_string(p.law_set)); })
+      .def_property_readonly("dipole", [](const Problem& p) { return std::string(to_string(p.env.dipole)); })
+      .def_property_readonly("srp_accel_m_s2", [](const Problem& p) { return p.env.srp_accel_m_s2; })
+      .def_property_readonly("sun_longitude_deg",
+                             [](const Problem& p) {
+                               return py::make_tuple(units::rad_to_deg(p.window.lo_rad), units::rad_to_deg(p.window.hi_rad));
+                             })
+      .def("range", [](const Problem& p, const std::string& key) { return edge_range(p, element_named(key, "element")); })
+      .def_property_readonly("minimize", [](const Problem& p) { return std::string(to_string(p.objective)); })
+      .def_property_readonly("q_max_C_kg", [](const Problem& p) { return p.constraints.q_max_C_kg; })
+      .def_property_readonly("perigee_altitude_min_km",
+                             [](const Problem& p) { return units::m_to_km(p.constraints.perigee_altitude_min_m); })
+      .def_property_readonly("pipeline", [](const Problem& p) { return p.solver.pipeline.text; })
+      .def_property_readonly("seed", [](const Problem& p) { return p.solver.seed; });
+
+  m.def("optimize", &optimize_problem, py::arg("problem"), py::arg("pipeline"), py::arg("seed"));
+  m.def("feasible_map", &map_problem);
+  m.def("feasible_region", &region_problem);
+  m.def("limits", &limits_problem);
+}
