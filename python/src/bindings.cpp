@@ -14,6 +14,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <limits>
+#include <memory>
 #include <optional>
 #include <span>
 #include <string>
@@ -212,11 +213,12 @@ void apply_fields(Problem& problem, const py::dict& values, bool evaluate) {
       row->apply(problem, value);
       continue;
     }
-    std::string names;
+    std::vector<std::string_view> names;
     for (const auto& f : fields)
-      if (f.evaluate || !evaluate) names += (names.empty() ? "" : ", ") + std::string(f.name);
+      if (f.evaluate || !evaluate) names.emplace_back(f.name);
     throw InputError(name, py::repr(value).cast<std::string>(),
-                     std::string(evaluate ? "a keyword of qbal.evaluate: " : "a field of qbal.Problem: ") + names);
+                     fmt::format("{}: {}", evaluate ? "a keyword of qbal.evaluate" : "a field of qbal.Problem",
+                                 fmt::join(names, ", ")));
   }
 }
 
@@ -272,26 +274,45 @@ struct ElementArrays {
     return fmt::format("[{}]", fmt::join(index, ", "));
   }
 
-  // Orbits k0, k0 + 1, ... (C order) in SI, as many as `out` holds.
-  void read(std::size_t k0, std::span<Orbit> out) const {
-    const std::size_t rank = shape.size();
-    std::vector<py::ssize_t> index(rank);
+  // Where flat element k of each array is, and its index along the last axis.
+  std::array<const char*, element_count> locate(std::size_t k, std::size_t& column) const {
     std::array<const char*, element_count> at = data;
-    std::size_t rest = k0;
-    for (std::size_t d = rank; d-- > 0;) {
-      index[d] = static_cast<py::ssize_t>(rest % static_cast<std::size_t>(shape[d]));
-      rest /= static_cast<std::size_t>(shape[d]);
-      for (std::size_t j = 0; j < element_count; ++j) at[j] += index[d] * strides[j][d];
+    column = 0;
+    for (std::size_t d = shape.size(); d-- > 0;) {
+      const auto extent = static_cast<std::size_t>(shape[d]);
+      const auto i = static_cast<py::ssize_t>(k % extent);
+      if (d + 1 == shape.size()) column = k % extent;
+      k /= extent;
+      for (std::size_t j = 0; j < element_count; ++j) at[j] += i * strides[j][d];
     }
-    for (Orbit& orbit : out) {
-      std::array<double, element_count> v;
-      for (std::size_t j = 0; j < element_count; ++j) std::memcpy(&v[j], at[j], sizeof(double));
-      orbit = orbit_from_km_deg(v[0], v[1], v[2], v[3], v[4]);
-      for (std::size_t d = rank; d-- > 0;) {  // the next multi-index, last axis fastest
-        for (std::size_t j = 0; j < element_count; ++j) at[j] += strides[j][d];
-        if (++index[d] < shape[d]) break;
-        for (std::size_t j = 0; j < element_count; ++j) at[j] -= shape[d] * strides[j][d];
-        index[d] = 0;
+    return at;
+  }
+
+  // Orbits k0, k0 + 1, ... (C order) in SI, as many as `out` holds, read a row of the last axis
+  // at a time. plain[k] says whether orbit k lies in every element's domain (elements.hpp's
+  // table, in the units as typed) with its perigee radius at least earth_radius_m: what
+  // validate(orbit, env) accepts. validate() formats the values it might report before it checks
+  // them, which costs more than the whole secular law, so the batch calls it only where this
+  // screen fails, and the error raised is validate()'s own.
+  void read(std::size_t k0, std::span<Orbit> out, std::span<bool> plain, double earth_radius_m) const {
+    const std::size_t row = shape.empty() ? 1 : static_cast<std::size_t>(shape.back());
+    std::array<py::ssize_t, element_count> step{};
+    if (!shape.empty())
+      for (std::size_t j = 0; j < element_count; ++j) step[j] = strides[j].back();
+    for (std::size_t k = 0; k < out.size();) {
+      std::size_t column = 0;
+      std::array<const char*, element_count> at = locate(k0 + k, column);
+      const std::size_t run = std::min(out.size() - k, row - column);
+      for (std::size_t r = 0; r < run; ++r, ++k) {
+        std::array<double, element_count> v;
+        bool inside = true;
+        for (std::size_t j = 0; j < element_count; ++j) {
+          std::memcpy(&v[j], at[j], sizeof(double));
+          at[j] += step[j];
+          inside &= element_table[j].domain.contains(v[j]);
+        }
+        out[k] = orbit_from_km_deg(v[0], v[1], v[2], v[3], v[4]);
+        plain[k] = inside & (out[k].a_m * (1.0 - out[k].e) >= earth_radius_m);
       }
     }
   }
@@ -350,11 +371,13 @@ struct EvaluateOutputs {
   }
 };
 
-// Batch charges at most this large (C/kg, 33 times the technology limit), finite and nonzero, are
+// Batch charges at most this large (C/kg, 3e4 times the technology limit), finite and nonzero, are
 // taken as the batch computed them. Anything else may sit on or near a singular place, which only
 // the one-orbit path classifies (balance.hpp: sin i below 1e-15, a Lorentz rate per q below
-// 1e-12 B0 / a^3), so those orbits are evaluated again there.
-constexpr double batch_charge_limit_C_kg = 1.0;
+// 1e-12 B0 / a^3), so those orbits are evaluated again there. (An orbit with no authority whose
+// SRP rate also nearly vanishes, below 1e-9 B0 / a^3 rad/s, could pass as ordinary: a coincidence
+// of two measure-zero surfaces.)
+constexpr double batch_charge_limit_C_kg = 1e3;
 
 bool ordinary_batch_charge(double q_C_kg) { return q_C_kg > 0.0 && q_C_kg <= batch_charge_limit_C_kg; }
 
@@ -382,14 +405,16 @@ void evaluate_range(const ElementArrays& in, const EvaluationRequest& request, s
                     const EvaluateOutputs::Pointers& out, WorkerError& failure) {
   std::vector<Orbit> orbits(std::min(chunk_size, end - begin));
   std::vector<PeakCharges> batch(orbits.size());
+  std::unique_ptr<bool[]> plain(new bool[orbits.size()]);
   std::size_t k = begin;
   try {
     for (std::size_t start = begin; start < end; start += chunk_size) {
       const std::size_t n = std::min(chunk_size, end - start);
       const std::span<Orbit> chunk(orbits.data(), n);
-      in.read(start, chunk);
+      in.read(start, chunk, std::span(plain.get(), n), request.env.earth_radius_m);
       if (request.law_set == LawSet::secular) {
-        for (k = start; k < start + n; ++k) validate(chunk[k - start], request.env);
+        for (k = start; k < start + n; ++k)
+          if (!plain[k - start]) validate(chunk[k - start], request.env);
         secular_peak_charges(chunk, request.env, request.window, std::span(batch.data(), n));
         for (k = start; k < start + n; ++k)
           out.write(k, secular_peaks(chunk[k - start], batch[k - start], request.env, request.window),
