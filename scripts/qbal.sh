@@ -42,6 +42,15 @@ build() {  # $1: preset
   cmake --build --preset "$1"
 }
 
+# `import qbal` for Debian's python3 after `run`: a .pth file in the user's site-packages names the
+# release build's python/ directory (docs/python.md). In a venv, `pip install --no-build-isolation .`.
+link_python_package() {
+  local site
+  site=$(/usr/bin/python3 -m site --user-site)
+  mkdir -p "$site"
+  echo "$here/build/release/python" >"$site/qbal-build.pth"
+}
+
 main_job() {  # the least peak charge of the bundled LEO problem
   ./build/release/qbal optimize problems/leo_least_peak.toml
 }
@@ -50,12 +59,14 @@ case "${1:-}" in
   run)
     install_missing
     build release
+    link_python_package
     main_job
     ;;
   test)
     install_missing
     build ci
     ctest --preset ci
+    bash tests/python/run.sh build/ci
     build asan
     ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan
     ;;

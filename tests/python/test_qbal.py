@@ -1,0 +1,397 @@
+"""The Python package qbal: every function, NumPy conventions, statuses, errors, and agreement with
+the CLI (the C++ library's other front) on the same inputs."""
+import json
+import math
+import pathlib
+import re
+import subprocess
+import sys
+import textwrap
+
+import numpy as np
+import pytest
+
+import qbal
+from conftest import BUILD, LEO_PROBLEM, ROOT
+
+LEO = dict(a_km=7100.0, e=0.05, i_deg=45.0, h_deg=40.0, g_deg=63.0)  # the paper's LEO case, README's example
+
+
+def elements(case):
+    return [case[k] for k in ("a_km", "e", "i_deg", "h_deg", "g_deg")]
+
+
+def test_the_package_is_the_build_under_test():
+    assert pathlib.Path(qbal.__file__).resolve().is_relative_to(BUILD.resolve())
+
+
+# ---- evaluate ----
+
+def cli_eval_args(case, window, model="secular", dipole="earth"):
+    return ["eval", "--a-km", case["a_km"], "--e", case["e"], "--i-deg", case["i_deg"], "--h-deg", case["h_deg"],
+            "--g-deg", case["g_deg"], "--theta-deg", f"{window[0]}:{window[1]}", "--model", model, "--dipole", dipole,
+            "--srp-accel", 9.2e-5]
+
+
+@pytest.mark.parametrize("window", [(0, 360), (10, 80), (200, 200)])
+def test_evaluate_agrees_with_the_cli_table_to_the_last_printed_digit(cli, window):
+    r = qbal.evaluate(*elements(LEO), sun_longitude_deg=window)
+    table = cli(*cli_eval_args(LEO, window))
+    printed = re.search(r"peak \|q\| over window \(C/kg\)\s+(\S+)\s+(\S+)", table).groups()
+    assert (f"{float(r['peak_q_h_C_kg']):.6e}", f"{float(r['peak_q_g_C_kg']):.6e}") == printed
+
+
+@pytest.mark.parametrize("model", ["secular", "paper", "quadrature"])
+@pytest.mark.parametrize("dipole", ["earth", "paper"])
+def test_evaluate_agrees_with_the_cli_json(cli, model, dipole):
+    window = (0, 360)
+    r = qbal.evaluate(*elements(LEO), sun_longitude_deg=window, model=model, dipole=dipole)
+    j = cli(*cli_eval_args(LEO, window, model, dipole), "--json", json_output=True)
+    for key in ("q_h", "q_g", "q"):
+        ours = float(r[f"peak_{key}_C_kg"])
+        if model == "secular":
+            # The batch path's vector trigonometry differs from libm's by a few ulp (batch_peak.hpp).
+            assert ours == pytest.approx(j["peak"][key], rel=1e-13)
+        else:
+            # evaluate() orbit by orbit, as the CLI: every printed digit (shortest round-trip form).
+            assert repr(ours) == repr(j["peak"][key])
+    assert bool(r["feasible"]) == j["feasible"]
+
+
+def test_evaluate_on_the_batch_path_matches_the_one_orbit_path():
+    rng = np.random.default_rng(7)
+    n = 5000
+    a = 6700 + 38000 * rng.random(n)
+    e = 1e-3 + 0.7 * rng.random(n)
+    ok = a * (1 - e) >= 6378.137
+    args = [a[ok], e[ok], 1 + 178 * rng.random(n)[ok], 360 * rng.random(n)[ok], 360 * rng.random(n)[ok]]
+    batch = qbal.evaluate(*args, sun_longitude_deg=(30, 100))
+    # The paper's laws differ; the quadrature is the referee: it must agree with the secular batch
+    # to its own accuracy, computed orbit by orbit through evaluate().
+    sample = slice(0, 40)
+    referee = qbal.evaluate(*[x[sample] for x in args], sun_longitude_deg=(30, 100), model="quadrature")
+    np.testing.assert_allclose(batch["peak_q_C_kg"][sample], referee["peak_q_C_kg"], rtol=1e-6)
+
+
+def test_evaluate_broadcasts():
+    e = np.array([0.01, 0.05, 0.1])
+    g = np.array([[0.0], [30.0], [63.0], [90.0]])
+    r = qbal.evaluate(7100, e, 45, 40, g, sun_longitude_deg=(0, 360))
+    assert r["peak_q_C_kg"].shape == (4, 3)
+    for iy, gv in enumerate(g[:, 0]):
+        for ix, ev in enumerate(e):
+            one = qbal.evaluate(7100, ev, 45, 40, gv, sun_longitude_deg=(0, 360))
+            # Equal to the vector trigonometry's few ulp, which depend on an orbit's place in its block.
+            assert r["peak_q_C_kg"][iy, ix] == pytest.approx(float(one["peak_q_C_kg"]), rel=1e-14)
+            assert r["q_status"][iy, ix] == one["q_status"]
+    scalar = qbal.evaluate(*elements(LEO))
+    assert scalar["peak_q_C_kg"].shape == ()
+
+
+def test_evaluate_reads_non_contiguous_and_integer_input():
+    rng = np.random.default_rng(3)
+    grid = np.stack([7000 + 1000 * rng.random((6, 8)), 0.01 + 0.05 * rng.random((6, 8)), 10 + 100 * rng.random((6, 8)),
+                     360 * rng.random((6, 8)), 360 * rng.random((6, 8))])
+    strided = [x.T[::2, ::-1] for x in grid]  # transposed, every other row, reversed columns
+    assert not strided[0].flags.c_contiguous
+    r = qbal.evaluate(*strided, sun_longitude_deg=(0, 360))
+    copies = qbal.evaluate(*[np.ascontiguousarray(x) for x in strided], sun_longitude_deg=(0, 360))
+    for key in r:
+        np.testing.assert_array_equal(r[key], copies[key])
+
+    ints = qbal.evaluate(np.array([7000, 7100]), 0, np.array([45, 60]), 40, 63)
+    floats = qbal.evaluate(np.array([7000.0, 7100.0]), 0.0, np.array([45.0, 60.0]), 40.0, 63.0)
+    for key in ints:
+        np.testing.assert_array_equal(ints[key], floats[key])
+    r = qbal.evaluate(7100, np.float32(0.05), 45, [40, 50], (63,))
+    assert r["peak_q_C_kg"].shape == (2,)
+
+
+def test_evaluate_names_every_singular_place_and_never_gives_nan_without_a_status():
+    e = np.array([0.0, 0.05])
+    i = np.array([[0.0], [45.0], [180.0]])
+    r = qbal.evaluate(7100, e, i, 40, 63, sun_longitude_deg=(0, 360))
+    S = qbal.ChargeStatus
+    assert r["q_g_status"][1, 0] == S.circular_orbit and np.isnan(r["peak_q_g_C_kg"][1, 0])
+    assert r["q_h_status"][1, 0] == S.ok and np.isfinite(r["peak_q_h_C_kg"][1, 0])
+    assert (r["q_h_status"][[0, 2]] == S.equatorial_orbit).all()
+    assert r["q_status"][1, 1] == S.ok and r["feasible"][1, 1]
+    for key in ("q_h", "q_g", "q"):
+        assert np.array_equal(np.isnan(r[f"peak_{key}_C_kg"]), r[f"{key}_status"] != S.ok)
+    assert [s.name for s in S] == ["ok", "circular_orbit", "equatorial_orbit", "no_authority"]
+
+
+def test_evaluate_reports_no_authority_where_the_lorentz_rate_vanishes():
+    # <hdot_L>/q = K [-1/eta^3 + w c/eta (1 - ((1 - eta)/(1 + eta)) cos 2g)] vanishes at e = 0 for
+    # cos i = n / omega_E (a retrograde-free root exists where the orbit is slower than the Earth
+    # turns): find that i numerically and check the status there.
+    mu, omega = 3.986e14, math.pi / 43200
+    a_km = 50000.0
+    n = math.sqrt(mu / (a_km * 1e3) ** 3)
+    i_deg = math.degrees(math.acos(n / omega))
+    r = qbal.evaluate(a_km, 0.0, i_deg, 40, 63)
+    assert r["q_h_status"] == qbal.ChargeStatus.no_authority and np.isnan(r["peak_q_h_C_kg"])
+
+
+def test_evaluate_nan_input_names_the_element():
+    e = np.full((2, 3), 0.05)
+    e[1, 2] = np.nan
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.evaluate(7100, e, 45, 40, 63)
+    assert caught.value.field == "e[1, 2]"
+    assert "nan" in caught.value.value
+    with pytest.raises(qbal.InputError, match=r"g_deg\[4\]"):
+        qbal.evaluate(7100, 0.05, 45, 40, [1, 2, 3, 4, np.inf])
+    with pytest.raises(qbal.InputError, match=r"a_km\[0\]"):
+        qbal.evaluate([6000, 7000], 0.05, 45, 40, 63)  # perigee under the surface
+
+
+def test_evaluate_of_nothing_is_empty():
+    r = qbal.evaluate(np.empty((0, 3)), 0.05, 45, 40, 63)
+    assert r["peak_q_C_kg"].shape == (0, 3)
+
+
+def test_help_teaches_units_and_every_setting():
+    doc = qbal.evaluate.__doc__
+    for word in ("km", "deg", "C/kg", "m/s^2", "sun_longitude_deg", "srp_accel_m_s2", "model", "dipole", "q_max_C_kg",
+                 "ChargeStatus", "InputError"):
+        assert word in doc
+    for name in ("optimize", "feasible_map", "feasible_region", "limits"):
+        assert "C/kg" in getattr(qbal, name).__doc__ or "(lo, hi)" in getattr(qbal, name).__doc__
+    assert "q_max_C_kg" in qbal.Problem.__doc__ and "perigee_altitude_min_km" in qbal.Problem.__doc__
+
+
+# ---- Problem ----
+
+LEO_FIELDS = dict(name="LEO: least peak charge holding node and perigee", model="secular", dipole="earth",
+                  srp_accel_m_s2=9.2e-5, sun_longitude_deg=(0, 360), a_km=(6878, 7378), e=(0.001, 0.1), i_deg=45,
+                  h_deg=(0, 360), g_deg=(0, 360), minimize="peak_q", q_max_C_kg=0.03, perigee_altitude_min_km=300,
+                  pipeline="auto", seed=1)
+
+
+def test_problem_from_fields_is_the_problem_file():
+    from_file = qbal.Problem.from_toml(LEO_PROBLEM)
+    from_fields = qbal.Problem(**LEO_FIELDS)
+    assert repr(from_file) == repr(from_fields)
+    assert from_file.range("e") == (0.001, 0.1) and from_file.range("i_deg") == (45.0, 45.0)
+    assert from_file.q_max_C_kg == 0.03 and from_file.seed == 1 and from_file.pipeline == "auto"
+
+
+def test_problem_errors_name_the_field(tmp_path):
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.Problem(**{**LEO_FIELDS, "e": (0.001, 1.5)})
+    assert caught.value.field == "e" and isinstance(caught.value, ValueError)
+    with pytest.raises(qbal.InputError, match="missing"):
+        qbal.Problem(a_km=7100, e=0.1, i_deg=45, h_deg=0)
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.Problem(**LEO_FIELDS, colour="red")
+    assert caught.value.field == "colour" and "perigee_altitude_min_km" in caught.value.allowed
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.Problem(**{**LEO_FIELDS, "perigee_altitude_min_km": 5000})
+    assert caught.value.field == "perigee_altitude_min_km"
+    with pytest.raises(qbal.InputError, match="seed"):
+        qbal.Problem(**{**LEO_FIELDS, "seed": -1})
+    bad = tmp_path / "bad.toml"
+    bad.write_text(LEO_PROBLEM.read_text().replace("e = [0.001, 0.1]", "e = [0.001, 1.5]"))
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.Problem.from_toml(bad)
+    assert caught.value.field == "orbit.e" and caught.value.file == str(bad) and caught.value.line > 0
+    with pytest.raises(qbal.InputError):
+        qbal.Problem.from_toml(tmp_path / "missing.toml")
+
+
+# ---- optimize ----
+
+def test_optimize_agrees_with_the_cli_to_the_last_printed_digit(cli):
+    summary = qbal.optimize(qbal.Problem.from_toml(LEO_PROBLEM))
+    j = cli("optimize", LEO_PROBLEM, "--json", json_output=True)
+    assert repr(summary.objective_C_kg) == repr(j["objective"]["value_C_kg"])
+    for key, value in j["orbit"].items():
+        assert repr(summary.orbit[key]) == repr(value)
+    assert summary.feasible == j["feasible"] and summary.message == j["message"]
+    assert [c["name"] for c in summary.constraints] == [c["name"] for c in j["constraints"]]
+
+
+def test_summary_has_attributes_a_dict_and_a_readable_repr():
+    summary = qbal.optimize(qbal.Problem.from_toml(LEO_PROBLEM), pipeline="LN_COBYLA", seed=4)
+    assert summary.usable and summary.feasible and summary.status == "converged"
+    assert summary.pipeline == "LN_COBYLA" and summary.seed == 4
+    assert summary.objective_C_kg == pytest.approx(0.00175184, rel=1e-5)
+    d = summary.to_dict()
+    json.dumps(d)
+    assert d["orbit"] == summary.orbit and d["runs"]
+    text = repr(summary)
+    assert "FEASIBLE" in text and "C/kg" in text and "a_km = " in text and "\n" not in text
+
+
+def test_optimize_without_a_usable_orbit_raises_solver_error():
+    with pytest.raises(qbal.SolverError) as caught:
+        qbal.optimize(qbal.Problem(**{**LEO_FIELDS, "i_deg": 0, "perigee_altitude_min_km": 0}))
+    assert caught.value.summary.usable is False
+    assert caught.value.summary.objective_status == "equatorial_orbit"
+
+
+# ---- maps, regions, limits ----
+
+def test_feasible_map_cells_are_the_evaluations_of_their_orbits():
+    problem = qbal.Problem.from_toml(LEO_PROBLEM)
+    m = qbal.feasible_map(problem, x="e", y="g_deg", nx=7, ny=5)
+    assert m["e"].shape == (7,) and m["g_deg"].shape == (5,) and m["peak_q_C_kg"].shape == (5, 7)
+    assert m["e"][0] == 0.001 and m["e"][-1] == 0.1 and m["g_deg"][-1] == 360
+    ref = m["reference"]
+    r = qbal.evaluate(ref["a_km"], m["e"][None, :], ref["i_deg"], ref["h_deg"], m["g_deg"][:, None],
+                      sun_longitude_deg=(0, 360), srp_accel_m_s2=9.2e-5)
+    np.testing.assert_allclose(m["peak_q_C_kg"], r["peak_q_C_kg"], rtol=1e-13)
+    low = m["status"] == qbal.PointStatus.perigee_too_low
+    assert low.any() and not m["feasible"][low].any()
+    assert np.array_equal(m["feasible"], m["margin"] <= 0)
+    with pytest.raises(qbal.InputError, match="x_range"):
+        qbal.feasible_map(problem, x="i_deg", y="e")  # i is fixed in the problem
+    with pytest.raises(qbal.InputError):
+        qbal.feasible_map(problem, x="e", y="e")
+    with pytest.raises(qbal.InputError):
+        qbal.feasible_map(problem, x="e", y="g_deg", nx=1)
+    with pytest.raises(qbal.InputError):
+        qbal.feasible_map(problem, x="w", y="g_deg")
+
+
+def test_feasible_region_ends_where_the_peak_reaches_q_max():
+    problem = qbal.Problem.from_toml(LEO_PROBLEM)
+    region = qbal.feasible_region(problem, vary="e")
+    assert region["vary"] == "e" and region["intervals"]
+    ref = region["reference"]
+    for interval in region["intervals"]:
+        for end in ("lo", "hi"):
+            if interval[f"{end}_kind"] == "charge_limit":
+                r = qbal.evaluate(ref["a_km"], interval[f"{end}_e"], ref["i_deg"], ref["h_deg"], ref["g_deg"],
+                                  sun_longitude_deg=(0, 360))
+                assert float(r["peak_q_C_kg"]) == pytest.approx(0.03, rel=1e-9)
+    with pytest.raises(qbal.InputError):
+        qbal.feasible_region(problem, vary="i_deg")  # fixed, and no range given
+    with pytest.raises(qbal.InputError):
+        qbal.feasible_region(problem, vary="e", scan_points=1)
+    narrow = qbal.feasible_region(problem, vary="i_deg", range=(40, 50))
+    assert narrow["range"] == pytest.approx((40, 50))
+
+
+def test_limits_sweeps_q_max_around_the_optimum():
+    problem = qbal.Problem.from_toml(LEO_PROBLEM)
+    study = qbal.limits(problem, q_max_C_kg=(1e-4, 0.1), steps=7, samples=2000)
+    assert study["q_max_C_kg"].shape == (7,) and len(study["role"]) == 7
+    assert (np.diff(study["fraction"]) >= 0).all()
+    least = study["optimum"].objective_C_kg
+    np.testing.assert_array_equal(study["feasible"], study["q_max_C_kg"] >= least)
+    assert isinstance(study["optimum"], qbal.Summary)
+    with pytest.raises(qbal.InputError):
+        qbal.limits(problem, q_max_C_kg=(0.1, 0.01))
+    with pytest.raises(qbal.InputError):
+        qbal.limits(problem, samples=0)
+
+
+# ---- every error arrives as a Python exception ----
+
+P = qbal.Problem.from_toml(LEO_PROBLEM)
+BAD_CALLS = {
+    "e >= 1": lambda: qbal.evaluate(7100, 1.0, 45, 40, 63),
+    "i > 180": lambda: qbal.evaluate(7100, 0.1, 181, 40, 63),
+    "unknown keyword": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, theta=0),
+    "unknown model": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, model="exact"),
+    "model not text": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, model=3),
+    "unknown dipole": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, dipole="north"),
+    "window too long": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, sun_longitude_deg=(0, 400)),
+    "window backwards": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, sun_longitude_deg=(90, 10)),
+    "window of three": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, sun_longitude_deg=(0, 1, 2)),
+    "negative R_c": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, srp_accel_m_s2=-1),
+    "R_c not a number": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, srp_accel_m_s2="big"),
+    "q_max zero": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, q_max_C_kg=0),
+    "obliquity": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, obliquity_deg=100),
+    "shapes": lambda: qbal.evaluate([7100, 7200], [0.1, 0.2, 0.3], 45, 40, 63),
+    "text element": lambda: qbal.evaluate("far", 0.1, 45, 40, 63),
+    "problem field": lambda: qbal.Problem(**{**LEO_FIELDS, "q_max_C_kg": float("nan")}),
+    "problem element": lambda: qbal.Problem(**{**LEO_FIELDS, "a_km": (7000, 7100, 7200)}),
+    "problem pipeline": lambda: qbal.Problem(**{**LEO_FIELDS, "pipeline": "GN_NOPE"}),
+    "problem file": lambda: qbal.Problem.from_toml_text("name = 'x'\n"),
+    "optimize pipeline": lambda: qbal.optimize(P, pipeline="bogus"),
+    "map element": lambda: qbal.feasible_map(P, x="q", y="e"),
+    "region tolerance": lambda: qbal.feasible_region(P, vary="e", relative_tolerance=0.5),
+    "limits steps": lambda: qbal.limits(P, steps=1),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BAD_CALLS))
+def test_every_input_error_arrives_as_qbal_input_error(name):
+    with pytest.raises(qbal.InputError) as caught:
+        BAD_CALLS[name]()
+    error = caught.value
+    assert isinstance(error, ValueError)
+    assert error.field and error.allowed and isinstance(error.value, str)
+    assert f"{error.field} = " in str(error)
+
+
+def test_no_cpp_exception_crashes_the_interpreter():
+    # In a child interpreter, so that a crash (std::terminate, an uncaught exception from a
+    # worker thread) fails this test instead of killing pytest: every bad call and the solver
+    # failure must come back as Python exceptions, and the interpreter must exit normally.
+    script = textwrap.dedent(f"""
+        import sys
+        sys.path.insert(0, {str(pathlib.Path(__file__).parent)!r})
+        import qbal, test_qbal
+        caught = []
+        for name, call in sorted(test_qbal.BAD_CALLS.items()):
+            try:
+                call()
+            except qbal.InputError:
+                caught.append("InputError")
+        try:
+            qbal.optimize(qbal.Problem(**{{**test_qbal.LEO_FIELDS, "e": 0, "perigee_altitude_min_km": 0}}))
+        except qbal.SolverError:
+            caught.append("SolverError")
+        import numpy as np
+        big = np.full(100000, 0.1)
+        big[77777] = 2.0  # an error in a worker thread
+        try:
+            qbal.evaluate(7100, big, 45, 40, 63)
+        except qbal.InputError as e:
+            caught.append(e.field)
+        print(" ".join(caught))
+    """)
+    out = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, timeout=300)
+    assert out.returncode == 0, out.stderr
+    words = out.stdout.split()
+    assert words.count("InputError") == len(BAD_CALLS)
+    assert "SolverError" in words and "e[77777]" in words
+
+
+# ---- the notebook and the pip install ----
+
+def test_the_example_notebook_runs(tmp_path):
+    notebook = ROOT / "docs" / "notebooks" / "qbal_example.ipynb"
+    out = subprocess.run(["jupyter", "nbconvert", "--to", "notebook", "--execute", "--output-dir", str(tmp_path),
+                          "--ExecutePreprocessor.timeout=120", str(notebook)],
+                         capture_output=True, text=True, timeout=300, cwd=tmp_path,
+                         env={**__import__("os").environ, "QBAL_CLI": str(BUILD / "qbal")})
+    assert out.returncode == 0, out.stderr[-3000:]
+    executed = json.loads((tmp_path / notebook.name).read_text())
+    errors = [o for c in executed["cells"] for o in c.get("outputs", []) if o.get("output_type") == "error"]
+    assert not errors
+    assert (tmp_path / "qbal_feasibility_map.png").stat().st_size > 10000
+
+
+def test_pip_installs_the_package_into_a_venv_offline(tmp_path):
+    import os
+    venv = tmp_path / "venv"
+    subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
+    env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "QBAL_BUILD_DIR")}
+    # The build reuses the CI build's compiler cache: the same flags as build/ci.
+    env["QBAL_CMAKE_ARGS"] = "-DQBAL_WERROR=ON -DCMAKE_CXX_COMPILER_LAUNCHER=ccache"
+    pip = subprocess.run([str(venv / "bin" / "pip"), "install", "--no-build-isolation", "--no-index", "--no-deps",
+                          str(ROOT)], capture_output=True, text=True, env=env, timeout=1200)
+    assert pip.returncode == 0, pip.stdout[-3000:] + pip.stderr[-3000:]
+    check = subprocess.run([str(venv / "bin" / "python"), "-c",
+                            "import qbal, pathlib; r = qbal.evaluate(7100, 0.05, 45, 40, 63, sun_longitude_deg=(0, 360));"
+                            "print(qbal.__file__); print(float(r['peak_q_C_kg']));"
+                            "print((pathlib.Path(qbal.__file__).parent / 'py.typed').exists())"],
+                           capture_output=True, text=True, env=env, cwd=tmp_path, check=True)
+    file, peak, typed = check.stdout.split()
+    assert file.startswith(str(venv)) and typed == "True"
+    assert float(peak) == pytest.approx(0.007551438261726967, rel=1e-13)
