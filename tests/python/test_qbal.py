@@ -2,6 +2,7 @@
 the CLI (the C++ library's other front) on the same inputs."""
 import json
 import math
+import os
 import pathlib
 import re
 import subprocess
@@ -369,7 +370,8 @@ def test_the_example_notebook_runs(tmp_path):
     out = subprocess.run(["jupyter", "nbconvert", "--to", "notebook", "--execute", "--output-dir", str(tmp_path),
                           "--ExecutePreprocessor.timeout=120", str(notebook)],
                          capture_output=True, text=True, timeout=300, cwd=tmp_path,
-                         env={**__import__("os").environ, "QBAL_CLI": str(BUILD / "qbal")})
+                         env={**os.environ, "QBAL_CLI": str(BUILD / "qbal"), "QBAL_SOURCE_DIR": str(ROOT),
+                              "QBAL_FIGURE_DIR": str(tmp_path)})
     assert out.returncode == 0, out.stderr[-3000:]
     executed = json.loads((tmp_path / notebook.name).read_text())
     errors = [o for c in executed["cells"] for o in c.get("outputs", []) if o.get("output_type") == "error"]
@@ -378,7 +380,6 @@ def test_the_example_notebook_runs(tmp_path):
 
 
 def test_pip_installs_the_package_into_a_venv_offline(tmp_path):
-    import os
     venv = tmp_path / "venv"
     subprocess.run([sys.executable, "-m", "venv", "--system-site-packages", str(venv)], check=True)
     env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "QBAL_BUILD_DIR")}
