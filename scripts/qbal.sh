@@ -2,7 +2,8 @@
 # One entry point for setting up, building and checking qbal on Debian 12 (as root, or with sudo).
 #   bash scripts/qbal.sh run    install what is missing, build Release, run the main job
 #   bash scripts/qbal.sh test   install what is missing, build, run the whole suite (Release with
-#                               warnings as errors, then again under ASan + UBSan)
+#                               warnings as errors, the Python package, 60 s of each fuzz target,
+#                               then again under ASan + UBSan)
 # Idempotent: packages already present are not reinstalled, builds are incremental.
 set -euo pipefail
 
@@ -14,7 +15,7 @@ packages=(
   build-essential cmake ninja-build pkg-config ccache
   libnlopt-cxx-dev coinor-libipopt-dev libeigen3-dev libfmt-dev libcli11-dev libtomlplusplus-dev
   nlohmann-json3-dev libboost-dev libgtest-dev libbenchmark-dev gnuplot-nox chromium
-  coinor-libclp-dev
+  coinor-libclp-dev clang-16 libclang-rt-16-dev
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-matplotlib
   python3-setuptools python3-wheel python3-build python3-venv jupyter-nbconvert python3-ipykernel
 )
@@ -67,6 +68,7 @@ case "${1:-}" in
     build ci
     ctest --preset ci
     bash tests/python/run.sh build/ci
+    bash scripts/fuzz.sh --seconds 60
     build asan
     ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 ctest --preset asan
     ;;

@@ -1,0 +1,59 @@
+#!/usr/bin/env bash
+# Runs qbal's libFuzzer targets (fuzz/) under ASan + UBSan, built by the `fuzz` preset (clang-16).
+#   bash scripts/fuzz.sh --seconds 60     each target for 60 s (what the test command runs in CI)
+#   bash scripts/fuzz.sh --runs 10000000  each target for 10 million executions (the long run)
+# Corpora are seeded from problems/ and the TOML examples in docs/, and kept in build/fuzz/corpus
+# between runs; a crash, a sanitizer report or an input slower than 1 s stops the run, leaves the
+# input in build/fuzz/artifacts/ and makes this script fail.
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$here"
+
+usage() { echo "usage: bash scripts/fuzz.sh --seconds N | --runs N" >&2; exit 2; }
+[ $# -eq 2 ] || usage
+case "$1" in
+  --seconds) limit=(-max_total_time="$2") ;;
+  --runs) limit=(-runs="$2") ;;
+  *) usage ;;
+esac
+[[ "$2" =~ ^[1-9][0-9]*$ ]] || usage
+
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
+cmake --preset fuzz "${launcher[@]}" >/dev/null
+targets=(problem_file number_text)
+cmake --build --preset fuzz --target "${targets[@]/#/fuzz_}"
+
+build=build/fuzz
+seed_corpora() {
+  mkdir -p "$build/corpus/problem_file" "$build/corpus/number_text" "$build/artifacts"
+  cp problems/*.toml "$build/corpus/problem_file/"
+  # Each ```toml block of the docs is a seed of its own.
+  awk -v dir="$build/corpus/problem_file" '
+    /^```toml/ { n++; file = sprintf("%s/doc_example_%d.toml", dir, n); inside = 1; next }
+    /^```/ { inside = 0; next }
+    inside { print > file }' docs/*.md
+  local k=0
+  for text in 7100 0.05 -1e-3 "+3" 1e308 4.9e-324 "0:360" " 1.5 : 2 " "-90:90" "1e3:1e4" "0.1:" ":2"; do
+    printf '%s' "$text" > "$build/corpus/number_text/seed_$k"
+    k=$((k + 1))
+  done
+}
+seed_corpora
+
+status=0
+for target in "${targets[@]}"; do
+  log="$build/artifacts/fuzz_$target.log"
+  if "$build/fuzz/fuzz_$target" "${limit[@]}" -timeout=1 -rss_limit_mb=2048 -print_final_stats=1 \
+      -dict="fuzz/dict/$target.dict" -artifact_prefix="$build/artifacts/${target}_" \
+      "$build/corpus/$target" >"$log" 2>&1; then
+    runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
+    echo "fuzz_$target: $runs executions, 0 crashes, 0 sanitizer reports, 0 timeouts over 1 s"
+  else
+    echo "fuzz_$target: FAILED (log: $log, inputs: $build/artifacts/${target}_*)" >&2
+    tail -n 30 "$log" >&2
+    status=1
+  fi
+done
+exit $status
