@@ -33,6 +33,8 @@ void validate_setup(const PropagationSetup& s) {
   if (!std::isfinite(s.initial_mean_anomaly_rad))
     throw InputError("initial mean anomaly (rad)", s.initial_mean_anomaly_rad, "a finite angle");
   if (!std::isfinite(s.charge_C_kg)) throw InputError("q (C/kg)", s.charge_C_kg, "a finite number");
+  if (s.charge_history_C_kg && s.charge_C_kg != 0.0)
+    throw InputError("q (C/kg)", s.charge_C_kg, "0 when a charge history is given: the history sets the charge");
   if (!std::isfinite(s.sun_longitude_rad))
     throw InputError("sun longitude th (rad)", s.sun_longitude_rad, "a finite angle");
   constexpr int max_orbits = 100000;
@@ -55,13 +57,23 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
   const Eigen::Vector3d srp = setup.srp ? srp_accel(setup.sun_longitude_rad, env) : Eigen::Vector3d::Zero();
   const Eigen::Vector3d srp_scaled = srp / accel_m_s2;
 
-  const auto rhs = [&](const ScaledState& x, ScaledState& dxdt, double /*scaled time*/) {
+  // The charge at a state: the constant one, or the history at the state's osculating mean anomaly.
+  const auto charge_at = [&](const Eigen::Vector3d& r_m, const Eigen::Vector3d& v_m_s, double time_s) {
+    if (!setup.charge_history_C_kg) return setup.charge_C_kg;
+    const double mean_anomaly = from_cartesian(r_m, v_m_s, env.mu_m3_s2).mean_anomaly_rad;
+    const double q = setup.charge_history_C_kg(mean_anomaly, time_s);
+    if (!std::isfinite(q)) throw InputError("charge history q(M, t) (C/kg)", q, "a finite number at every M and t");
+    return q;
+  };
+
+  const auto rhs = [&](const ScaledState& x, ScaledState& dxdt, double scaled_time) {
     const Eigen::Vector3d r(x[0], x[1], x[2]);
     const Eigen::Vector3d v(x[3], x[4], x[5]);
     const double rn = r.norm();
     Eigen::Vector3d accel = -r / (rn * rn * rn) + srp_scaled;
-    if (setup.charge_C_kg != 0.0)
-      accel += (setup.charge_C_kg / accel_m_s2) * lorentz_accel_per_charge(length_m * r, speed_m_s * v, env);
+    const Eigen::Vector3d r_m = length_m * r, v_m_s = speed_m_s * v;
+    const double q = charge_at(r_m, v_m_s, scaled_time / n0);
+    if (q != 0.0) accel += (q / accel_m_s2) * lorentz_accel_per_charge(r_m, v_m_s, env);
     for (int k = 0; k < 3; ++k) {
       dxdt[k] = v[k];
       dxdt[k + 3] = accel[k];

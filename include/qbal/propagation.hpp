@@ -4,6 +4,7 @@
 // (forces.hpp), and measures the secular drift of the elements from the osculating elements it
 // samples. It checks the averaged law sets against the forces themselves, with no averaging
 // theory in between. SI throughout: m, s, rad, C/kg.
+#include <functional>
 #include <span>
 #include <vector>
 
@@ -18,6 +19,11 @@ struct PropagationSetup {
   double initial_mean_anomaly_rad = 0.0;  // at t = 0
   Environment env;                        // mu, B0, omega_E, dipole polarity, R_c, obliquity
   double charge_C_kg = 0.0;               // q, charge per unit mass (C/kg); 0 turns the Lorentz force off
+  // A charge that varies along the orbit, q(M, t) in C/kg, evaluated at the osculating mean
+  // anomaly M (rad, [0, 2 pi)) of the current state and the time t (s). When set, it replaces
+  // charge_C_kg (which must then be 0). A history must return a finite number; it may switch,
+  // the adaptive step shrinks across a switch.
+  std::function<double(double mean_anomaly_rad, double time_s)> charge_history_C_kg;
   bool srp = false;                       // whether -R_c S(th) acts
   double sun_longitude_rad = 0.0;         // th, held constant during the run (used only with srp)
   int orbits = 0;                         // N: samples are taken at t_k = k T0, k = 0..N
@@ -39,8 +45,9 @@ struct ElementSample {
 //
 // Throws InputError for: an orbit that validate(Orbit, env) rejects; e < min_defined_eccentricity
 // (g undefined at e = 0) or sin i < min_defined_sin_inclination (h undefined at i = 0, 180 deg);
-// an invalid env (validate(Environment)); non-finite q, M0 or th; N outside [2, 100000]; a
-// tolerance outside [1e-14, 1e-6]. Also throws InputError (from from_cartesian) if the
+// an invalid env (validate(Environment)); non-finite q, M0 or th; both a nonzero charge_C_kg and
+// a charge history; N outside [2, 100000]; a tolerance outside [1e-14, 1e-6]. Throws InputError if
+// the charge history returns a non-finite charge. Also throws InputError (from from_cartesian) if the
 // perturbation drives a sample to an unbound orbit or to a singular place. Throws InternalError
 // if the integrator cannot meet the tolerance.
 std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup& setup);
