@@ -1,9 +1,12 @@
 #include "qbal/quadrature_laws.hpp"
 
+#include <algorithm>
 #include <cmath>
 
+#include "qbal/eclipse.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/forces.hpp"
+#include "qbal/gauss_legendre.hpp"
 #include "qbal/gauss_equations.hpp"
 
 namespace qbal {
@@ -53,6 +56,61 @@ AveragedRates quadrature_rates(const Orbit& o, const Environment& env, const Qua
           {sum.srp_gdot.cos_coeff * inv, sum.srp_gdot.sin_coeff * inv},
           sum.lorentz_hdot_per_q * inv,
           sum.lorentz_gdot_per_q * inv};
+}
+
+}  // namespace qbal
+
+namespace qbal {
+
+namespace {
+
+// Panels of at most min(0.5, acosh(1/e)) rad of eccentric anomaly: the Gauss integrands have poles
+// where 1 - e cos E = 0, at |Im E| = acosh(1/e), so each panel's Bernstein ellipse reaches a ratio
+// of at least 2 + sqrt(3), and 20 nodes leave an error near 1e-22 of the integrand's size.
+constexpr int panel_nodes = 20;
+int panel_count(double arc_rad, double e) {
+  const double longest = e > 0.0 ? std::min(0.5, std::acosh(1.0 / e)) : 0.5;
+  return std::max(1, static_cast<int>(std::ceil(arc_rad / longest)));
+}
+
+void accumulate(ElementRates& sum, const ElementRates& x, double weight) {
+  sum.a_m_s += weight * x.a_m_s;
+  sum.e_per_s += weight * x.e_per_s;
+  sum.i_rad_s += weight * x.i_rad_s;
+  sum.h_rad_s += weight * x.h_rad_s;
+  sum.g_rad_s += weight * x.g_rad_s;
+}
+
+}  // namespace
+
+SrpElementRatesResult quadrature_srp_element_rates(const Orbit& o, const Environment& env, double sun_longitude_rad,
+                                                   ShadowModel shadow) {
+  const auto frame = perifocal_frame(o);
+  const Eigen::Vector3d accel = srp_accel(sun_longitude_rad, env);
+  const Eigen::Vector3d sun = sun_direction(sun_longitude_rad, env.obliquity_rad);
+  ElementRates sum;
+  double lit_time = 0.0;  // integral of the sunlit fraction dM over the revolution
+  const auto add_node = [&](double ecc, double w, double sunlit) {
+    const OrbitPoint pt = orbit_point_at_eccentric_anomaly(o, frame, ecc, env.mu_m3_s2);
+    const double dm = w * pt.radius_m / o.a_m;  // dM = (r / a) dE
+    accumulate(sum, gauss_rates(o, frame, pt, accel, env.mu_m3_s2), sunlit * dm / units::two_pi);
+    lit_time += sunlit * dm;
+  };
+  // The arcs come from the shared locator (eclipse.hpp, tested against sampling in test_eclipse);
+  // the force, its Gauss rates and the quadrature are the referee's own.
+  for (const LightArc& arc : locate_eclipse(o, frame, sun, env, shadow).arcs()) {
+    const double length = arc.end_E_rad - arc.begin_E_rad;
+    if (arc.light == Illumination::lit) {
+      for_each_gauss_node<panel_nodes>(arc.begin_E_rad, arc.end_E_rad, panel_count(length, o.e),
+                                       [&](double ecc, double w) { add_node(ecc, w, 1.0); });
+    } else if (arc.light == Illumination::penumbra) {
+      for_each_penumbra_node(arc.begin_E_rad, arc.end_E_rad, [&](double ecc, double w) {
+        const OrbitPoint pt = orbit_point_at_eccentric_anomaly(o, frame, ecc, env.mu_m3_s2);
+        add_node(ecc, w, sunlit_fraction(pt.position_m, sun, env.earth_radius_m, shadow));
+      });
+    }
+  }
+  return {sum, shadow == ShadowModel::none ? 0.0 : 1.0 - lit_time / units::two_pi};
 }
 
 }  // namespace qbal

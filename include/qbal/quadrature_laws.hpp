@@ -5,6 +5,8 @@
 // that the truncation error is far below 1e-12 relative.
 #include "qbal/averaged_rates.hpp"
 #include "qbal/orbit.hpp"
+#include "qbal/shadow.hpp"
+#include "qbal/srp_rates.hpp"
 
 namespace qbal {
 
@@ -26,5 +28,18 @@ int default_quadrature_nodes(double e);
 // the 1/sin i of the Gauss equations) are infinite or NaN.
 // evaluation.hpp classifies both before it reads the rates. Throws InputError for nodes in 1..7.
 AveragedRates quadrature_rates(const Orbit& o, const Environment& env, const QuadratureOptions& options = {});
+
+}  // namespace qbal
+
+namespace qbal {
+
+// The referee of secular_srp_element_rates (srp_rates.hpp): the SRP rates of all five elements at
+// sun longitude th, averaged over mean anomaly by composite Gauss-Legendre in eccentric anomaly of
+// gauss_rates driven by sunlit_fraction(r) srp_accel(th) (forces.hpp, eclipse.hpp), arc by arc
+// between the shadow boundaries that locate_eclipse finds (never a masked uniform grid: the
+// integrand jumps at a boundary). It knows none of the closed forms; it shares the locator.
+// Singular places as for quadrature_rates (g at e = 0, h and g at sin i = 0).
+SrpElementRatesResult quadrature_srp_element_rates(const Orbit& o, const Environment& env, double sun_longitude_rad,
+                                                   ShadowModel shadow);
 
 }  // namespace qbal

@@ -19,7 +19,18 @@ struct SrpElementRatesResult {
 // at sin i = 0 the h rate (and through cos i the g rate) is unbounded. The result is then not
 // finite; callers classify with singular_places(orbit) before reading those rates. Does not
 // validate the orbit or the environment.
+//
+// none: the sunlit closed forms (h and g: srp_laws.hpp). cylindrical, conical: the sunlit law minus
+// the shadow's share: the arcs of eclipse.hpp's locate_eclipse, in closed form in eccentric anomaly
+// over each umbra arc, by Gauss-Legendre weighted by the occulted part of the sun's disk over each
+// penumbra arc.
 SrpElementRatesResult secular_srp_element_rates(const Orbit& orbit, const Environment& env, double sun_longitude_rad,
                                                 ShadowModel shadow);
+
+// The share of the time averages accumulated on the arc of eccentric anomaly [begin, end] in full
+// sunlight, in closed form: (1 / 2 pi) times the integral of the Gauss rates over the arc's mean
+// anomaly. Over [0, 2 pi] it is the sunlit law; the shadow models subtract it over umbra arcs.
+ElementRates srp_arc_rates(const Orbit& orbit, const Environment& env, double sun_longitude_rad, double begin_E_rad,
+                           double end_E_rad);
 
 }  // namespace qbal

@@ -1,0 +1,155 @@
+#include "qbal/srp_rates.hpp"
+
+#include <cmath>
+
+#include "qbal/eclipse.hpp"
+#include "qbal/forces.hpp"
+#include "qbal/srp_laws.hpp"
+#include "qbal/units.hpp"
+
+namespace qbal {
+
+namespace {
+
+// What the orbit contributes to every arc integral: its shape, mean motion, angles and the SRP
+// acceleration's components on the perifocal frame (m/s^2).
+struct ArcContext {
+  double e, eta, n, a_m;
+  double sin_i, cos_i, sin_g, cos_g;
+  double f_p, f_q, f_w;
+};
+
+// The integrals over an arc of eccentric anomaly that the five averaged rates are made of, for a
+// constant force F, lengths in units of a. With r(E) = (cos E - e) P + eta sin E Q and dM = (1 - e cos E) dE:
+//   i_p, i_q: the integral of r dM (its cross product with F is the change of angular momentum);
+//   k_p, k_q: the integral of r (F . dr/dE) dE; rfr: r (F . r); r2: |r|^2; fr: F . r.
+// The change of the eccentricity vector is the integral of [2 r (F.v) - v (F.r) - F (r.v)] dt / mu
+// = [3 k - rfr - F r2 / 2] / mu, and of the energy F . (change of r): the last three terms are
+// exact differentials, so that an arc's integral needs only its end values.
+struct ArcMoments {
+  double i_p = 0, i_q = 0, k_p = 0, k_q = 0, rfr_p = 0, rfr_q = 0, r2 = 0, fr = 0;
+
+  ArcMoments& operator+=(const ArcMoments& m) {
+    i_p += m.i_p, i_q += m.i_q, k_p += m.k_p, k_q += m.k_q, rfr_p += m.rfr_p, rfr_q += m.rfr_q, r2 += m.r2, fr += m.fr;
+    return *this;
+  }
+  ArcMoments scaled(double w) const { return {w * i_p, w * i_q, w * k_p, w * k_q, w * rfr_p, w * rfr_q, w * r2, w * fr}; }
+};
+
+// The antiderivatives at E: an arc's moments are primitive(end) - primitive(begin).
+ArcMoments primitive(const ArcContext& c, double ecc) {
+  const double ce = std::cos(ecc), se = std::sin(ecc), e = c.e, eta = c.eta;
+  const double sin_2e = 2.0 * se * ce, half_s2 = 0.5 * se * se;
+  const double r_p = ce - e, r_q = eta * se, fr = c.f_p * r_p + c.f_q * r_q;
+  ArcMoments m;
+  m.i_p = (1.0 + e * e) * se - e * ecc - e * (0.5 * ecc + 0.25 * sin_2e);
+  m.i_q = eta * (-ce - e * half_s2);
+  // k = integral of r (F . dr/dE): dr/dE = (-sin E, eta cos E)
+  m.k_p = -c.f_p * (half_s2 + e * ce) + c.f_q * eta * (0.5 * ecc + 0.25 * sin_2e - e * se);
+  m.k_q = -c.f_p * eta * (0.5 * ecc - 0.25 * sin_2e) + c.f_q * eta * eta * half_s2;
+  m.rfr_p = r_p * fr;
+  m.rfr_q = r_q * fr;
+  m.r2 = (1.0 - e * ce) * (1.0 - e * ce);
+  m.fr = fr;
+  return m;
+}
+
+// d primitive / dE: what a quadrature integrates where the light varies along the arc.
+ArcMoments integrand(const ArcContext& c, double ecc) {
+  const double ce = std::cos(ecc), se = std::sin(ecc), e = c.e, eta = c.eta;
+  const double r_p = ce - e, r_q = eta * se, dr_p = -se, dr_q = eta * ce;
+  const double fr = c.f_p * r_p + c.f_q * r_q, dfr = c.f_p * dr_p + c.f_q * dr_q;
+  const double dm_de = 1.0 - e * ce;
+  return {r_p * dm_de, r_q * dm_de, r_p * dfr, r_q * dfr, dr_p * fr + r_p * dfr, dr_q * fr + r_q * dfr,
+          2.0 * e * se * dm_de, dfr};
+}
+
+// The time average over one period of the SRP rates accumulated on arcs with these moments.
+ElementRates rates_from_moments(const ArcContext& c, const ArcMoments& m) {
+  const double per_period = 1.0 / units::two_pi;
+  const double n_a = c.n * c.a_m;
+  ElementRates r;
+  r.a_m_s = per_period * 2.0 * m.fr / c.n;
+  // Angular momentum n a^2 eta W changes by the integral of r x F dM / n; its components on the
+  // node line and on W x node turn the orbit plane.
+  r.h_rad_s = per_period * c.f_w * (c.cos_g * m.i_q + c.sin_g * m.i_p) / (n_a * c.eta * c.sin_i);
+  r.i_rad_s = -per_period * c.f_w * (c.sin_g * m.i_q - c.cos_g * m.i_p) / (n_a * c.eta);
+  const double de_p = per_period * (3.0 * m.k_p - m.rfr_p - 0.5 * c.f_p * m.r2) / n_a;
+  const double de_q = per_period * (3.0 * m.k_q - m.rfr_q - 0.5 * c.f_q * m.r2) / n_a;
+  r.e_per_s = de_p;
+  r.g_rad_s = de_q / c.e - c.cos_i * r.h_rad_s;
+  return r;
+}
+
+ElementRates operator-(ElementRates x, const ElementRates& y) {
+  x.a_m_s -= y.a_m_s;
+  x.e_per_s -= y.e_per_s;
+  x.i_rad_s -= y.i_rad_s;
+  x.h_rad_s -= y.h_rad_s;
+  x.g_rad_s -= y.g_rad_s;
+  return x;
+}
+
+// The sunlit secular rates. h and g are the law of srp_laws.hpp; e and i follow from the same
+// averages over mean anomaly (the moments above over a whole revolution: i_p = -3 pi e, i_q = 0,
+// k = pi eta (F_q, -F_p)); a does not move, as a constant force does no work over a closed orbit.
+ElementRates sunlit_rates(const Orbit& orbit, const OrbitAngles<double>& angles, const ArcContext& c,
+                          const Environment& env, double sun_longitude_rad) {
+  const SrpRates<double> hg = secular_srp_rates(orbit, angles, c.eta, c.n, obliquity_trig(env), env);
+  const double scale = 1.5 / (c.n * c.a_m);
+  ElementRates rates;
+  rates.e_per_s = scale * c.eta * c.f_q;
+  rates.i_rad_s = -scale * orbit.e * angles.cos_g * c.f_w / c.eta;
+  rates.h_rad_s = hg.hdot.at(sun_longitude_rad);
+  rates.g_rad_s = hg.gdot.at(sun_longitude_rad);
+  return rates;
+}
+
+ArcContext arc_context(const Orbit& orbit, const OrbitAngles<double>& angles, const PerifocalFrame<double>& frame,
+                       const Eigen::Vector3d& accel, const Environment& env) {
+  return {orbit.e,        std::sqrt(1.0 - orbit.e * orbit.e), mean_motion(orbit.a_m, env.mu_m3_s2), orbit.a_m,
+          angles.sin_i,   angles.cos_i,                       angles.sin_g,                         angles.cos_g,
+          accel.dot(frame.p), accel.dot(frame.q),             accel.dot(frame.w)};
+}
+
+}  // namespace
+
+ElementRates srp_arc_rates(const Orbit& orbit, const Environment& env, double sun_longitude_rad, double begin_E_rad,
+                           double end_E_rad) {
+  const auto angles = orbit_angles(orbit);
+  const ArcContext c = arc_context(orbit, angles, perifocal_frame(angles), srp_accel(sun_longitude_rad, env), env);
+  ArcMoments m = primitive(c, end_E_rad);
+  m += primitive(c, begin_E_rad).scaled(-1.0);
+  return rates_from_moments(c, m);
+}
+
+SrpElementRatesResult secular_srp_element_rates(const Orbit& orbit, const Environment& env, double sun_longitude_rad,
+                                                ShadowModel shadow) {
+  const auto angles = orbit_angles(orbit);
+  const auto frame = perifocal_frame(angles);
+  const Eigen::Vector3d accel = srp_accel(sun_longitude_rad, env);
+  const ArcContext c = arc_context(orbit, angles, frame, accel, env);
+  const ElementRates sunlit = sunlit_rates(orbit, angles, c, env, sun_longitude_rad);
+  if (shadow == ShadowModel::none) return {sunlit, 0.0};
+
+  // The whole-orbit law minus what the shadow takes away: umbra arcs in closed form, penumbra
+  // arcs by quadrature of the same integrands weighted by the occulted part of the sun's disk.
+  const Eigen::Vector3d sun = sun_direction(sun_longitude_rad, env.obliquity_rad);
+  const EclipseGeometry eclipse = locate_eclipse(orbit, frame, sun, env, shadow);
+  ArcMoments dark;
+  for (const LightArc& arc : eclipse.arcs()) {
+    if (arc.light == Illumination::umbra) {
+      dark += primitive(c, arc.end_E_rad);
+      dark += primitive(c, arc.begin_E_rad).scaled(-1.0);
+    } else if (arc.light == Illumination::penumbra) {
+      for_each_penumbra_node(arc.begin_E_rad, arc.end_E_rad, [&](double ecc, double w) {
+        const double occulted =
+            1.0 - sunlit_fraction(position_at_eccentric_anomaly(orbit, frame, ecc), sun, env.earth_radius_m, shadow);
+        dark += integrand(c, ecc).scaled(w * occulted);
+      });
+    }
+  }
+  return {sunlit - rates_from_moments(c, dark), eclipse.shadow_fraction};
+}
+
+}  // namespace qbal
