@@ -311,7 +311,9 @@ struct ElementArrays {
           at[j] += step[j];
           inside &= element_table[j].domain.contains(v[j]);
         }
-        out[k] = orbit_from_km_deg(v[0], v[1], v[2], v[3], v[4]);
+        // orbit_from_km_deg's conversions, inline: the call would cost a tenth of the law.
+        out[k] = {units::km_to_m(v[0]), v[1], units::deg_to_rad(v[2]), units::deg_to_rad(v[3]),
+                  units::deg_to_rad(v[4])};
         plain[k] = inside & (out[k].a_m * (1.0 - out[k].e) >= earth_radius_m);
       }
     }
@@ -348,6 +350,13 @@ struct EvaluateOutputs {
     std::uint8_t *s_h, *s_g, *s;
     bool* feasible;
 
+    void write_ok(std::size_t k, const PeakCharges& peaks, double q_max_C_kg) const {
+      q_h[k] = peaks.q_h;
+      q_g[k] = peaks.q_g;
+      q[k] = std::max(peaks.q_h, peaks.q_g);
+      s_h[k] = s_g[k] = s[k] = static_cast<std::uint8_t>(ChargeStatus::ok);
+      feasible[k] = q[k] <= q_max_C_kg;
+    }
     void write(std::size_t k, const PeakBalancingCharges& peaks, double q_max_C_kg) const {
       q_h[k] = value_or_nan(peaks.q_h.q_C_kg);
       q_g[k] = value_or_nan(peaks.q_g.q_C_kg);
@@ -381,12 +390,14 @@ constexpr double batch_charge_limit_C_kg = 1e3;
 
 bool ordinary_batch_charge(double q_C_kg) { return q_C_kg > 0.0 && q_C_kg <= batch_charge_limit_C_kg; }
 
-PeakBalancingCharges secular_peaks(const Orbit& orbit, const PeakCharges& batch, const Environment& env,
-                                   const SunWindow& window) {
-  if (ordinary_batch_charge(batch.q_h) && ordinary_batch_charge(batch.q_g))
-    return {{batch.q_h, ChargeStatus::ok}, {batch.q_g, ChargeStatus::ok},
-            {std::max(batch.q_h, batch.q_g), ChargeStatus::ok}};
-  return peak_balancing_charges(secular_rates(orbit, env), orbit, env, window);
+void write_secular_peaks(const EvaluateOutputs::Pointers& out, std::size_t k, const Orbit& orbit,
+                         const PeakCharges& batch, const EvaluationRequest& request) {
+  if (ordinary_batch_charge(batch.q_h) && ordinary_batch_charge(batch.q_g)) {
+    out.write_ok(k, batch, request.q_max_C_kg);
+    return;
+  }
+  out.write(k, peak_balancing_charges(secular_rates(orbit, request.env), orbit, request.env, request.window),
+            request.q_max_C_kg);
 }
 
 // Orbits per chunk of a worker: the chunk's orbits and charges (160 kB) stay in L2.
@@ -417,8 +428,7 @@ void evaluate_range(const ElementArrays& in, const EvaluationRequest& request, s
           if (!plain[k - start]) validate(chunk[k - start], request.env);
         secular_peak_charges(chunk, request.env, request.window, std::span(batch.data(), n));
         for (k = start; k < start + n; ++k)
-          out.write(k, secular_peaks(chunk[k - start], batch[k - start], request.env, request.window),
-                    request.q_max_C_kg);
+          write_secular_peaks(out, k, chunk[k - start], batch[k - start], request);
       } else {
         EvaluationRequest one = request;
         for (k = start; k < start + n; ++k) {
