@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import enum
 import os
+import textwrap
 from dataclasses import dataclass, field as _dataclass_field
 from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
@@ -45,7 +46,8 @@ ok, circular_orbit, equatorial_orbit, no_authority, perigee_too_low."""
 
 
 def _fields_doc(evaluate_only: bool) -> str:
-    return "\n".join(f"    {name}: {doc}" for name, doc, in_evaluate in _core.fields if in_evaluate or not evaluate_only)
+    return "\n".join(textwrap.fill(f"{name}: {doc}", 100, initial_indent="    ", subsequent_indent="        ")
+                     for name, doc, in_evaluate in _core.fields if in_evaluate or not evaluate_only)
 
 
 def _from_toml(path: Union[str, os.PathLike]) -> Problem:
@@ -124,7 +126,7 @@ Returns a dict of arrays of the broadcast shape:
         NaN and the status says why (e = 0, i = 0 or 180 deg, no Lorentz authority);
     feasible: peak_q_C_kg <= q_max_C_kg.
 The secular law set runs on the vectorized batch path on all cores with the GIL released; the other
-law sets evaluate orbit by orbit. Raises InputError naming the element, e.g. field 'e[2, 3]' for a
+law sets call the library's evaluate() orbit by orbit, on all cores too. Raises InputError naming the element, e.g. field 'e[2, 3]' for a
 NaN or an e >= 1 at index (2, 3), or the setting.
 
 Example (the paper's LEO case over a whole year):
