@@ -30,6 +30,10 @@ qbal_add_test_dir(unit unit)
 qbal_add_test_dir(verification verification)
 qbal_add_test_dir(cli cli)
 
+# Only the LP cross-check of the charge profiles links COIN-OR Clp (the library does not need it).
+pkg_check_modules(CLP REQUIRED IMPORTED_TARGET clp)
+target_link_libraries(verification_test_charge_profile_lp PRIVATE PkgConfig::CLP)
+
 # The CMake package itself: install, then find_package(qbal) from a separate project.
 add_test(NAME package_consumer COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/run.sh ${PROJECT_BINARY_DIR} ${PROJECT_SOURCE_DIR})
 set_tests_properties(package_consumer PROPERTIES LABELS "package")

@@ -1,0 +1,663 @@
+#include "qbal/charge_profile.hpp"
+
+#include <Eigen/Cholesky>
+#include <Eigen/Dense>
+#include <algorithm>
+#include <boost/math/tools/minima.hpp>
+#include <boost/math/tools/roots.hpp>
+#include <cmath>
+#include <cstdint>
+#include <limits>
+
+#include "qbal/balance.hpp"
+#include "qbal/errors.hpp"
+#include "qbal/lorentz_gauss_rates.hpp"
+#include "qbal/srp_rates.hpp"
+
+namespace qbal {
+
+// ---------------------------------------------------------------------------------------------
+// Names
+
+namespace {
+// The symbols of held sets ("h,g"), in element order. TODO(integration): elements.hpp's
+// element_symbol once the element table lands there.
+constexpr std::array<std::string_view, element_count> element_symbols{"a", "e", "i", "h", "g"};
+std::string_view held_symbol(Element element) { return element_symbols[index(element)]; }
+}  // namespace
+
+HeldSet::HeldSet(std::initializer_list<Element> elements) {
+  for (const Element x : elements) held_[index(x)] = true;
+}
+
+HeldSet HeldSet::with(Element element) const {
+  HeldSet out = *this;
+  out.held_[index(element)] = true;
+  return out;
+}
+
+std::size_t HeldSet::size() const { return static_cast<std::size_t>(std::count(held_.begin(), held_.end(), true)); }
+
+std::vector<Element> HeldSet::elements() const {
+  std::vector<Element> out;
+  for (const Element x : all_elements)
+    if (contains(x)) out.push_back(x);
+  return out;
+}
+
+std::string HeldSet::to_string() const {
+  std::string out;
+  for (const Element x : elements()) {
+    if (!out.empty()) out += ',';
+    out += held_symbol(x);
+  }
+  return out;
+}
+
+HeldSet parse_held_set(std::string_view text, std::string_view field) {
+  const auto refuse = [&] {
+    return InputError(std::string(field), std::string(text),
+                      "a comma-separated list of distinct elements among a, e, i, h, g (e.g. h,g)");
+  };
+  HeldSet held;
+  std::size_t count = 0;
+  std::size_t start = 0;
+  while (start <= text.size()) {
+    const std::size_t comma = std::min(text.find(',', start), text.size());
+    std::string_view item = text.substr(start, comma - start);
+    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
+    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+    const auto match =
+        std::find_if(all_elements.begin(), all_elements.end(), [&](Element x) { return held_symbol(x) == item; });
+    if (match == all_elements.end() || held.contains(*match)) throw refuse();
+    held = held.with(*match);
+    ++count;
+    start = comma + 1;
+  }
+  if (count == 0) throw refuse();
+  return held;
+}
+
+std::string_view to_string(ChargeFamily family) {
+  switch (family) {
+    case ChargeFamily::constant: return "constant";
+    case ChargeFamily::switched: return "switched";
+  }
+  throw InternalError("unknown ChargeFamily value");
+}
+
+ChargeFamily parse_charge_family(std::string_view text, std::string_view field) {
+  if (text == "constant") return ChargeFamily::constant;
+  if (text == "switched") return ChargeFamily::switched;
+  throw InputError(std::string(field), std::string(text), "\"constant\" or \"switched\"");
+}
+
+std::string_view to_string(ProfileStatus status) {
+  switch (status) {
+    case ProfileStatus::ok: return "ok";
+    case ProfileStatus::circular_orbit: return "circular_orbit";
+    case ProfileStatus::equatorial_orbit: return "equatorial_orbit";
+    case ProfileStatus::no_authority: return "no_authority";
+    case ProfileStatus::energy_momentum: return "energy_momentum";
+    case ProfileStatus::dependent_rates: return "dependent_rates";
+  }
+  throw InternalError("unknown ProfileStatus value");
+}
+
+double ChargeProfile::charge_C_kg(double mean_anomaly_rad) const {
+  if (status != ProfileStatus::ok)
+    throw InternalError("charge_C_kg asked of a profile with status " + std::string(to_string(status)));
+  const double m = mean_anomaly_rad - units::two_pi * std::floor(mean_anomaly_rad / units::two_pi);
+  const auto passed = std::upper_bound(switch_mean_anomalies_rad.begin(), switch_mean_anomalies_rad.end(), m) -
+                      switch_mean_anomalies_rad.begin();
+  return (passed % 2 == 0 ? sign_at_perigee : -sign_at_perigee) * peak_C_kg;
+}
+
+// ---------------------------------------------------------------------------------------------
+// The rates per unit charge as trigonometric series in the eccentric anomaly E
+
+namespace {
+
+using Eigen::MatrixXd;
+using Eigen::VectorXd;
+
+constexpr int min_samples = 32;
+constexpr int max_samples = 4096;
+// A series is accepted when its upper half of harmonics is below this fraction of its largest
+// coefficient: the rates are analytic in E, so the coefficients fall geometrically and those
+// aliased beyond the table are far smaller still.
+constexpr double series_tail = 1e-14;
+// Certificate bounds of a switched solve.
+constexpr double max_equation_residual = 1e-10;
+constexpr double max_duality_gap = 1e-9;
+
+// y_x(E) = Gamma_x(E) (1 - e cos E), so that <X> = (1/2 pi) integral of X(E) (1 - e cos E) dE
+// becomes a plain integral over E. Stored as samples at E_j = 2 pi j / n and as the coefficients
+// of y_x(E) = c_0 + sum_{m=1}^{n/2} (c_m cos mE + s_m sin mE), whose integrals are exact.
+struct RateSeries {
+  int samples = 0;
+  int harmonics = 0;
+  double e = 0.0;
+  std::array<std::vector<double>, element_count> values;  // y_x(E_j)
+  std::array<std::vector<double>, element_count> cos_coeff, sin_coeff;
+  std::array<std::vector<double>, element_count> slopes;  // dy_x/dE at E_j, from the series
+};
+
+// cos mE and sin mE for m = 0..harmonics, by rotation (one sincos).
+void harmonics_at(double ecc_anomaly, int harmonics, std::vector<double>& c, std::vector<double>& s) {
+  c.resize(static_cast<std::size_t>(harmonics) + 1);
+  s.resize(c.size());
+  const double c1 = std::cos(ecc_anomaly), s1 = std::sin(ecc_anomaly);
+  c[0] = 1.0;
+  s[0] = 0.0;
+  for (std::size_t m = 1; m < c.size(); ++m) {
+    c[m] = c[m - 1] * c1 - s[m - 1] * s1;
+    s[m] = s[m - 1] * c1 + c[m - 1] * s1;
+  }
+}
+
+void fit_coefficients(RateSeries& series) {
+  const int n = series.samples, h = series.harmonics;
+  std::vector<double> cos_table(static_cast<std::size_t>(n)), sin_table(cos_table.size());
+  for (int k = 0; k < n; ++k) {
+    cos_table[static_cast<std::size_t>(k)] = std::cos(units::two_pi * k / n);
+    sin_table[static_cast<std::size_t>(k)] = std::sin(units::two_pi * k / n);
+  }
+  for (const Element x : all_elements) {
+    const std::vector<double>& y = series.values[index(x)];
+    std::vector<double>& cc = series.cos_coeff[index(x)];
+    std::vector<double>& sc = series.sin_coeff[index(x)];
+    cc.assign(static_cast<std::size_t>(h) + 1, 0.0);
+    sc.assign(cc.size(), 0.0);
+    for (int m = 0; m <= h; ++m) {
+      double sum_c = 0.0, sum_s = 0.0;
+      for (int j = 0; j < n; ++j) {
+        const auto k = static_cast<std::size_t>((static_cast<std::int64_t>(m) * j) % n);
+        sum_c += y[static_cast<std::size_t>(j)] * cos_table[k];
+        sum_s += y[static_cast<std::size_t>(j)] * sin_table[k];
+      }
+      // The mean and the Nyquist term carry weight 1/n, the others 2/n.
+      const double weight = (m == 0 || m == h) ? 1.0 / n : 2.0 / n;
+      cc[static_cast<std::size_t>(m)] = weight * sum_c;
+      sc[static_cast<std::size_t>(m)] = (m == h) ? 0.0 : weight * sum_s;
+    }
+  }
+}
+
+bool converged(const RateSeries& series) {
+  for (const Element x : all_elements) {
+    const std::vector<double>& cc = series.cos_coeff[index(x)];
+    const std::vector<double>& sc = series.sin_coeff[index(x)];
+    double largest = 0.0, tail = 0.0;
+    for (std::size_t m = 0; m < cc.size(); ++m) {
+      const double size = std::abs(cc[m]) + std::abs(sc[m]);
+      largest = std::max(largest, size);
+      if (2 * m > cc.size()) tail = std::max(tail, size);
+    }
+    if (!(tail <= series_tail * largest)) return false;
+  }
+  return true;
+}
+
+// Doubles the table until every element's series has converged; each doubling reuses the
+// samples already taken (they are the even ones of the finer table).
+RateSeries rate_series(const Orbit& orbit, const Environment& env) {
+  const PerifocalFrame<double> frame = perifocal_frame(orbit);
+  RateSeries series;
+  series.e = orbit.e;
+  const auto sample = [&](double ecc_anomaly, std::size_t j) {
+    const ElementRates rates = lorentz_gauss_rates_at_eccentric_anomaly(orbit, frame, env, ecc_anomaly);
+    const double weight = 1.0 - orbit.e * std::cos(ecc_anomaly);
+    for (const Element x : all_elements) series.values[index(x)][j] = rates[x] * weight;
+  };
+  for (int n = min_samples;; n *= 2) {
+    std::array<std::vector<double>, element_count> coarse = series.values;
+    for (auto& v : series.values) v.assign(static_cast<std::size_t>(n), 0.0);
+    for (int j = 0; j < n; ++j) {
+      const auto ju = static_cast<std::size_t>(j);
+      if (series.samples > 0 && j % 2 == 0) {
+        for (const Element x : all_elements) series.values[index(x)][ju] = coarse[index(x)][ju / 2];
+      } else {
+        sample(units::two_pi * j / n, ju);
+      }
+    }
+    series.samples = n;
+    series.harmonics = n / 2;
+    fit_coefficients(series);
+    if (converged(series)) {
+      // The slopes at the samples, which let phi see a sign change that begins and ends between
+      // two samples (a local extremum crossing zero).
+      std::vector<double> c, sn;
+      for (const Element x : all_elements) series.slopes[index(x)].assign(static_cast<std::size_t>(n), 0.0);
+      for (int j = 0; j < n; ++j) {
+        harmonics_at(units::two_pi * j / n, series.harmonics, c, sn);
+        for (const Element x : all_elements) {
+          double slope = 0.0;
+          for (std::size_t m = 1; m < c.size(); ++m)
+            slope += static_cast<double>(m) *
+                     (series.sin_coeff[index(x)][m] * c[m] - series.cos_coeff[index(x)][m] * sn[m]);
+          series.slopes[index(x)][static_cast<std::size_t>(j)] = slope;
+        }
+      }
+      return series;
+    }
+    if (n >= max_samples)
+      throw InternalError("the rates per unit charge of this orbit need more than " + std::to_string(max_samples) +
+                          " samples per orbit (e = " + format_number(orbit.e) + ")");
+  }
+}
+
+// ---------------------------------------------------------------------------------------------
+// phi(v) = <|v . y'|> over the held elements, with y' = y / scale (each held row of unit rms)
+
+struct HeldRows {
+  std::vector<Element> elements;
+  VectorXd scale;     // rms of y_x over the samples
+  VectorXd mean_abs;  // mean of |y'_x| over the samples (the size of one equation, for its residual)
+};
+
+struct PhiEvaluation {
+  double phi = 0.0;
+  VectorXd grad;                                      // <sign(v.y') y'>, held
+  MatrixXd hessian;                                   // sum over zeros of y' y'^T / (pi |p'|)
+  std::array<double, element_count> signed_mean{};    // <sign(v.y') y_x>, all five, SI per C/kg
+  std::vector<double> zeros_E;                        // ascending, in [0, 2 pi)
+  double sign_at_perigee = 1.0;
+  double fraction_positive = 0.0;                     // in time (mean anomaly)
+};
+
+class PhiEvaluator {
+ public:
+  PhiEvaluator(const RateSeries& series, const HeldRows& rows) : series_(series), rows_(rows) {}
+
+  PhiEvaluation operator()(const VectorXd& v) const {
+    const RateSeries& s = series_;
+    const auto k = static_cast<Eigen::Index>(rows_.elements.size());
+    const std::size_t nh = static_cast<std::size_t>(s.harmonics) + 1;
+    // The combined series p(E) = v . y'(E).
+    std::vector<double> pc(nh, 0.0), ps(nh, 0.0);
+    for (Eigen::Index r = 0; r < k; ++r) {
+      const std::size_t x = index(rows_.elements[static_cast<std::size_t>(r)]);
+      const double w = v[r] / rows_.scale[r];
+      for (std::size_t m = 0; m < nh; ++m) {
+        pc[m] += w * s.cos_coeff[x][m];
+        ps[m] += w * s.sin_coeff[x][m];
+      }
+    }
+    std::vector<double> c, sn;
+    const auto p_at = [&](double ecc_anomaly) {
+      harmonics_at(ecc_anomaly, s.harmonics, c, sn);
+      double sum = 0.0;
+      for (std::size_t m = 0; m < nh; ++m) sum += pc[m] * c[m] + ps[m] * sn[m];
+      return sum;
+    };
+    const auto slope_at = [&](double ecc_anomaly) {
+      harmonics_at(ecc_anomaly, s.harmonics, c, sn);
+      double sum = 0.0;
+      for (std::size_t m = 1; m < nh; ++m) sum += static_cast<double>(m) * (ps[m] * c[m] - pc[m] * sn[m]);
+      return sum;
+    };
+    const auto n = static_cast<std::size_t>(s.samples);
+    std::vector<double> grid(n, 0.0), grid_slope(n, 0.0);
+    for (Eigen::Index r = 0; r < k; ++r) {
+      const std::size_t x = index(rows_.elements[static_cast<std::size_t>(r)]);
+      const double w = v[r] / rows_.scale[r];
+      for (std::size_t j = 0; j < n; ++j) {
+        grid[j] += w * s.values[x][j];
+        grid_slope[j] += w * s.slopes[x][j];
+      }
+    }
+    // The root of f in [lo, hi], where f(lo) and f(hi) differ in sign (to within round-off).
+    const auto root = [](const auto& f, double lo, double hi) {
+      const double f_lo = f(lo), f_hi = f(hi);
+      // The series and the samples disagree on a sign only within round-off of a root at an end.
+      if (f_lo == 0.0 || (f_lo > 0.0) == (f_hi > 0.0)) return std::abs(f_lo) <= std::abs(f_hi) ? lo : hi;
+      std::uintmax_t iterations = 100;
+      const auto bracket = boost::math::tools::toms748_solve(f, lo, hi, f_lo, f_hi,
+                                                             boost::math::tools::eps_tolerance<double>(52), iterations);
+      return 0.5 * (bracket.first + bracket.second);
+    };
+    const auto sign_of = [](double value) { return value >= 0.0 ? 1.0 : -1.0; };
+
+    PhiEvaluation out;
+    out.grad = VectorXd::Zero(k);
+    out.hessian = MatrixXd::Zero(k, k);
+    out.sign_at_perigee = sign_of(grid[0]);
+    const double step = units::two_pi / static_cast<double>(n);
+    std::vector<double> sign_after;  // sign of p on the arc after each zero
+    const auto add_zero = [&](double zero, double sign) {
+      out.zeros_E.push_back(zero >= units::two_pi ? zero - units::two_pi : zero);
+      sign_after.push_back(sign);
+    };
+    for (std::size_t j = 0; j < n; ++j) {
+      const std::size_t next = (j + 1) % n;
+      const double lo = step * static_cast<double>(j), hi = lo + step;
+      const double sign = sign_of(grid[j]);
+      if (sign != sign_of(grid[next])) {
+        add_zero(root(p_at, lo, hi), sign_of(grid[next]));
+      } else if (sign * grid_slope[j] < 0.0 && sign * grid_slope[next] > 0.0) {
+        // |p| has a minimum between the samples: it may dip through zero and back.
+        const double extremum = root(slope_at, lo, hi);
+        if (sign * p_at(extremum) < 0.0) {
+          add_zero(root(p_at, lo, extremum), -sign);
+          add_zero(root(p_at, extremum, hi), sign);
+        }
+      }
+    }
+    // A zero found in the last bracket may have wrapped to the front.
+    if (out.zeros_E.size() > 1 && out.zeros_E.back() < out.zeros_E.front()) {
+      std::rotate(out.zeros_E.rbegin(), out.zeros_E.rbegin() + 1, out.zeros_E.rend());
+      std::rotate(sign_after.rbegin(), sign_after.rbegin() + 1, sign_after.rend());
+    }
+
+    std::array<double, element_count> integral{};  // of sign(p) y_x over one turn of E
+    if (out.zeros_E.empty()) {
+      for (const Element x : all_elements) integral[index(x)] = out.sign_at_perigee * units::two_pi * s.cos_coeff[index(x)][0];
+      out.fraction_positive = out.sign_at_perigee > 0.0 ? 1.0 : 0.0;
+    } else {
+      // Primitives Y_x(E) = c_0 E + sum (c_m sin mE - s_m cos mE) / m at each zero, and the terms
+      // of the Hessian there.
+      const std::size_t zc = out.zeros_E.size();
+      std::vector<std::array<double, element_count>> primitive(zc);
+      for (std::size_t z = 0; z < zc; ++z) {
+        const double ez = out.zeros_E[z];
+        harmonics_at(ez, s.harmonics, c, sn);
+        std::array<double, element_count> value{};
+        for (const Element x : all_elements) {
+          const std::vector<double>& cc = s.cos_coeff[index(x)];
+          const std::vector<double>& sc = s.sin_coeff[index(x)];
+          double y = cc[0], big_y = cc[0] * ez;
+          for (std::size_t m = 1; m < nh; ++m) {
+            y += cc[m] * c[m] + sc[m] * sn[m];
+            big_y += (cc[m] * sn[m] - sc[m] * c[m]) / static_cast<double>(m);
+          }
+          value[index(x)] = y;
+          primitive[z][index(x)] = big_y;
+        }
+        double slope = 0.0;
+        for (std::size_t m = 1; m < nh; ++m) slope += static_cast<double>(m) * (ps[m] * c[m] - pc[m] * sn[m]);
+        VectorXd held_value(k);
+        for (Eigen::Index r = 0; r < k; ++r)
+          held_value[r] = value[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
+        if (slope != 0.0) out.hessian += held_value * held_value.transpose() / (units::pi * std::abs(slope));
+      }
+      for (std::size_t z = 0; z < zc; ++z) {
+        const std::size_t z_next = (z + 1) % zc;
+        const double wrap = z_next == 0 ? units::two_pi : 0.0;
+        for (const Element x : all_elements) {
+          const double end = primitive[z_next][index(x)] + wrap * s.cos_coeff[index(x)][0];
+          integral[index(x)] += sign_after[z] * (end - primitive[z][index(x)]);
+        }
+        if (sign_after[z] > 0.0) {
+          const double from = out.zeros_E[z], to = out.zeros_E[z_next] + wrap;
+          out.fraction_positive += ((to - s.e * std::sin(to)) - (from - s.e * std::sin(from))) / units::two_pi;
+        }
+      }
+    }
+    for (const Element x : all_elements) out.signed_mean[index(x)] = integral[index(x)] / units::two_pi;
+    for (Eigen::Index r = 0; r < k; ++r)
+      out.grad[r] = out.signed_mean[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
+    // phi is homogeneous of degree one, so v . grad phi = phi exactly.
+    out.phi = v.dot(out.grad);
+    return out;
+  }
+
+ private:
+  const RateSeries& series_;
+  const HeldRows& rows_;
+};
+
+// Minimizes phi on the plane v . b = 1 by Newton steps in the plane (v = v0 + Z w, Z a basis of
+// b's orthogonal complement), each safeguarded by an Armijo backtracking line search; where the
+// reduced Hessian is not positive definite (no zeros yet, or too few), a scaled gradient step.
+struct NewtonResult {
+  VectorXd v;
+  PhiEvaluation at_v;
+  int iterations = 0;
+};
+
+NewtonResult minimize_phi(const PhiEvaluator& phi, const VectorXd& b, VectorXd v) {
+  const Eigen::Index k = b.size();
+  v /= v.dot(b);
+  NewtonResult out;
+  out.at_v = phi(v);
+  if (k == 1) {
+    out.v = v;
+    return out;
+  }
+  const Eigen::HouseholderQR<MatrixXd> qr(b);
+  const MatrixXd q = qr.householderQ() * MatrixXd::Identity(k, k);
+  const MatrixXd z = q.rightCols(k - 1);
+  constexpr int max_iterations = 100;
+  for (; out.iterations < max_iterations; ++out.iterations) {
+    const PhiEvaluation& now = out.at_v;
+    const VectorXd gr = z.transpose() * now.grad;
+    // Converged: the gradient is normal to the plane to within round-off of phi's sums.
+    if (gr.norm() <= 1e-13 * now.grad.norm()) break;
+    const MatrixXd hr = z.transpose() * now.hessian * z;
+    VectorXd dr;
+    const Eigen::LLT<MatrixXd> llt(hr + 1e-14 * hr.trace() * MatrixXd::Identity(k - 1, k - 1));
+    if (hr.trace() > 0.0 && llt.info() == Eigen::Success) dr = -llt.solve(gr);
+    if (dr.size() == 0 || !dr.allFinite() || gr.dot(dr) >= 0.0) dr = -gr * (0.25 * v.norm() / gr.norm());
+    const double slope = gr.dot(dr);
+    double alpha = 1.0;
+    bool accepted = false;
+    for (int halving = 0; halving < 60; ++halving, alpha *= 0.5) {
+      const VectorXd trial = v + alpha * (z * dr);
+      PhiEvaluation at_trial = phi(trial);
+      // Near the minimum phi changes by less than its round-off, which is that of its parts
+      // (integrals of rows of unit rms weighted by v), not of phi: where the parts nearly cancel,
+      // phi is small and its last digits are noise. There a step that shrinks the reduced
+      // gradient without raising phi beyond that round-off is progress.
+      const bool descends = at_trial.phi <= now.phi + 1e-4 * alpha * slope && at_trial.phi < now.phi;
+      const double round_off = 1e-13 * (now.phi + v.lpNorm<1>());
+      const bool flat_but_closer = at_trial.phi <= now.phi + round_off &&
+                                   (z.transpose() * at_trial.grad).norm() < 0.5 * gr.norm();
+      if (descends || flat_but_closer) {
+        v = trial;
+        out.at_v = std::move(at_trial);
+        accepted = true;
+        break;
+      }
+    }
+    // No descent left within round-off: v is the minimum to machine precision.
+    if (!accepted) break;
+  }
+  out.v = v;
+  return out;
+}
+
+// ---------------------------------------------------------------------------------------------
+// One orbit, one held set: everything that does not depend on the sun
+
+class ProfileSolver {
+ public:
+  ProfileSolver(const Orbit& orbit, const Environment& env, const HeldSet& held, ChargeFamily family,
+                ShadowModel shadow)
+      : orbit_(orbit), env_(env), held_(held), family_(family), shadow_(shadow) {
+    validate(env);
+    validate(orbit, env);
+    if (held.empty()) throw InputError("hold", "(empty)", "at least one of a, e, i, h, g");
+    if (family == ChargeFamily::constant && held.size() != 1)
+      throw InputError("hold", held.to_string(),
+                       "exactly one element with charge = constant: a constant charge holds one element; "
+                       "use charge = switched to hold several");
+    const SingularPlaces places = singular_places(orbit);
+    if (places.equatorial) {
+      structural_.emplace(ProfileStatus::equatorial_orbit,
+                     "the orbit is equatorial (i = 0 or 180 deg): the node h is undefined and SRP's rates of h "
+                     "and g are unbounded");
+      return;
+    }
+    if (places.circular) {
+      structural_.emplace(ProfileStatus::circular_orbit,
+                     "the orbit is circular (e = 0): the argument of perigee g and the mean anomaly, counted "
+                     "from perigee, are undefined");
+      return;
+    }
+    series_ = rate_series(orbit, env);
+    rows_.elements = held.elements();
+    const auto k = static_cast<Eigen::Index>(rows_.elements.size());
+    rows_.scale.resize(k);
+    rows_.mean_abs.resize(k);
+    const auto n = static_cast<std::size_t>(series_.samples);
+    MatrixXd samples(k, static_cast<Eigen::Index>(n));
+    for (Eigen::Index r = 0; r < k; ++r) {
+      const std::vector<double>& y = series_.values[index(rows_.elements[static_cast<std::size_t>(r)])];
+      double sum2 = 0.0;
+      for (const double value : y) sum2 += value * value;
+      rows_.scale[r] = std::sqrt(sum2 / static_cast<double>(n));
+      for (std::size_t j = 0; j < n; ++j)
+        samples(r, static_cast<Eigen::Index>(j)) = rows_.scale[r] > 0.0 ? y[j] / rows_.scale[r] : 0.0;
+      rows_.mean_abs[r] = samples.row(r).cwiseAbs().mean();
+    }
+    if (family == ChargeFamily::constant) {
+      const Element x = rows_.elements.front();
+      const double authority_scale =
+          env.dipole_T_m3 / (orbit.a_m * orbit.a_m * orbit.a_m) * (x == Element::a ? orbit.a_m : 1.0);
+      if (!(std::abs(series_.cos_coeff[index(x)][0]) > no_authority_threshold * authority_scale))
+        structural_.emplace(ProfileStatus::no_authority,
+                       "the Lorentz rate of " + std::string(held_symbol(x)) +
+                           " per unit charge averages to zero over this orbit: no constant charge can hold it");
+      return;
+    }
+    // Rates that are linearly dependent over the orbit leave some b unreachable by any history.
+    gram_ = samples * samples.transpose() / static_cast<double>(n);
+    const Eigen::SelfAdjointEigenSolver<MatrixXd> eigen(gram_, Eigen::EigenvaluesOnly);
+    if (!(eigen.eigenvalues().minCoeff() > 1e-10 * eigen.eigenvalues().maxCoeff())) {
+      if (held.contains(Element::a) && held.contains(Element::e) && held.contains(Element::i))
+        structural_.emplace(ProfileStatus::energy_momentum,
+                       "a, e and i cannot be held together: the co-rotating field conserves E - omega_E L_z for "
+                       "any charge history (F . v = omega_E z . (r x F)), so c_a adot + c_e edot + c_i idot = 0 "
+                       "for the Lorentz rates while SRP's rates do not obey it");
+      else
+        structural_.emplace(ProfileStatus::dependent_rates,
+                       "the Lorentz rates per unit charge of " + held.to_string() +
+                           " are linearly dependent over this orbit: no charge history sets them independently");
+    }
+  }
+
+  // The profile at th, and the dual direction found (a warm start for a nearby th).
+  ChargeProfile solve(double sun_longitude_rad, VectorXd& warm) const {
+    if (!std::isfinite(sun_longitude_rad)) throw InputError("sun longitude th (rad)", sun_longitude_rad, "a finite angle");
+    ChargeProfile out;
+    out.family = family_;
+    out.held = held_;
+    out.sun_longitude_rad = sun_longitude_rad;
+    out.shadow = shadow_;
+    if (structural_) {
+      out.status = structural_->first;
+      out.reason = structural_->second;
+      return out;
+    }
+    out.srp_rates = secular_srp_element_rates(orbit_, env_, sun_longitude_rad, shadow_).rates;
+    out.certificate.samples_per_orbit = series_.samples;
+    const auto k = static_cast<Eigen::Index>(rows_.elements.size());
+    VectorXd b(k);  // normalized: b_x / scale_x
+    for (Eigen::Index r = 0; r < k; ++r)
+      b[r] = -out.srp_rates[rows_.elements[static_cast<std::size_t>(r)]] / rows_.scale[r];
+
+    std::array<double, element_count> lorentz{};
+    if (family_ == ChargeFamily::constant) {
+      const Element x = rows_.elements.front();
+      const double q = -out.srp_rates[x] / series_.cos_coeff[index(x)][0];
+      out.peak_C_kg = std::abs(q);
+      out.sign_at_perigee = q >= 0.0 ? 1.0 : -1.0;
+      out.fraction_positive = q > 0.0 ? 1.0 : 0.0;
+      for (const Element y : all_elements) lorentz[index(y)] = q * series_.cos_coeff[index(y)][0];
+    } else if (b.norm() > 0.0) {
+      const PhiEvaluator phi(series_, rows_);
+      // Start from the dual of the least-squares history (q = w . y', G w = b), whose signs are
+      // those of the least-peak history for well-conditioned sets.
+      const VectorXd start = warm.size() == k && warm.allFinite() && warm.dot(b) > 0.0 ? warm : VectorXd(gram_.ldlt().solve(b));
+      // On the plane v . b_unit = 1 the dual direction is of order one whatever the size of b, so
+      // that round-off in v stays below the resolution the certificate asks for.
+      const double b_norm = b.norm();
+      const NewtonResult solved = minimize_phi(phi, b / b_norm, start);
+      warm = solved.v;
+      const PhiEvaluation& at = solved.at_v;
+      const double t_dual = solved.v.dot(b) / at.phi;  // = b_norm / phi on the plane
+      const double t_primal = at.grad.dot(b) / at.grad.squaredNorm();
+      double residual = 0.0;
+      for (Eigen::Index r = 0; r < k; ++r)
+        residual = std::max(residual, std::abs(t_dual * at.grad[r] - b[r]) /
+                                          std::max(std::abs(b[r]), t_dual * rows_.mean_abs[r]));
+      out.certificate = {residual, std::abs(t_primal - t_dual) / t_dual, solved.iterations, series_.samples};
+      if (!(residual <= max_equation_residual && out.certificate.duality_gap <= max_duality_gap))
+        throw InternalError("the least-peak charge history of " + held_.to_string() + " failed its certificate (" +
+                            "equation residual " + format_number(residual) + ", duality gap " +
+                            format_number(out.certificate.duality_gap) + "); please report this orbit");
+      out.peak_C_kg = t_dual;
+      out.sign_at_perigee = at.sign_at_perigee;
+      out.fraction_positive = at.fraction_positive;
+      for (const double ez : at.zeros_E) {
+        const double m = ez - orbit_.e * std::sin(ez);
+        out.switch_mean_anomalies_rad.push_back(m >= units::two_pi ? m - units::two_pi : m);
+      }
+      std::sort(out.switch_mean_anomalies_rad.begin(), out.switch_mean_anomalies_rad.end());
+      for (const Element y : all_elements) lorentz[index(y)] = t_dual * at.signed_mean[index(y)];
+    }
+    out.lorentz_rates = {lorentz[0], lorentz[1], lorentz[2], lorentz[3], lorentz[4]};
+    out.residual_rates = {out.srp_rates.a_m_s + lorentz[0], out.srp_rates.e_per_s + lorentz[1],
+                          out.srp_rates.i_rad_s + lorentz[2], out.srp_rates.h_rad_s + lorentz[3],
+                          out.srp_rates.g_rad_s + lorentz[4]};
+    return out;
+  }
+
+  ShadowModel shadow() const { return shadow_; }
+
+ private:
+  Orbit orbit_;
+  Environment env_;
+  HeldSet held_;
+  ChargeFamily family_;
+  ShadowModel shadow_;
+  std::optional<std::pair<ProfileStatus, std::string>> structural_;
+  RateSeries series_;
+  HeldRows rows_;
+  MatrixXd gram_;
+};
+
+}  // namespace
+
+ChargeProfile solve_charge_profile(const Orbit& orbit, const Environment& env, const HeldSet& held,
+                                   ChargeFamily family, double sun_longitude_rad, ShadowModel shadow) {
+  const ProfileSolver solver(orbit, env, held, family, shadow);
+  VectorXd warm;
+  return solver.solve(sun_longitude_rad, warm);
+}
+
+ChargeProfile peak_charge_profile(const Orbit& orbit, const Environment& env, const HeldSet& held, ChargeFamily family,
+                                  const SunWindow& window, ShadowModel shadow) {
+  validate(window);
+  const ProfileSolver solver(orbit, env, held, family, shadow);
+  VectorXd warm;
+  ChargeProfile best = solver.solve(window.lo_rad, warm);
+  if (best.status != ProfileStatus::ok || window.hi_rad == window.lo_rad) return best;
+  // Without a shadow b(th + pi) = -b(th), so t* has period pi.
+  const double hi = shadow == ShadowModel::none ? std::min(window.hi_rad, window.lo_rad + units::pi) : window.hi_rad;
+  const double span = hi - window.lo_rad;
+  const int intervals = std::max(2, static_cast<int>(std::ceil(span / (units::pi / 32.0))));
+  std::vector<double> theta(static_cast<std::size_t>(intervals) + 1), peak(theta.size());
+  for (std::size_t j = 0; j < theta.size(); ++j) {
+    theta[j] = window.lo_rad + span * static_cast<double>(j) / intervals;
+    const ChargeProfile p = j == 0 ? best : solver.solve(theta[j], warm);
+    peak[j] = p.peak_C_kg;
+    if (p.peak_C_kg > best.peak_C_kg) best = p;
+  }
+  for (std::size_t j = 0; j < theta.size(); ++j) {
+    const bool left_ok = j == 0 || peak[j] >= peak[j - 1];
+    const bool right_ok = j + 1 == theta.size() || peak[j] >= peak[j + 1];
+    if (!(left_ok && right_ok)) continue;
+    const double lo = theta[j == 0 ? 0 : j - 1], hi_j = theta[std::min(j + 1, theta.size() - 1)];
+    VectorXd local = warm;
+    const auto negative_peak = [&](double th) { return -solver.solve(th, local).peak_C_kg; };
+    std::uintmax_t iterations = 100;
+    const auto found = boost::math::tools::brent_find_minima(negative_peak, lo, hi_j, 40, iterations);
+    const ChargeProfile p = solver.solve(found.first, local);
+    if (p.peak_C_kg > best.peak_C_kg) best = p;
+  }
+  return best;
+}
+
+}  // namespace qbal

@@ -1,0 +1,181 @@
+// Charge profiles (charge_profile.hpp) at the worked point, their statuses and their names.
+// The reference figures come from an independent solver and from a linear program on 4096
+// samples (tests/verification/test_charge_profile_lp.cpp repeats the LP here).
+#include "qbal/charge_profile.hpp"
+
+#include <gtest/gtest.h>
+
+#include <boost/math/quadrature/gauss_kronrod.hpp>
+#include <cmath>
+#include <iostream>
+
+#include "qbal/balance.hpp"
+#include "qbal/errors.hpp"
+#include "qbal/law_set.hpp"
+#include "qbal/lorentz_gauss_rates.hpp"
+
+namespace {
+
+using qbal::ChargeFamily;
+using qbal::Element;
+using qbal::HeldSet;
+using qbal::ProfileStatus;
+using qbal::units::deg_to_rad;
+using qbal::units::rad_to_deg;
+
+const qbal::Orbit worked_orbit{7100e3, 0.05, deg_to_rad(45.0), 0.7, 1.1};
+
+qbal::Environment paper_env() {
+  qbal::Environment env;
+  env.dipole = qbal::DipolePolarity::paper;
+  return env;
+}
+
+qbal::ChargeProfile at_worked_point(const HeldSet& held, ChargeFamily family = ChargeFamily::switched) {
+  return qbal::solve_charge_profile(worked_orbit, paper_env(), held, family, 0.0);
+}
+
+void expect_relative(double actual, double expected, double tolerance, const std::string& what) {
+  EXPECT_NEAR(actual, expected, tolerance * std::abs(expected)) << what;
+}
+
+TEST(ChargeProfile, WorkedPointLeastPeaks) {
+  const struct {
+    HeldSet held;
+    double peak_C_kg;
+  } cases[] = {{{Element::h}, 2.480077e-5},
+               {{Element::g}, 1.198696e-4},
+               {{Element::h, Element::g}, 1.221544e-4},
+               {{Element::a, Element::h, Element::g}, 1.333806e-4}};
+  for (const auto& c : cases) {
+    const qbal::ChargeProfile p = at_worked_point(c.held);
+    ASSERT_EQ(p.status, ProfileStatus::ok) << c.held.to_string() << ": " << p.reason;
+    std::cout << "hold " << c.held.to_string() << ": least peak " << p.peak_C_kg << " C/kg, residual "
+              << p.certificate.equation_residual << ", gap " << p.certificate.duality_gap << ", "
+              << p.certificate.newton_iterations << " Newton steps, " << p.certificate.samples_per_orbit
+              << " samples\n";
+    expect_relative(p.peak_C_kg, c.peak_C_kg, 1e-6, c.held.to_string());
+    EXPECT_LE(p.certificate.equation_residual, 1e-10);
+    EXPECT_LE(p.certificate.duality_gap, 1e-9);
+  }
+}
+
+TEST(ChargeProfile, WorkedPointHoldNodeAndPerigee) {
+  const qbal::ChargeProfile p = at_worked_point({Element::h, Element::g});
+  ASSERT_EQ(p.status, ProfileStatus::ok);
+  ASSERT_EQ(p.switch_mean_anomalies_rad.size(), 2u);
+  std::cout << "switches at M = " << rad_to_deg(p.switch_mean_anomalies_rad[0]) << ", "
+            << rad_to_deg(p.switch_mean_anomalies_rad[1]) << " deg; fraction at +t " << p.fraction_positive
+            << "; residual da/dt " << p.residual_rates.a_m_s << " m/s, de/dt " << p.residual_rates.e_per_s
+            << " 1/s, di/dt " << p.residual_rates.i_rad_s << " rad/s\n";
+  // The issue's switch anomalies and residuals carry the resolution of a 4096-sample LP history
+  // (0.088 deg per sample): this solver's switches are 0.014 and 0.005 deg from them and its
+  // da/dt 2.2e-4 relative. Its own figures are checked below by quadrature independent of it.
+  EXPECT_NEAR(rad_to_deg(p.switch_mean_anomalies_rad[0]), 89.79, 0.02);
+  EXPECT_NEAR(rad_to_deg(p.switch_mean_anomalies_rad[1]), 244.17, 0.02);
+  expect_relative(p.residual_rates.a_m_s, -2.5847e-4, 3e-4, "da/dt");
+  expect_relative(p.residual_rates.e_per_s, 1.660e-8, 5e-4, "de/dt");
+  expect_relative(p.residual_rates.i_rad_s, 5.33e-10, 2e-3, "di/dt");
+  // <q Gamma_x> by adaptive Gauss-Kronrod in mean anomaly over each arc of the history, with
+  // Gamma_x from the Kepler-solved rates: no series, no eccentric anomaly.
+  const qbal::Environment env = paper_env();
+  const std::vector<double> edges = {0.0, p.switch_mean_anomalies_rad[0], p.switch_mean_anomalies_rad[1],
+                                     qbal::units::two_pi};
+  for (const Element x : qbal::all_elements) {
+    double average = 0.0;
+    for (std::size_t k = 0; k + 1 < edges.size(); ++k) {
+      const double q = p.charge_C_kg(0.5 * (edges[k] + edges[k + 1]));
+      average += q * boost::math::quadrature::gauss_kronrod<double, 31>::integrate(
+                         [&](double m) { return qbal::lorentz_gauss_rates(worked_orbit, env, m)[x]; }, edges[k],
+                         edges[k + 1], 15, 1e-14) /
+                 qbal::units::two_pi;
+    }
+    EXPECT_NEAR(average, p.lorentz_rates[x], 1e-10 * std::abs(p.srp_rates[x]) + 1e-12 * std::abs(p.lorentz_rates[x]))
+        << HeldSet{x}.to_string();
+  }
+  // The held elements do not move; the history is what the fraction says it is.
+  EXPECT_LE(std::abs(p.residual_rates.h_rad_s), 1e-9 * std::abs(p.srp_rates.h_rad_s));
+  EXPECT_LE(std::abs(p.residual_rates.g_rad_s), 1e-9 * std::abs(p.srp_rates.g_rad_s));
+  const double m0 = p.switch_mean_anomalies_rad[0];
+  const double m1 = p.switch_mean_anomalies_rad[1];
+  const double inside = (m1 - m0) / qbal::units::two_pi;
+  EXPECT_NEAR(p.fraction_positive, p.charge_C_kg(0.5 * (m0 + m1)) > 0.0 ? inside : 1.0 - inside, 1e-12);
+  EXPECT_EQ(std::abs(p.charge_C_kg(0.0)), p.peak_C_kg);
+  EXPECT_EQ(p.charge_C_kg(0.5 * (m0 + m1)), -p.charge_C_kg(0.5 * m0));
+}
+
+TEST(ChargeProfile, WorkedPointFullYear) {
+  const qbal::ChargeProfile p = qbal::peak_charge_profile(worked_orbit, paper_env(), {Element::h, Element::g},
+                                                          ChargeFamily::switched, qbal::SunWindow::full_year());
+  ASSERT_EQ(p.status, ProfileStatus::ok);
+  std::cout << "full year, hold h,g: least peak " << p.peak_C_kg << " C/kg at th = "
+            << rad_to_deg(p.sun_longitude_rad) << " deg\n";
+  expect_relative(p.peak_C_kg, 1.970907e-3, 1e-6, "full year h,g");
+  // The profile returned is the one at the reported sun longitude.
+  const qbal::ChargeProfile there = qbal::solve_charge_profile(worked_orbit, paper_env(), {Element::h, Element::g},
+                                                               ChargeFamily::switched, p.sun_longitude_rad);
+  EXPECT_NEAR(there.peak_C_kg, p.peak_C_kg, 1e-12 * p.peak_C_kg);
+}
+
+TEST(ChargeProfile, AllFiveAreUnholdable) {
+  const qbal::ChargeProfile p =
+      at_worked_point({Element::a, Element::e, Element::i, Element::h, Element::g});
+  EXPECT_EQ(p.status, ProfileStatus::energy_momentum);
+  EXPECT_NE(p.reason.find("E - omega_E L_z"), std::string::npos) << p.reason;
+  std::cout << "hold a,e,i,h,g: " << qbal::to_string(p.status) << ": " << p.reason << "\n";
+  EXPECT_EQ(at_worked_point({Element::a, Element::e, Element::i}).status, ProfileStatus::energy_momentum);
+  // Any two of a, e, i can be held.
+  EXPECT_EQ(at_worked_point({Element::a, Element::e, Element::h, Element::g}).status, ProfileStatus::ok);
+  EXPECT_EQ(at_worked_point({Element::e, Element::i}).status, ProfileStatus::ok);
+}
+
+// The constant family is today's balance: q_h and q_g of balance.hpp, signs included.
+TEST(ChargeProfile, ConstantIsTheBalance) {
+  for (const auto dipole : {qbal::DipolePolarity::paper, qbal::DipolePolarity::earth}) {
+    qbal::Environment env;
+    env.dipole = dipole;
+    const double theta = 0.4;
+    const auto rates = qbal::secular_rates(worked_orbit, env);
+    const qbal::BalancingCharges balance = qbal::balancing_charges(rates, worked_orbit, env, theta);
+    const auto h = qbal::solve_charge_profile(worked_orbit, env, {Element::h}, ChargeFamily::constant, theta);
+    const auto g = qbal::solve_charge_profile(worked_orbit, env, {Element::g}, ChargeFamily::constant, theta);
+    ASSERT_EQ(h.status, ProfileStatus::ok);
+    ASSERT_EQ(g.status, ProfileStatus::ok);
+    expect_relative(h.charge_C_kg(1.0), *balance.q_h.q_C_kg, 1e-10, "q_h");
+    expect_relative(g.charge_C_kg(1.0), *balance.q_g.q_C_kg, 1e-10, "q_g");
+    EXPECT_TRUE(h.switch_mean_anomalies_rad.empty());
+    EXPECT_LE(std::abs(h.residual_rates.h_rad_s), 1e-12 * std::abs(h.srp_rates.h_rad_s));
+  }
+  // The magnitude printed in the issue: the constant q_g at the worked point.
+  expect_relative(at_worked_point({Element::g}, ChargeFamily::constant).peak_C_kg, 4.707687e-4, 1e-6, "q_g");
+}
+
+TEST(ChargeProfile, SingularPlacesAreStatuses) {
+  const qbal::Orbit circular{7100e3, 0.0, deg_to_rad(45.0), 0.7, 1.1};
+  const qbal::Orbit equatorial{7100e3, 0.05, 0.0, 0.7, 1.1};
+  EXPECT_EQ(qbal::solve_charge_profile(circular, paper_env(), {Element::h}, ChargeFamily::switched, 0.0).status,
+            ProfileStatus::circular_orbit);
+  const auto p = qbal::solve_charge_profile(equatorial, paper_env(), {Element::g}, ChargeFamily::constant, 0.0);
+  EXPECT_EQ(p.status, ProfileStatus::equatorial_orbit);
+  EXPECT_FALSE(p.reason.empty());
+  EXPECT_THROW(p.charge_C_kg(0.0), qbal::InternalError);
+}
+
+TEST(ChargeProfile, Refusals) {
+  EXPECT_THROW(at_worked_point({Element::h, Element::g}, ChargeFamily::constant), qbal::InputError);
+  EXPECT_THROW(at_worked_point(HeldSet{}), qbal::InputError);
+  EXPECT_THROW(qbal::solve_charge_profile(worked_orbit, paper_env(), {Element::h}, ChargeFamily::switched, NAN),
+               qbal::InputError);
+}
+
+TEST(ChargeProfile, Names) {
+  EXPECT_EQ(qbal::parse_held_set("h,g"), (HeldSet{Element::h, Element::g}));
+  EXPECT_EQ(qbal::parse_held_set("g, a"), (HeldSet{Element::a, Element::g}));
+  EXPECT_EQ(qbal::parse_held_set("g,a").to_string(), "a,g");
+  for (const char* bad : {"", "h,", "h,h", "x", "h;g"}) EXPECT_THROW(qbal::parse_held_set(bad), qbal::InputError) << bad;
+  EXPECT_EQ(qbal::parse_charge_family("switched"), ChargeFamily::switched);
+  EXPECT_EQ(qbal::to_string(ChargeFamily::constant), "constant");
+  EXPECT_THROW(qbal::parse_charge_family("Switched"), qbal::InputError);
+}
+
+}  // namespace
