@@ -90,6 +90,7 @@ def main():
 
     orbits = population(args.orbits)
     qbal_s, result = best_time(lambda: qbal.evaluate(*orbits, sun_longitude_deg=(0, 360)), args.repeats)
+    reused_s, _ = best_time(lambda: qbal.evaluate(*orbits, sun_longitude_deg=(0, 360), out=result), args.repeats)
     numpy_s, (q_h, q_g) = best_time(lambda: numpy_peaks(*orbits), max(1, args.repeats // 2))
 
     # Same laws: the two agree to rounding wherever the charges are defined.
@@ -99,6 +100,7 @@ def main():
     qbal_rate, numpy_rate = args.orbits / qbal_s, args.orbits / numpy_s
     print(f"orbits: {args.orbits}, cores: {os.cpu_count()}, defined: {np.count_nonzero(ok)}")
     print(f"qbal.evaluate: {qbal_s * 1e3:.2f} ms, {qbal_rate:.3g} evaluations/s (target >= {TARGET_PER_S:.0e})")
+    print(f"  with out=:   {reused_s * 1e3:.2f} ms, {args.orbits / reused_s:.3g} evaluations/s (outputs reused)")
     print(f"numpy:         {numpy_s * 1e3:.2f} ms, {numpy_rate:.3g} evaluations/s")
     print(f"speed-up: {qbal_rate / numpy_rate:.1f}x (target >= {TARGET_RATIO:.0f}x); "
           f"largest relative difference: {worst:.2e}")

@@ -99,14 +99,15 @@ def _as_float64(name: str, value: Any) -> np.ndarray:
         raise  # unreachable: raise_input_error raises
 
 
-def evaluate(a_km: Any, e: Any, i_deg: Any, h_deg: Any, g_deg: Any, **settings: Any) -> Dict[str, np.ndarray]:
+def evaluate(a_km: Any, e: Any, i_deg: Any, h_deg: Any, g_deg: Any, *, out: Optional[Dict[str, np.ndarray]] = None,
+             **settings: Any) -> Dict[str, np.ndarray]:
     arrays = [_as_float64(name, value) for name, value in zip(_ELEMENT_KEYS, (a_km, e, i_deg, h_deg, g_deg))]
     try:
         views = np.broadcast_arrays(*arrays)
     except ValueError:
         shapes = ", ".join(f"{name} {a.shape}" for name, a in zip(_ELEMENT_KEYS, arrays))
         _core.raise_input_error("a_km, e, i_deg, h_deg, g_deg", shapes, "shapes that broadcast together")
-    return _core.evaluate(views, settings)
+    return _core.evaluate(views, settings, out)
 
 
 evaluate.__doc__ = f"""The peak balancing charges of orbits over a window of the sun's longitude.
@@ -125,6 +126,8 @@ Returns a dict of arrays of the broadcast shape:
     q_h_status, q_g_status, q_status: ChargeStatus codes (uint8); where one is not ok the charge is
         NaN and the status says why (e = 0, i = 0 or 180 deg, no Lorentz authority);
     feasible: peak_q_C_kg <= q_max_C_kg.
+out: a dict returned by an earlier call of the same shape; its arrays are written in place and
+    returned, as NumPy's out= does (in a loop this spares the first touch of fresh pages).
 The secular law set runs on the vectorized batch path on all cores with the GIL released; the other
 law sets call the library's evaluate() orbit by orbit, on all cores too. Raises InputError naming the element, e.g. field 'e[2, 3]' for a
 NaN or an e >= 1 at index (2, 3), or the setting.

@@ -110,6 +110,7 @@ def evaluate(
     h_deg: _ArrayLike,
     g_deg: _ArrayLike,
     *,
+    out: Optional[Dict[str, np.ndarray]] = ...,
     sun_longitude_deg: _Element = ...,
     srp_accel_m_s2: _Number = ...,
     model: str = ...,

@@ -344,6 +344,32 @@ struct EvaluateOutputs {
   explicit EvaluateOutputs(const std::vector<py::ssize_t>& shape)
       : peak_q_h(shape), peak_q_g(shape), peak_q(shape), status_q_h(shape), status_q_g(shape), status_q(shape),
         feasible(shape) {}
+  // The arrays of `out` (a result of an earlier call, or arrays of the same keys), written in place:
+  // in a loop, fresh outputs cost more than the law (first touch of new pages).
+  EvaluateOutputs(const py::dict& out, const std::vector<py::ssize_t>& shape)
+      : peak_q_h(given<double>(out, "peak_q_h_C_kg", shape)),
+        peak_q_g(given<double>(out, "peak_q_g_C_kg", shape)),
+        peak_q(given<double>(out, "peak_q_C_kg", shape)),
+        status_q_h(given<std::uint8_t>(out, "q_h_status", shape)),
+        status_q_g(given<std::uint8_t>(out, "q_g_status", shape)),
+        status_q(given<std::uint8_t>(out, "q_status", shape)),
+        feasible(given<bool>(out, "feasible", shape)) {}
+
+  template <class T>
+  static py::array_t<T> given(const py::dict& out, const char* key, const std::vector<py::ssize_t>& shape) {
+    const std::string field = fmt::format("out['{}']", key);
+    if (!out.contains(key)) throw InputError(field, "missing", "the dict qbal.evaluate returns, or one like it");
+    const py::handle value = out[key];
+    const std::string allowed = fmt::format("a writeable C-contiguous {} array of shape ({})",
+                                            py::str(py::dtype::of<T>()).cast<std::string>(), fmt::join(shape, ", "));
+    if (!py::isinstance<py::array_t<T, py::array::c_style>>(value))
+      throw InputError(field, py::repr(value.get_type()).cast<std::string>(), allowed);
+    auto array = value.cast<py::array_t<T, py::array::c_style>>();
+    if (!array.writeable() || std::vector<py::ssize_t>(array.shape(), array.shape() + array.ndim()) != shape)
+      throw InputError(field, fmt::format("an array of shape ({})", fmt::join(array.shape(), array.shape() + array.ndim(), ", ")),
+                       allowed);
+    return array;
+  }
 
   struct Pointers {
     double *q_h, *q_g, *q;
@@ -445,10 +471,11 @@ void evaluate_range(const ElementArrays& in, const EvaluationRequest& request, s
   }
 }
 
-py::dict evaluate_arrays(const std::array<py::array_t<double>, element_count>& arrays, const py::dict& settings) {
+py::dict evaluate_arrays(const std::array<py::array_t<double>, element_count>& arrays, const py::dict& settings,
+                         const std::optional<py::dict>& out_arrays) {
   const EvaluationRequest request = request_from(settings);
   const ElementArrays in = element_arrays(arrays);
-  EvaluateOutputs outputs(in.shape);
+  EvaluateOutputs outputs = out_arrays ? EvaluateOutputs(*out_arrays, in.shape) : EvaluateOutputs(in.shape);
   const EvaluateOutputs::Pointers out = outputs.pointers();
   {
     py::gil_scoped_release release;
@@ -720,7 +747,7 @@ PYBIND11_MODULE(_core, m) {
   m.attr("fields") = table;
   m.attr("pipeline_names") = pipeline_names();
 
-  m.def("evaluate", &evaluate_arrays, py::arg("arrays"), py::arg("settings"));
+  m.def("evaluate", &evaluate_arrays, py::arg("arrays"), py::arg("settings"), py::arg("out"));
 
   py::class_<Problem>(m, "Problem")
       .def(py::init(&problem_from_fields))

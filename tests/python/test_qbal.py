@@ -147,6 +147,19 @@ def test_evaluate_nan_input_names_the_element():
         qbal.evaluate([6000, 7000], 0.05, 45, 40, 63)  # perigee under the surface
 
 
+def test_evaluate_writes_into_out_in_place():
+    first = qbal.evaluate(7100, [0.05, 0.0], 45, 40, 63, sun_longitude_deg=(0, 360))
+    again = qbal.evaluate(7100, [0.1, 0.05], 45, 40, 63, sun_longitude_deg=(0, 360), out=first)
+    assert again["peak_q_C_kg"] is not None and np.shares_memory(again["peak_q_C_kg"], first["peak_q_C_kg"])
+    fresh = qbal.evaluate(7100, [0.1, 0.05], 45, 40, 63, sun_longitude_deg=(0, 360))
+    for key in fresh:
+        np.testing.assert_array_equal(first[key], fresh[key])
+    with pytest.raises(qbal.InputError, match=r"out\['peak_q_h_C_kg'\]"):
+        qbal.evaluate(7100, [0.1, 0.05, 0.2], 45, 40, 63, out=first)  # another shape
+    with pytest.raises(qbal.InputError, match=r"out\['q_status'\]"):
+        qbal.evaluate(7100, [0.1, 0.05], 45, 40, 63, out={**first, "q_status": first["q_status"].astype(float)})
+
+
 def test_evaluate_of_nothing_is_empty():
     r = qbal.evaluate(np.empty((0, 3)), 0.05, 45, 40, 63)
     assert r["peak_q_C_kg"].shape == (0, 3)
