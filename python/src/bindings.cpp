@@ -428,8 +428,9 @@ void write_secular_peaks(const EvaluateOutputs::Pointers& out, std::size_t k, co
 
 // Orbits per chunk of a worker: the chunk's orbits and charges (160 kB) stay in L2.
 constexpr std::size_t chunk_size = 4096;
-// Below this many orbits one thread does it all: starting threads would cost more.
-constexpr std::size_t min_orbits_per_thread = 16384;
+// Below this many orbits per thread one thread does it all: starting threads would cost more than
+// the secular batch saves; the other law sets take microseconds (quadrature: milliseconds) an orbit.
+std::size_t min_orbits_per_thread(LawSet law_set) { return law_set == LawSet::secular ? 16384 : 16; }
 
 struct WorkerError {
   std::size_t orbit = std::numeric_limits<std::size_t>::max();
@@ -480,18 +481,27 @@ py::dict evaluate_arrays(const std::array<py::array_t<double>, element_count>& a
   {
     py::gil_scoped_release release;
     const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
-    const std::size_t threads = std::clamp<std::size_t>(in.size / min_orbits_per_thread, 1, hardware);
+    const std::size_t threads =
+        std::clamp<std::size_t>(in.size / min_orbits_per_thread(request.law_set), 1, hardware);
     std::vector<WorkerError> failures(threads);
     std::vector<std::thread> workers;
     const std::size_t per_thread = (in.size + threads - 1) / threads;
-    for (std::size_t t = 0; t < threads; ++t) {
-      const std::size_t begin = std::min(in.size, t * per_thread), end = std::min(in.size, begin + per_thread);
-      if (t + 1 == threads) {
-        evaluate_range(in, request, begin, end, out, failures[t]);
-      } else {
-        workers.emplace_back([&, t, begin, end] { evaluate_range(in, request, begin, end, out, failures[t]); });
-      }
+    const auto range_of = [&](std::size_t t) {
+      const std::size_t begin = std::min(in.size, t * per_thread);
+      return std::pair{begin, std::min(in.size, begin + per_thread)};
+    };
+    try {  // a thread that cannot start must not leave the started ones unjoined
+      for (std::size_t t = 0; t + 1 < threads; ++t)
+        workers.emplace_back([&, t] {
+          const auto [begin, end] = range_of(t);
+          evaluate_range(in, request, begin, end, out, failures[t]);
+        });
+    } catch (...) {
+      for (std::thread& worker : workers) worker.join();
+      throw;
     }
+    const auto [begin, end] = range_of(threads - 1);
+    evaluate_range(in, request, begin, end, out, failures[threads - 1]);
     for (std::thread& worker : workers) worker.join();
     // The first element at fault, whatever the thread count.
     const auto first = std::min_element(failures.begin(), failures.end(),
@@ -506,8 +516,6 @@ py::dict evaluate_arrays(const std::array<py::array_t<double>, element_count>& a
 py::tuple edge_range(const Problem& p, Element el) {
   return py::make_tuple(to_edge_units(el, p.range(el).lo), to_edge_units(el, p.range(el).hi));
 }
-
-Element element_named(const std::string& key, std::string_view field) { return parse_element(key, field); }
 
 // ---- Summary ----
 
@@ -592,7 +600,7 @@ py::dict optimize_problem(const Problem& problem, const std::optional<std::strin
 // ---- Maps, regions, limits ----
 
 MapAxis map_axis(const std::string& key, double lo_edge, double hi_edge, std::size_t count, std::string_view field) {
-  const Element el = element_named(key, field);
+  const Element el = parse_element(key, field);
   return {el, {from_edge_units(el, lo_edge), from_edge_units(el, hi_edge)}, count};
 }
 
@@ -640,7 +648,7 @@ py::dict map_problem(const Problem& problem, const std::string& x, double x_lo, 
 
 py::dict region_problem(const Problem& problem, const std::string& vary, const std::optional<std::pair<double, double>>& range,
                         std::size_t scan_points, double relative_tolerance) {
-  const Element el = element_named(vary, "vary");
+  const Element el = parse_element(vary, "vary");
   RegionOptions options;
   options.scan_points = scan_points;
   options.relative_tolerance = relative_tolerance;
@@ -762,7 +770,7 @@ PYBIND11_MODULE(_core, m) {
                              [](const Problem& p) {
                                return py::make_tuple(units::rad_to_deg(p.window.lo_rad), units::rad_to_deg(p.window.hi_rad));
                              })
-      .def("range", [](const Problem& p, const std::string& key) { return edge_range(p, element_named(key, "element")); })
+      .def("range", [](const Problem& p, const std::string& key) { return edge_range(p, parse_element(key, "element")); })
       .def_property_readonly("minimize", [](const Problem& p) { return std::string(to_string(p.objective)); })
       .def_property_readonly("q_max_C_kg", [](const Problem& p) { return p.constraints.q_max_C_kg; })
       .def_property_readonly("perigee_altitude_min_km",
