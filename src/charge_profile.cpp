@@ -225,6 +225,26 @@ RateSeries rate_series(const Orbit& orbit, const Environment& env) {
     series.harmonics = n / 2;
     fit_coefficients(series);
     if (converged(series)) {
+      // Keep only the harmonics that matter to double precision: at small e the coefficients
+      // fall so fast that most of the table's are zero in all but the last digits, and every
+      // evaluation of phi pays for each harmonic kept.
+      std::size_t needed = 1;
+      for (const Element x : all_elements) {
+        const std::vector<double>& cc = series.cos_coeff[index(x)];
+        const std::vector<double>& sc = series.sin_coeff[index(x)];
+        double largest = 0.0;
+        for (std::size_t m = 0; m < cc.size(); ++m) largest = std::max(largest, std::abs(cc[m]) + std::abs(sc[m]));
+        for (std::size_t m = cc.size(); m-- > needed;)
+          if (std::abs(cc[m]) + std::abs(sc[m]) > 1e-17 * largest) {
+            needed = m;
+            break;
+          }
+      }
+      series.harmonics = static_cast<int>(needed);
+      for (const Element x : all_elements) {
+        series.cos_coeff[index(x)].resize(needed + 1);
+        series.sin_coeff[index(x)].resize(needed + 1);
+      }
       // The slopes at the samples, which let phi see a sign change that begins and ends between
       // two samples (a local extremum crossing zero).
       std::vector<double> c, sn;
@@ -265,6 +285,21 @@ struct PhiEvaluation {
   double sign_at_perigee = 1.0;
   double fraction_positive = 0.0;                     // in time (mean anomaly)
 };
+
+// Whether a positive function with values f0, f1 and slopes d0, d1 (per unit of the interval) at
+// the ends of an interval can reach zero inside it: the cubic Hermite interpolant, whose error on
+// these smooth rates is far below the margin, comes within a tenth of the larger end value of it.
+// Screens out the many minima of |p| that stay far from zero before any search.
+bool may_dip_through_zero(double f0, double d0, double f1, double d1) {
+  double lowest = std::min(f0, f1);
+  for (int k = 1; k < 16; ++k) {
+    const double t = k / 16.0, t2 = t * t, t3 = t2 * t;
+    const double value =
+        (2 * t3 - 3 * t2 + 1) * f0 + (t3 - 2 * t2 + t) * d0 + (-2 * t3 + 3 * t2) * f1 + (t3 - t2) * d1;
+    lowest = std::min(lowest, value);
+  }
+  return lowest < 0.1 * std::max(f0, f1);
+}
 
 class PhiEvaluator {
  public:
@@ -335,7 +370,9 @@ class PhiEvaluator {
       const double sign = sign_of(grid[j]);
       if (sign != sign_of(grid[next])) {
         add_zero(root(p_at, lo, hi), sign_of(grid[next]));
-      } else if (sign * grid_slope[j] < 0.0 && sign * grid_slope[next] > 0.0) {
+      } else if (sign * grid_slope[j] < 0.0 && sign * grid_slope[next] > 0.0 &&
+                 may_dip_through_zero(sign * grid[j], sign * grid_slope[j] * step, sign * grid[next],
+                                      sign * grid_slope[next] * step)) {
         // |p| has a minimum between the samples: it may dip through zero and back.
         const double extremum = root(slope_at, lo, hi);
         if (sign * p_at(extremum) < 0.0) {
@@ -604,7 +641,58 @@ class ProfileSolver {
     return out;
   }
 
-  ShadowModel shadow() const { return shadow_; }
+  // The sun longitude of the window's largest t*, for two held elements without a shadow. There
+  // b(th) = C cos th + S sin th, so max over th of t*(th) = max over v of
+  // (window peak of v . b(th)) / phi(v) (peak.hpp), and v only turns on a half circle: a 1-D
+  // search with one phi per point and no Newton solve inside.
+  bool has_direct_window_search() const {
+    return !structural_ && shadow_ == ShadowModel::none && family_ == ChargeFamily::switched &&
+           rows_.elements.size() == 2;
+  }
+  double peak_sun_longitude(const SunWindow& window) const {
+    const PhiEvaluator phi(series_, rows_);
+    const ElementRates at_0 = secular_srp_element_rates(orbit_, env_, 0.0, shadow_).rates;
+    const ElementRates at_90 = secular_srp_element_rates(orbit_, env_, 0.5 * units::pi, shadow_).rates;
+    Eigen::Vector2d b_cos, b_sin;
+    for (Eigen::Index r = 0; r < 2; ++r) {
+      const Element x = rows_.elements[static_cast<std::size_t>(r)];
+      b_cos[r] = -at_0[x] / rows_.scale[r];
+      b_sin[r] = -at_90[x] / rows_.scale[r];
+    }
+    const PreparedSunWindow prepared = prepare(window);
+    const auto sun_linear = [&](double psi) {
+      return SunLinear<double>{std::cos(psi) * b_cos[0] + std::sin(psi) * b_cos[1],
+                               std::cos(psi) * b_sin[0] + std::sin(psi) * b_sin[1]};
+    };
+    const auto ratio = [&](double psi) {
+      const VectorXd v = Eigen::Vector2d(std::cos(psi), std::sin(psi));
+      return peak_magnitude(sun_linear(psi), prepared) / phi(v).phi;
+    };
+    constexpr int grid = 16;
+    std::array<double, grid> values{};
+    std::size_t best = 0;
+    for (std::size_t j = 0; j < values.size(); ++j) {
+      values[j] = ratio(units::pi * static_cast<double>(j) / grid);
+      if (values[j] > values[best]) best = j;
+    }
+    const double step = units::pi / grid;
+    std::uintmax_t iterations = 60;
+    const double center = step * static_cast<double>(best);
+    const auto found = boost::math::tools::brent_find_minima([&](double psi) { return -ratio(psi); }, center - step,
+                                                             center + step, 24, iterations);
+    // Where in the window v* . b(th) peaks: at its phase (or the opposite one) when the window
+    // holds it, else at the end with the larger magnitude.
+    const SunLinear<double> x = sun_linear(found.first);
+    const double phase = std::atan2(x.sin_coeff, x.cos_coeff);
+    double theta = std::abs(x.at(window.lo_rad)) >= std::abs(x.at(window.hi_rad)) ? window.lo_rad : window.hi_rad;
+    for (int turn = -4; turn <= 4; ++turn) {
+      const double candidate = phase + units::pi * turn;
+      if (candidate >= window.lo_rad && candidate <= window.hi_rad &&
+          std::abs(x.at(candidate)) > std::abs(x.at(theta)))
+        theta = candidate;
+    }
+    return theta;
+  }
 
  private:
   Orbit orbit_;
@@ -632,6 +720,8 @@ ChargeProfile peak_charge_profile(const Orbit& orbit, const Environment& env, co
   validate(window);
   const ProfileSolver solver(orbit, env, held, family, shadow);
   VectorXd warm;
+  if (window.hi_rad > window.lo_rad && solver.has_direct_window_search())
+    return solver.solve(solver.peak_sun_longitude(window), warm);
   ChargeProfile best = solver.solve(window.lo_rad, warm);
   if (best.status != ProfileStatus::ok || window.hi_rad == window.lo_rad) return best;
   // Without a shadow b(th + pi) = -b(th), so t* has period pi.
