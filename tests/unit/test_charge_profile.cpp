@@ -40,6 +40,7 @@ void expect_relative(double actual, double expected, double tolerance, const std
 }
 
 TEST(ChargeProfile, WorkedPointLeastPeaks) {
+  std::cout.precision(7);
   const struct {
     HeldSet held;
     double peak_C_kg;
@@ -61,6 +62,7 @@ TEST(ChargeProfile, WorkedPointLeastPeaks) {
 }
 
 TEST(ChargeProfile, WorkedPointHoldNodeAndPerigee) {
+  std::cout.precision(7);
   const qbal::ChargeProfile p = at_worked_point({Element::h, Element::g});
   ASSERT_EQ(p.status, ProfileStatus::ok);
   ASSERT_EQ(p.switch_mean_anomalies_rad.size(), 2u);
@@ -105,6 +107,7 @@ TEST(ChargeProfile, WorkedPointHoldNodeAndPerigee) {
 }
 
 TEST(ChargeProfile, WorkedPointFullYear) {
+  std::cout.precision(7);
   const qbal::ChargeProfile p = qbal::peak_charge_profile(worked_orbit, paper_env(), {Element::h, Element::g},
                                                           ChargeFamily::switched, qbal::SunWindow::full_year());
   ASSERT_EQ(p.status, ProfileStatus::ok);
@@ -131,6 +134,7 @@ TEST(ChargeProfile, AllFiveAreUnholdable) {
 
 // The constant family is today's balance: q_h and q_g of balance.hpp, signs included.
 TEST(ChargeProfile, ConstantIsTheBalance) {
+  std::cout.precision(7);
   for (const auto dipole : {qbal::DipolePolarity::paper, qbal::DipolePolarity::earth}) {
     qbal::Environment env;
     env.dipole = dipole;
@@ -146,8 +150,13 @@ TEST(ChargeProfile, ConstantIsTheBalance) {
     EXPECT_TRUE(h.switch_mean_anomalies_rad.empty());
     EXPECT_LE(std::abs(h.residual_rates.h_rad_s), 1e-12 * std::abs(h.srp_rates.h_rad_s));
   }
-  // The magnitude printed in the issue: the constant q_g at the worked point.
-  expect_relative(at_worked_point({Element::g}, ChargeFamily::constant).peak_C_kg, 4.707687e-4, 1e-6, "q_g");
+  // The constant q_g at the worked point holds g and drives h at 18x SRP's own rate, reversed:
+  // <hdot_SRP> + q_g <Gamma_h> = 5.293764e-10 + 4.707687e-4 * (-2.134510e-5) rad/s.
+  const qbal::ChargeProfile g = at_worked_point({Element::g}, ChargeFamily::constant);
+  std::cout << "constant q_g " << g.charge_C_kg(0.0) << " C/kg: h drifts " << g.residual_rates.h_rad_s
+            << " rad/s (SRP alone " << g.srp_rates.h_rad_s << ")\n";
+  expect_relative(g.peak_C_kg, 4.707687e-4, 1e-6, "q_g");
+  expect_relative(g.residual_rates.h_rad_s, 5.293764e-10 + 4.707687e-4 * -2.134510e-5, 1e-5, "h under q_g");
 }
 
 TEST(ChargeProfile, SingularPlacesAreStatuses) {
