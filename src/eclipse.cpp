@@ -126,29 +126,57 @@ double curvature_bound(const TrigPoly& p) {
   return bound;
 }
 
+// Roots as found: more than a degree-4 polynomial has only where round-off makes a near-double root
+// (a tangency) cross zero many times; tidy() clears that up.
 struct Boundaries {
-  std::array<double, 2 * max_degree + 2> e_rad{};
+  std::array<double, 64> e_rad;  // the first `count` are set
   std::size_t count = 0;
   int tangencies = 0;
   // A root met twice (on a grid point, or at 0 and 2 pi) is one boundary.
   void add(double e) {
     for (std::size_t k = 0; k < count; ++k)
       if (std::abs(e_rad[k] - e) < 1e-13) return;
-    if (count == e_rad.size()) throw InternalError("eclipse: more shadow boundaries than a degree-4 polynomial has");
-    e_rad[count++] = e;
+    if (count < e_rad.size()) e_rad[count++] = e;
+  }
+  // Sorts, then treats each cluster of three or more roots closer than 1e-8 rad to each other as
+  // one contact: round-off noise of a near-double root (a tangency), which has a width of about
+  // sqrt(1e-16) there. An odd number of sign changes is one crossing (kept), an even number a
+  // contact of no duration. A lone pair is kept: a short eclipse, classified by its middle.
+  void tidy() {
+    std::sort(e_rad.begin(), e_rad.begin() + static_cast<std::ptrdiff_t>(count));
+    std::size_t kept = 0;
+    for (std::size_t first = 0; first < count;) {
+      std::size_t last = first;
+      while (last + 1 < count && e_rad[last + 1] - e_rad[last] < 1e-8) ++last;
+      const std::size_t size = last - first + 1;
+      if (size <= 2) {
+        for (std::size_t k = first; k <= last; ++k) e_rad[kept++] = e_rad[k];
+      } else if (size % 2 == 1) {
+        e_rad[kept++] = e_rad[first + size / 2];
+      } else {
+        ++tangencies;
+      }
+      first = last + 1;
+    }
+    count = kept;
   }
 };
 
 // The root of p in [lo, hi], where p(lo) and p(hi) differ in sign (p(lo) <= 0 < p(hi) or the
 // reverse): Newton's iteration, kept inside the shrinking bracket by bisection.
-double polish_root(const TrigPoly& p, double lo, double hi, double value_lo) {
+double polish_root(const TrigPoly& p, double curvature, double lo, double hi, double value_lo, double value_hi) {
   const bool rising = value_lo <= 0.0;
-  double x = 0.5 * (lo + hi);
+  double x = std::clamp(lo - value_lo * (hi - lo) / (value_hi - value_lo), lo, hi);  // the chord's root
   for (int iteration = 0; iteration < 100 && hi - lo > 1e-15; ++iteration) {
     const ValueSlope v = evaluate(p, x);
     if (v.value == 0.0) return x;
     if ((v.value < 0.0) == rising) lo = x; else hi = x;
     const double newton = x - v.value / v.slope;
+    // Newton's error after this step is at most B step^2 / (2 |p'|) (B >= |p''|): below round-off,
+    // the step is the last one (it may land on an end of the bracket).
+    const double step = newton - x;
+    if (curvature * step * step <= 2e-16 * std::abs(v.slope) || std::abs(step) <= 1e-15 * (1.0 + std::abs(x)))
+      return std::clamp(newton, lo, hi);
     const bool inside = v.slope != 0.0 && newton > lo && newton < hi;
     const double next = inside ? newton : 0.5 * (lo + hi);
     if (std::abs(next - x) < 1e-15) return next;
@@ -179,26 +207,36 @@ const GridTrig& grid_trig() {
   return table;
 }
 
-void add_roots(const TrigPoly& p, Boundaries& out) {
+// Only where the orbit can be behind the Earth: intervals on which x = r.S / a stays above x_max
+// (proved as for p, with x's own curvature bound) are skipped, for no shadow reaches there.
+void add_roots(const TrigPoly& p, const TrigPoly& x, double x_max, Boundaries& out) {
   constexpr double shortest = 1e-10;
-  const double bound = curvature_bound(p);
+  const double bound = curvature_bound(p), x_sag = curvature_bound(x) * (units::two_pi / grid) * (units::two_pi / grid) / 8.0;
   struct Interval {
     double lo, hi, value_lo, value_hi;
   };
-  std::array<Interval, 128> stack{};
+  std::array<Interval, 128> stack;  // written before read: no zeroing on the hot path
   std::size_t top = 0;
   double last_tangency = -1.0;
   const GridTrig& trig = grid_trig();
-  double value_lo = evaluate(p, trig.cos_e[0], trig.sin_e[0]).value;
+  const auto x_at = [&](std::size_t k) { return x.c[0] + x.c[1] * trig.cos_e[k] + x.s[1] * trig.sin_e[k]; };
+  bool have_lo = false;
+  double value_lo = 0.0;
   for (std::size_t k = 0; k < grid; ++k) {
+    if (std::min(x_at(k), x_at(k + 1)) - x_max > x_sag) {
+      have_lo = false;
+      continue;
+    }
     const double lo = units::two_pi * static_cast<double>(k) / grid, hi = units::two_pi * static_cast<double>(k + 1) / grid;
+    if (!have_lo) value_lo = evaluate(p, trig.cos_e[k], trig.sin_e[k]).value;
     const double value_hi = evaluate(p, trig.cos_e[k + 1], trig.sin_e[k + 1]).value;
+    have_lo = true;
     stack[top++] = {lo, hi, value_lo, value_hi};
     value_lo = value_hi;
     while (top > 0) {
       const Interval iv = stack[--top];
       if ((iv.value_lo <= 0.0) != (iv.value_hi <= 0.0)) {
-        const double root = polish_root(p, iv.lo, iv.hi, iv.value_lo);
+        const double root = polish_root(p, bound, iv.lo, iv.hi, iv.value_lo, iv.value_hi);
         if (root < units::two_pi) out.add(root);
         continue;
       }
@@ -216,13 +254,14 @@ void add_roots(const TrigPoly& p, Boundaries& out) {
   }
 }
 
-// The roots of c0 + A cos E + B sin E in [0, 2 pi), in closed form.
-void add_roots_degree1(const TrigPoly& p, Boundaries& out) {
+// The roots of c0 + A cos E + B sin E in [0, 2 pi), in closed form, where keep(E) holds.
+template <class Keep>
+void add_roots_degree1(const TrigPoly& p, Boundaries& out, Keep&& keep) {
   const double amplitude = std::hypot(p.c[1], p.s[1]);
   if (!(amplitude > std::abs(p.c[0]))) return;
   const double phase = std::atan2(p.s[1], p.c[1]), half_width = std::acos(-p.c[0] / amplitude);
   for (const double e : {phase - half_width, phase + half_width})
-    out.add(e - units::two_pi * std::floor(e / units::two_pi));
+    if (keep(e)) out.add(e - units::two_pi * std::floor(e / units::two_pi));
 }
 
 }  // namespace
@@ -245,18 +284,26 @@ EclipseGeometry locate_eclipse(const Orbit& orbit, const PerifocalFrame<double>&
   const TrigPoly d2 = r2 + (-1.0) * (x * x);
   const double rho = env.earth_radius_m / orbit.a_m;
   TrigPoly boundary;
+  // The shadow reaches x = r.S / a < x_max: 0 for the cylinder; for the cones, whose penumbra edge
+  // makes the angle alpha with the axis, x < (|r| / a) sin(alpha) <= (1 + e) sin(alpha).
+  double x_max = 0.0;
+  const double sin_alpha = std::sin(sun_apparent_radius_rad()), cos_alpha = std::cos(sun_apparent_radius_rad());
   if (model == ShadowModel::cylindrical) {
     boundary = d2 + constant(-rho * rho);
   } else {
-    const double sin_alpha = std::sin(sun_apparent_radius_rad()), cos_alpha = std::cos(sun_apparent_radius_rad());
+    x_max = (1.0 + e) * sin_alpha;
     const TrigPoly left = d2 + constant(rho * rho) + (-sin_alpha * sin_alpha) * r2;
     boundary = left * left + (-4.0 * rho * rho * cos_alpha * cos_alpha) * d2;
   }
   Boundaries b;
-  add_roots(boundary, b);
-  add_roots_degree1(x, b);
+  add_roots(boundary, x, x_max, b);
+  // Where r.S = 0 the shadow's edge is a boundary only for an orbit that dips into the Earth's
+  // disk seen side-on (|r| < R_E / cos alpha): never for a valid orbit, but the locator does not
+  // validate.
+  const double model_cos = model == ShadowModel::cylindrical ? 1.0 : cos_alpha;
+  add_roots_degree1(x, b, [&](double ecc) { return orbit.a_m * (1.0 - e * std::cos(ecc)) * model_cos < env.earth_radius_m; });
+  b.tidy();
   g.tangencies = b.tangencies;
-  std::sort(b.e_rad.begin(), b.e_rad.begin() + static_cast<std::ptrdiff_t>(b.count));
 
   const auto light_at = [&](double ecc) {
     const double nu = sunlit_fraction(position_at_eccentric_anomaly(orbit, frame, ecc), sun, env.earth_radius_m, model);
@@ -267,8 +314,10 @@ EclipseGeometry locate_eclipse(const Orbit& orbit, const PerifocalFrame<double>&
     const Illumination light = light_at(0.5 * (lo + hi));
     if (g.arc_count > 0 && g.arc_storage[g.arc_count - 1].light == light)
       g.arc_storage[g.arc_count - 1].end_E_rad = hi;
-    else
+    else if (g.arc_count < g.arc_storage.size())
       g.arc_storage[g.arc_count++] = {lo, hi, light};
+    else
+      throw InternalError("eclipse: more light arcs than the boundary polynomials allow");
   };
   if (b.count == 0) {
     push(0.0, units::two_pi);

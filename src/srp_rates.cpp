@@ -93,15 +93,20 @@ ElementRates operator-(ElementRates x, const ElementRates& y) {
 // The sunlit secular rates. h and g are the law of srp_laws.hpp; e and i follow from the same
 // averages over mean anomaly (the moments above over a whole revolution: i_p = -3 pi e, i_q = 0,
 // k = pi eta (F_q, -F_p)); a does not move, as a constant force does no work over a closed orbit.
+struct SunTrig {
+  double cos_th, sin_th;
+};
+
 ElementRates sunlit_rates(const Orbit& orbit, const OrbitAngles<double>& angles, const ArcContext& c,
-                          const Environment& env, double sun_longitude_rad) {
+                          const Environment& env, const SunTrig& sun_trig) {
   const SrpRates<double> hg = secular_srp_rates(orbit, angles, c.eta, c.n, obliquity_trig(env), env);
   const double scale = 1.5 / (c.n * c.a_m);
   ElementRates rates;
   rates.e_per_s = scale * c.eta * c.f_q;
   rates.i_rad_s = -scale * orbit.e * angles.cos_g * c.f_w / c.eta;
-  rates.h_rad_s = hg.hdot.at(sun_longitude_rad);
-  rates.g_rad_s = hg.gdot.at(sun_longitude_rad);
+  // SunLinear::at(th), with the sines of th the sun direction was made of.
+  rates.h_rad_s = hg.hdot.cos_coeff * sun_trig.cos_th + hg.hdot.sin_coeff * sun_trig.sin_th;
+  rates.g_rad_s = hg.gdot.cos_coeff * sun_trig.cos_th + hg.gdot.sin_coeff * sun_trig.sin_th;
   return rates;
 }
 
@@ -127,14 +132,14 @@ SrpElementRatesResult secular_srp_element_rates(const Orbit& orbit, const Enviro
                                                 ShadowModel shadow) {
   const auto angles = orbit_angles(orbit);
   const auto frame = perifocal_frame(angles);
-  const Eigen::Vector3d accel = srp_accel(sun_longitude_rad, env);
-  const ArcContext c = arc_context(orbit, angles, frame, accel, env);
-  const ElementRates sunlit = sunlit_rates(orbit, angles, c, env, sun_longitude_rad);
+  const SunTrig sun_trig{std::cos(sun_longitude_rad), std::sin(sun_longitude_rad)};
+  const Eigen::Vector3d sun = sun_direction(sun_longitude_rad, env.obliquity_rad);
+  const ArcContext c = arc_context(orbit, angles, frame, -env.srp_accel_m_s2 * sun, env);
+  const ElementRates sunlit = sunlit_rates(orbit, angles, c, env, sun_trig);
   if (shadow == ShadowModel::none) return {sunlit, 0.0};
 
   // The whole-orbit law minus what the shadow takes away: umbra arcs in closed form, penumbra
   // arcs by quadrature of the same integrands weighted by the occulted part of the sun's disk.
-  const Eigen::Vector3d sun = sun_direction(sun_longitude_rad, env.obliquity_rad);
   const EclipseGeometry eclipse = locate_eclipse(orbit, frame, sun, env, shadow);
   ArcMoments dark;
   for (const LightArc& arc : eclipse.arcs()) {

@@ -51,8 +51,9 @@ struct LightArc {
   Illumination light = Illumination::lit;
 };
 
-// Four umbra boundaries, four penumbra boundaries, two roots of r.S, and the arcs between them.
-inline constexpr std::size_t max_light_arcs = 12;
+// Four umbra boundaries, four penumbra boundaries, two roots of r.S, and the arcs between them
+// (with room for a short arc that round-off opens at a tangency).
+inline constexpr std::size_t max_light_arcs = 16;
 
 struct EclipseGeometry {
   std::array<LightArc, max_light_arcs> arc_storage{};

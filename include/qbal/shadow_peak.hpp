@@ -1,0 +1,168 @@
+#pragma once
+// The peak over a window of sun longitude th when the Earth's shadow is modelled. The SRP rates are
+// then no longer A cos(th - phi) (peak.hpp's closed form does not apply): they are smooth in th
+// except where the shadow's shape changes (an eclipse season begins or ends: the eclipse duration
+// grows like the square root of the distance in th, a cusp), so the peak is a 1-D global maximum.
+//
+// window_peaks finds it for several functions of th at once (one evaluation serves them all):
+//   1. sample the window on a grid (64 intervals per year, at least 4);
+//   2. where the shape (an integer the caller derives from the geometry, e.g. the eclipse's arc
+//      count) differs between neighbouring samples, bisect to 1e-10 rad on the shape and keep both
+//      ends of the final bracket (the maximum of a cusp lies on its smooth side), and repeat until
+//      the shape meets the next sample's; a shape that changes and changes back within one grid
+//      step is not seen (an eclipse season shorter than 5.6 deg of sun longitude);
+//   3. refine every sample that is not below its neighbours by Brent's method (golden section with
+//      parabolic steps) inside its neighbours' bracket, cut short at a change of shape so that it
+//      lies within one smooth piece;
+//   4. the window's ends are candidates too, refined the same way toward their one neighbour.
+// The grid must be finer than the functions' features: for SRP rates, whose shadow-free part has one
+// maximum per half year, 64 per year leaves each smooth piece a few samples per feature. The test
+// compares against 100001 samples on 500 random orbits and windows.
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstddef>
+#include <vector>
+
+#include "qbal/environment.hpp"
+#include "qbal/orbit.hpp"
+#include "qbal/peak.hpp"
+#include "qbal/shadow.hpp"
+
+namespace qbal {
+
+struct WindowPeak {
+  double value = 0.0;
+  double theta_rad = 0.0;
+};
+
+// values(th) returns std::array<double, K>; shape(th) returns an int. See the header comment.
+template <std::size_t K, class Values, class Shape>
+std::array<WindowPeak, K> window_peaks(Values&& values, Shape&& shape, const SunWindow& window);
+
+// The peak over the window of |q_h| and |q_g|, the constant charges that balance SRP's drift of h
+// and of g (|SRP rate(th)| / |Lorentz rate per unit q|, the latter independent of th), with the
+// shadow model: the charge (C/kg), the th where it peaks and the shadow fraction there.
+// Where a charge is unbounded (e = 0, i = 0 or 180 deg, no authority) the values are not finite,
+// as for peak_charges (balance.hpp): callers classify with singular_places first. Throws
+// InputError for an invalid window (validate(SunWindow)); does not validate the orbit.
+struct ShadowPeak {
+  double q_C_kg = 0.0;
+  double theta_rad = 0.0;
+  double shadow_fraction = 0.0;
+};
+struct ShadowPeakCharges {
+  ShadowPeak q_h;
+  ShadowPeak q_g;
+};
+ShadowPeakCharges shadow_peak_charges(const Orbit& orbit, const Environment& env, const SunWindow& window,
+                                      ShadowModel shadow);
+
+namespace shadow_peak_detail {
+
+// Brent's method for a maximum of f on [lo, hi] starting from x (f(x) = fx known): golden-section
+// steps with parabolic interpolation where it is safe (Brent 1973, ch. 5), to a bracket of ~1e-10 rad.
+template <class F>
+WindowPeak brent_maximum(F&& f, double lo, double hi, double x, double fx) {
+  constexpr double golden = 0.3819660112501051;
+  constexpr double tolerance = 1e-10;
+  double w = x, v = x, fw = fx, fv = fx, d = 0.0, e = 0.0;
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    const double mid = 0.5 * (lo + hi);
+    if (std::abs(x - mid) <= 2.0 * tolerance - 0.5 * (hi - lo)) break;
+    bool parabolic = false;
+    if (std::abs(e) > tolerance) {
+      // Parabola through (x, fx), (w, fw), (v, fv), for a maximum.
+      double r = (x - w) * (fx - fv), q = (x - v) * (fx - fw), p = (x - v) * q - (x - w) * r;
+      q = 2.0 * (q - r);
+      if (q > 0.0) p = -p;
+      q = std::abs(q);
+      if (std::abs(p) < std::abs(0.5 * q * e) && p > q * (lo - x) && p < q * (hi - x)) {
+        e = d;
+        d = p / q;
+        parabolic = true;
+        if ((x + d) - lo < 2.0 * tolerance || hi - (x + d) < 2.0 * tolerance) d = x < mid ? tolerance : -tolerance;
+      }
+    }
+    if (!parabolic) {
+      e = (x < mid ? hi : lo) - x;
+      d = golden * e;
+    }
+    const double u = std::abs(d) >= tolerance ? x + d : x + (d > 0.0 ? tolerance : -tolerance);
+    const double fu = f(u);
+    if (fu >= fx) {
+      (u < x ? hi : lo) = x;
+      v = w, fv = fw, w = x, fw = fx, x = u, fx = fu;
+    } else {
+      (u < x ? lo : hi) = u;
+      if (fu >= fw || w == x) {
+        v = w, fv = fw, w = u, fw = fu;
+      } else if (fu >= fv || v == x || v == w) {
+        v = u, fv = fu;
+      }
+    }
+  }
+  return {fx, x};
+}
+
+}  // namespace shadow_peak_detail
+
+template <std::size_t K, class Values, class Shape>
+std::array<WindowPeak, K> window_peaks(Values&& values, Shape&& shape, const SunWindow& window) {
+  validate(window);
+  struct Sample {
+    double theta;
+    int shape;
+    std::array<double, K> values;
+  };
+  const double length = window.hi_rad - window.lo_rad;
+  const int intervals = std::max(4, static_cast<int>(std::ceil(64.0 * length / (2.0 * units::pi))));
+  std::vector<Sample> samples;
+  samples.reserve(static_cast<std::size_t>(intervals) + 9);
+  const auto sample = [&](double th) { return Sample{th, shape(th), values(th)}; };
+  samples.push_back(sample(window.lo_rad));
+  if (length > 0.0) {
+    for (int k = 1; k <= intervals; ++k) {
+      const double th = k == intervals ? window.hi_rad : window.lo_rad + length * k / intervals;
+      Sample next = sample(th);
+      // A change of shape: bisect on the shape and insert both ends of the final bracket; again
+      // from there while the shape still differs from the next sample's (the penumbra-only
+      // phase of a conical eclipse season can be shorter than a grid step).
+      while (next.shape != samples.back().shape && th - samples.back().theta > 1e-10) {
+        double lo = samples.back().theta, hi = th;
+        const int shape_lo = samples.back().shape;
+        while (hi - lo > 1e-10) {
+          const double mid = 0.5 * (lo + hi);
+          (shape(mid) == shape_lo ? lo : hi) = mid;
+        }
+        if (lo > samples.back().theta) samples.push_back(sample(lo));
+        if (hi >= th) break;
+        samples.push_back(sample(hi));
+      }
+      samples.push_back(std::move(next));
+    }
+  }
+  std::array<WindowPeak, K> best{};
+  for (std::size_t j = 0; j < K; ++j) {
+    best[j] = {samples[0].values[j], samples[0].theta};
+    for (std::size_t k = 0; k < samples.size(); ++k) {
+      const double here = samples[k].values[j];
+      if (here > best[j].value) best[j] = {here, samples[k].theta};
+      // Refine only inside one smooth piece, at a sample not below its neighbours in that piece:
+      // the bracket stops at a window end or at a change of shape, next to which the sample is an
+      // end of the bracket (a maximum just past a cusp lies between it and its other neighbour).
+      const bool left_same = k > 0 && samples[k - 1].shape == samples[k].shape;
+      const bool right_same = k + 1 < samples.size() && samples[k + 1].shape == samples[k].shape;
+      if (!left_same && !right_same) continue;
+      const Sample& left = samples[left_same ? k - 1 : k];
+      const Sample& right = samples[right_same ? k + 1 : k];
+      if (here < left.values[j] || here < right.values[j]) continue;
+      const auto one = [&](double th) { return values(th)[j]; };
+      const WindowPeak refined = shadow_peak_detail::brent_maximum(one, left.theta, right.theta, samples[k].theta, here);
+      if (refined.value > best[j].value) best[j] = refined;
+    }
+  }
+  return best;
+}
+
+}  // namespace qbal
