@@ -23,7 +23,7 @@ const qbal::Problem& leo_least_peak() {
 void auto_solve_leo_least_peak(benchmark::State& state) {
   const qbal::Problem& problem = leo_least_peak();
   qbal::OptimizeOptions options;
-  options.pipeline = "auto";
+  options.pipeline = qbal::parse_pipeline("auto");
   qbal::Summary summary;
   for (auto _ : state) {
     summary = qbal::optimize(problem, options);

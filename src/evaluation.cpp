@@ -4,6 +4,7 @@
 #include <string>
 
 #include "qbal/errors.hpp"
+#include "qbal/problem.hpp"
 
 namespace qbal {
 
@@ -21,8 +22,7 @@ Evaluation evaluate(const EvaluationRequest& request) {
   validate(request.env);
   validate(request.orbit, request.env);
   validate(request.window);
-  if (!std::isfinite(request.q_max_C_kg) || request.q_max_C_kg <= 0.0)
-    throw InputError("q_max", request.q_max_C_kg, "a finite charge > 0 (C/kg)");
+  validate_q_max(request.q_max_C_kg);
 
   const AveragedRates rates = averaged_rates(request.law_set, request.orbit, request.env, request.quadrature);
   Evaluation out;

@@ -80,13 +80,6 @@ PointFeasibility point_feasibility(const Problem& problem, const Orbit& orbit) {
   return out;
 }
 
-void validate_for_evaluation(const Problem& problem) {
-  validate(problem.env);
-  validate(problem.window);
-  const double q_max = problem.constraints.q_max_C_kg;
-  if (!std::isfinite(q_max) || q_max <= 0.0) throw InputError("q_max", q_max, "a finite charge > 0 (C/kg)");
-}
-
 std::array<double, element_count> reference_point(const Problem& problem) {
   std::array<double, element_count> x{};
   for (std::size_t k = 0; k < element_count; ++k) x[k] = std::midpoint(problem.orbit[k].lo, problem.orbit[k].hi);
@@ -109,19 +102,10 @@ void validate(const MapAxis& axis, std::string_view field) {
                      fmt::format("a range LO:HI of {} with LO < HI; an element fixed in the problem needs an "
                                  "explicit range to be an axis",
                                  element_key(axis.element)));
-  const double lo = axis.range.lo, hi = axis.range.hi;
-  switch (axis.element) {
-    case Element::a:
-      if (lo <= 0.0) throw InputError(name, shown(), "a semi-major axis range above 0 km");
-      break;
-    case Element::e:
-      if (lo < 0.0 || hi >= 1.0) throw InputError(name, shown(), "an eccentricity range inside [0, 1)");
-      break;
-    case Element::i:
-      if (lo < 0.0 || hi > units::pi) throw InputError(name, shown(), "an inclination range inside [0, 180] deg");
-      break;
-    case Element::h:
-    case Element::g: break;
+  try {
+    validate_element(axis.element, axis.range.lo, axis.range.hi);
+  } catch (const InputError& e) {
+    throw InputError(name, shown(), e.allowed());  // the axis the user named
   }
 }
 
@@ -130,7 +114,7 @@ FeasibleMap feasible_map(const Problem& problem, const MapAxis& x, const MapAxis
   validate(y, "y");
   if (x.element == y.element)
     throw InputError("y", std::string(element_key(y.element)), "an element other than the x axis's");
-  validate_for_evaluation(problem);
+  validate(problem);
 
   FeasibleMap map{x, y, reference_point(problem), {}};
   map.cells.resize(x.count * y.count);

@@ -116,7 +116,7 @@ FeasibleRegion feasible_region(const Problem& problem, Element element, const El
   validate(scan, "vary");
   if (!(options.relative_tolerance > 0.0 && options.relative_tolerance <= 1e-3))
     throw InputError("relative_tolerance", options.relative_tolerance, "a tolerance in (0, 1e-3]");
-  validate_for_evaluation(problem);
+  validate(problem);
 
   const RegionScanner scanner(problem, element, range, options.relative_tolerance);
   FeasibleRegion region{element, range, scanner.reference(), {}};

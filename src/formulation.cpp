@@ -80,17 +80,6 @@ void squared_charges_of(const AveragedRatesT<T>& rates, const T& a_m, const Envi
   }
 }
 
-void require_range(Element el, const ElementRange& r, double min_si, double max_si, bool max_open,
-                   const std::string& allowed) {
-  const std::string field = fmt::format("orbit.{}", element_key(el));
-  const auto shown = [&] {
-    return fmt::format("[{}, {}]", to_edge_units(el, r.lo), to_edge_units(el, r.hi));
-  };
-  if (!std::isfinite(r.lo) || !std::isfinite(r.hi)) throw InputError(field, shown(), "finite ends");
-  if (r.lo > r.hi) throw InputError(field, shown(), "a range [lo, hi] with lo <= hi");
-  if (r.lo < min_si || r.hi > max_si || (max_open && r.hi == max_si)) throw InputError(field, shown(), allowed);
-}
-
 }  // namespace
 
 std::string describe(const PeakCandidate& c) {
@@ -128,25 +117,8 @@ std::string_view to_string(GradientSource source) {
 }
 
 Formulation::Formulation(const Problem& problem) : problem_(problem) {
-  validate(problem_.env);
-  validate(problem_.window);
-  require_range(Element::a, problem_.range(Element::a), std::numeric_limits<double>::min(),
-                std::numeric_limits<double>::max(), false, "a semi-major axis > 0 (km)");
-  require_range(Element::e, problem_.range(Element::e), 0.0, 1.0, true, "eccentricities in [0, 1)");
-  require_range(Element::i, problem_.range(Element::i), 0.0, units::pi, false, "inclinations in [0, 180] deg");
-  for (const Element el : {Element::h, Element::g})
-    require_range(el, problem_.range(el), -std::numeric_limits<double>::max(), std::numeric_limits<double>::max(),
-                  false, "finite angles (deg)");
-  const double altitude_min_m = problem_.constraints.perigee_altitude_min_m;
-  if (!std::isfinite(altitude_min_m) || altitude_min_m < 0.0)
-    throw InputError("constraints.perigee_altitude_min_km", units::m_to_km(altitude_min_m), "a finite altitude >= 0 (km)");
+  validate(problem_);
   perigee_radius_min_m_ = perigee_radius_min_m(problem_);
-  const double highest_perigee_m = highest_perigee_radius_m(problem_);
-  if (!box_reaches_perigee_limit(problem_))
-    throw InputError("constraints.perigee_altitude_min_km",
-                     units::m_to_km(problem_.constraints.perigee_altitude_min_m),
-                     fmt::format("at most {} km, the highest perigee altitude in the box (a_km max, e min)",
-                                 units::m_to_km(highest_perigee_m - problem_.env.earth_radius_m)));
   for (std::size_t k = 0; k < element_count; ++k)
     if (!problem_.orbit[k].fixed()) free_.push_back(static_cast<Element>(k));
   candidates_ = peak_candidates(problem_.objective, problem_.window);

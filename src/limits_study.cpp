@@ -67,7 +67,7 @@ double feasibility_threshold_C_kg(const Problem& problem, const Orbit& orbit) {
 BoxSample sample_box(const Problem& problem, std::size_t count, std::uint64_t seed,
                      const std::function<void(std::size_t)>& on_orbits_done) {
   if (count == 0) throw InputError("samples", "0", "at least 1 sample of the box");
-  validate_for_evaluation(problem);
+  validate(problem);
   // Progress is reported in blocks: one call per orbit would cost more than a secular evaluation.
   constexpr std::size_t report_every = 512;
   BoxSample out{seed, std::vector<SampledOrbit>(count)};
@@ -112,7 +112,7 @@ ChargeLimitPoint charge_limit_point(const Summary& optimum, double q_max_C_kg) {
   point.q_max_C_kg = q_max_C_kg;
   point.constraints = optimum.constraints;
   const auto entry = std::find_if(point.constraints.begin(), point.constraints.end(),
-                                  [](const ConstraintReport& c) { return c.name == "q_max"; });
+                                  [](const ConstraintReport& c) { return c.kind == ConstraintKind::q_max; });
   if (entry == point.constraints.end()) throw InternalError("optimize() returned no q_max constraint report");
   const std::optional<double> least = least_peak_C_kg(optimum);
   *entry = charge_limit_report(least, q_max_C_kg);
@@ -156,14 +156,13 @@ Problem with_element_fixed(Problem problem, Element element, double value_si) {
 ElementSweep sweep_least_peak(const Problem& problem, const ElementSweepOptions& options) {
   validate(options.values, "range");
   validate(MapAxis{options.element, {options.values.lo, options.values.hi}, options.values.steps}, "range");
-  validate_pipeline(options.optimize.pipeline.value_or(problem.solver.pipeline));
   ElementSweep out{options.element, options.values, {}};
   for (const double value : options.values.values()) {
     ElementSweepPoint point{value, std::nullopt, {}};
     try {
       point.optimum = optimize(with_element_fixed(problem, options.element, value), options.optimize);
     } catch (const InputError& e) {
-      // With the pipeline and the range checked above, what is left is this value's box, e.g. a
+      // With the pipeline parsed and the range checked above, what is left is this value's box, e.g. a
       // semi-major axis too small for any orbit of the box to reach the perigee limit.
       point.refused = e.what();
     }

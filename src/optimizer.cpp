@@ -19,47 +19,11 @@ namespace qbal {
 
 namespace {
 
-constexpr std::string_view ipopt_name = "ipopt";
-constexpr std::string_view default_polish = "LD_SLSQP";
 // The multi-start: a Sobol sample of the unit box, and the best starts among it that lie at least
 // start_separation apart (max norm), so that the polished runs explore different basins.
 constexpr std::size_t sample_count = 4096;
 constexpr std::size_t start_count = 32;
 constexpr double start_separation = 0.125;
-
-std::string accepted_pipelines() {
-  return fmt::format(
-      "auto, ipopt, an NLopt algorithm ({}), or GLOBAL+LOCAL: an NLopt global algorithm followed by an NLopt local "
-      "one or ipopt, e.g. GN_DIRECT_L+LD_SLSQP or GN_CRS2_LM+ipopt",
-      fmt::join(nlopt_algorithm_names(), ", "));
-}
-
-struct Plan {
-  std::string global;  // empty: the multi-start
-  std::string local;   // the polish: an NLopt local algorithm or "ipopt"
-  bool ipopt_fallback = false;
-};
-
-Plan plan_for(std::string_view pipeline) {
-  const auto refuse = [&](std::string_view why) {
-    throw InputError("pipeline", std::string(pipeline), fmt::format("{}; accepted: {}", why, accepted_pipelines()));
-  };
-  if (pipeline == "auto") return {"", std::string(default_polish), true};
-  if (pipeline == ipopt_name) return {"", std::string(ipopt_name), false};
-  const auto plus = pipeline.find('+');
-  if (plus == std::string_view::npos) {
-    if (!is_nlopt_algorithm(pipeline)) refuse("not a pipeline name");
-    if (is_global_nlopt_algorithm(pipeline)) return {std::string(pipeline), std::string(default_polish), false};
-    return {"", std::string(pipeline), false};
-  }
-  const std::string_view global = pipeline.substr(0, plus);
-  const std::string_view local = pipeline.substr(plus + 1);
-  if (!is_nlopt_algorithm(global) || !is_global_nlopt_algorithm(global))
-    refuse(fmt::format("\"{}\" before the + is not an NLopt global algorithm", global));
-  if (local != ipopt_name && (!is_nlopt_algorithm(local) || is_global_nlopt_algorithm(local)))
-    refuse(fmt::format("\"{}\" after the + is neither an NLopt local algorithm nor ipopt", local));
-  return {std::string(global), std::string(local), false};
-}
 
 std::vector<std::vector<double>> multistart_points(const Formulation& f, std::uint64_t seed) {
   const std::size_t n = f.dimension();
@@ -100,7 +64,7 @@ std::vector<std::vector<double>> multistart_points(const Formulation& f, std::ui
 DriverResult run_polish(const Formulation& f, std::span<const double> u, const std::string& local, std::uint64_t seed) {
   const EpigraphProblem epigraph(f, EpigraphProblem::charge_scale_at(f, u));
   const std::vector<double> x0 = epigraph.start_at(u);
-  if (local == ipopt_name) {
+  if (local == "ipopt") {
     IpoptSettings settings;
     settings.constraint_tolerance = perigee_tolerance;
     return run_ipopt(epigraph, x0, settings);
@@ -143,7 +107,7 @@ class Pipeline {
   }
   double elapsed_s() const { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start_).count(); }
 
-  std::optional<Outcome> run(const Plan& plan, std::uint64_t seed) {
+  std::optional<Outcome> run(const PipelinePlan& plan, std::uint64_t seed) {
     std::optional<Outcome> best;
     if (!plan.global.empty()) {
       stage(fmt::format("global search with {}", plan.global));
@@ -160,7 +124,7 @@ class Pipeline {
       const auto starts = multistart_points(formulation_, seed);
       best = polish_each(starts, plan.local, seed);
       if (plan.ipopt_fallback && !(best && best->run_usable))
-        best = pick(best, polish_each(starts, std::string(ipopt_name), seed));
+        best = pick(best, polish_each(starts, "ipopt", seed));
     }
     return best;
   }
@@ -238,11 +202,12 @@ std::string_view objective_element(const PeakBalancingCharges& peaks, ObjectiveK
   return peaks.q_h.q_C_kg ? "g" : "h";
 }
 
-ConstraintReport bound_report(std::string name, std::string units, double value, double limit, double scale,
-                              bool is_lower) {
+ConstraintReport bound_report(ConstraintKind kind, std::string name, std::string units, double value, double limit,
+                              double scale) {
+  const bool is_lower = kind == ConstraintKind::perigee_altitude_min || kind == ConstraintKind::element_min;
   const bool satisfied = is_lower ? value >= limit : value <= limit;
   const bool active = !satisfied || std::abs(value - limit) <= active_tolerance * scale;
-  return {std::move(name), std::move(units), value, limit, active, satisfied};
+  return {kind, std::move(name), std::move(units), value, limit, active, satisfied};
 }
 
 std::vector<ConstraintReport> constraint_reports(const Problem& problem, const Orbit& orbit,
@@ -252,7 +217,8 @@ std::vector<ConstraintReport> constraint_reports(const Problem& problem, const O
   // Judged on radii in SI, as the optimizer's projection and the formulation judge it; shown as
   // altitudes in km (a km difference of two rounded altitudes could read 1 ulp short).
   const double radius_m = orbit.a_m * (1.0 - orbit.e), radius_min_m = perigee_radius_min_m(problem);
-  ConstraintReport perigee = bound_report("perigee_altitude_min", "km", radius_m, radius_min_m, radius_min_m, true);
+  ConstraintReport perigee = bound_report(ConstraintKind::perigee_altitude_min, "perigee_altitude_min", "km", radius_m,
+                                         radius_min_m, radius_min_m);
   perigee.value = units::m_to_km(radius_m - problem.env.earth_radius_m);
   perigee.limit = units::m_to_km(problem.constraints.perigee_altitude_min_m);
   out.push_back(perigee);
@@ -262,12 +228,12 @@ std::vector<ConstraintReport> constraint_reports(const Problem& problem, const O
     // A free angle over a full turn has no bound that can bind: its ends are the same orbit.
     const bool full_turn = (el == Element::h || el == Element::g) && r.hi - r.lo >= units::two_pi;
     if (r.fixed() || full_turn) continue;
-    const std::string key(element_key(el));
-    const std::string unit = el == Element::a ? "km" : el == Element::e ? "" : "deg";
-    const double width = to_edge_units(el, r.hi) - to_edge_units(el, r.lo);
-    const double value = to_edge_units(el, x[k]);
-    out.push_back(bound_report(key + "_min", unit, value, to_edge_units(el, r.lo), width, true));
-    out.push_back(bound_report(key + "_max", unit, value, to_edge_units(el, r.hi), width, false));
+    const ElementInfo& info = element_info(el);
+    const std::string key(info.key), unit(info.unit);
+    const double width = info.to_user(r.hi) - info.to_user(r.lo);
+    const double value = info.to_user(x[k]);
+    out.push_back(bound_report(ConstraintKind::element_min, key + "_min", unit, value, info.to_user(r.lo), width));
+    out.push_back(bound_report(ConstraintKind::element_max, key + "_max", unit, value, info.to_user(r.hi), width));
   }
   return out;
 }
@@ -290,26 +256,17 @@ Termination usable_summary_status(Termination run_termination) {
 }
 
 ConstraintReport charge_limit_report(const std::optional<double>& peak_C_kg, double q_max_C_kg) {
-  if (!peak_C_kg) return {"q_max", "C/kg", std::nullopt, q_max_C_kg, true, false};
-  return bound_report("q_max", "C/kg", *peak_C_kg, q_max_C_kg, q_max_C_kg, false);
+  if (!peak_C_kg) return {ConstraintKind::q_max, "q_max", "C/kg", std::nullopt, q_max_C_kg, true, false};
+  return bound_report(ConstraintKind::q_max, "q_max", "C/kg", *peak_C_kg, q_max_C_kg, q_max_C_kg);
 }
-
-std::vector<std::string> pipeline_names() {
-  std::vector<std::string> names{"auto", std::string(ipopt_name)};
-  for (std::string& name : nlopt_algorithm_names()) names.push_back(std::move(name));
-  return names;
-}
-
-void validate_pipeline(std::string_view pipeline) { plan_for(pipeline); }
 
 Summary optimize(const Problem& problem, const OptimizeOptions& options) {
   Summary out;
-  out.pipeline = options.pipeline.value_or(problem.solver.pipeline);
+  validate(problem);
+  const PipelinePlan& plan = options.pipeline ? *options.pipeline : problem.solver.pipeline;
+  out.pipeline = plan.text;
   out.seed = options.seed.value_or(problem.solver.seed);
   out.objective = problem.objective;
-  const Plan plan = plan_for(out.pipeline);
-  if (!std::isfinite(problem.constraints.q_max_C_kg) || problem.constraints.q_max_C_kg <= 0.0)
-    throw InputError("constraints.q_max_C_kg", problem.constraints.q_max_C_kg, "a finite charge > 0 (C/kg)");
   Pipeline pipeline(problem, options);
   const Formulation& f = pipeline.formulation();
 
@@ -321,7 +278,7 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
   const bool meets_perigee = best ? best->meets_perigee : f.perigee_margin(u, {}) <= perigee_tolerance;
   if (meets_perigee) project_onto_perigee_limit(x, problem, radius_min_m);
   out.orbit = orbit_at(x);
-  for (std::size_t k = 0; k < element_count; ++k) out.orbit_edge_units[k] = to_edge_units(static_cast<Element>(k), x[k]);
+  for (const Element el : all_elements) out.orbit_edge_units[index(el)] = to_edge_units(el, x[index(el)]);
 
   const std::string objective_name(to_string(problem.objective));
   const std::string q_max_text = format_number(problem.constraints.q_max_C_kg);

@@ -1,5 +1,7 @@
 #include "qbal/problem.hpp"
 
+#include "qbal/nlopt_driver.hpp"
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -8,6 +10,7 @@
 #include <cmath>
 #include <fstream>
 #include <limits>
+#include <map>
 #include <optional>
 #include <span>
 #include <sstream>
@@ -16,41 +19,6 @@
 #include <vector>
 
 namespace qbal {
-
-namespace {
-constexpr std::array<std::string_view, element_count> element_keys{"a_km", "e", "i_deg", "h_deg", "g_deg"};
-}  // namespace
-
-std::string_view element_key(Element element) { return element_keys.at(static_cast<std::size_t>(element)); }
-
-Element parse_element(std::string_view key, std::string_view field) {
-  const auto it = std::find(element_keys.begin(), element_keys.end(), key);
-  if (it == element_keys.end())
-    throw InputError(std::string(field), std::string(key), fmt::format("one of {}", fmt::join(element_keys, ", ")));
-  return static_cast<Element>(it - element_keys.begin());
-}
-
-double to_edge_units(Element element, double value_si) {
-  switch (element) {
-    case Element::a: return units::m_to_km(value_si);
-    case Element::e: return value_si;
-    case Element::i:
-    case Element::h:
-    case Element::g: return units::rad_to_deg(value_si);
-  }
-  throw InternalError("unknown Element value");
-}
-
-double from_edge_units(Element element, double value_edge) {
-  switch (element) {
-    case Element::a: return units::km_to_m(value_edge);
-    case Element::e: return value_edge;
-    case Element::i:
-    case Element::h:
-    case Element::g: return units::deg_to_rad(value_edge);
-  }
-  throw InternalError("unknown Element value");
-}
 
 std::string_view to_string(ObjectiveKind kind) {
   switch (kind) {
@@ -76,6 +44,83 @@ ObjectiveKind parse_objective(std::string_view text, std::string_view field) {
   throw InputError(std::string(field), std::string(text),
                    "\"peak_q\" (the larger of peak |q_h| and peak |q_g|), \"peak_q_h\" (hold the node) or "
                    "\"peak_q_g\" (hold the perigee)");
+}
+
+namespace {
+constexpr std::string_view ipopt_name = "ipopt";
+constexpr std::string_view default_polish = "LD_SLSQP";
+
+std::string accepted_pipelines() {
+  return fmt::format(
+      "auto, ipopt, an NLopt algorithm ({}), or GLOBAL+LOCAL: an NLopt global algorithm followed by an NLopt local "
+      "one or ipopt, e.g. GN_DIRECT_L+LD_SLSQP or GN_CRS2_LM+ipopt",
+      fmt::join(nlopt_algorithm_names(), ", "));
+}
+}  // namespace
+
+PipelinePlan parse_pipeline(std::string_view text) {
+  const auto refuse = [&](std::string_view why) {
+    throw InputError(std::string(problem_keys::pipeline), std::string(text),
+                     fmt::format("{}; accepted: {}", why, accepted_pipelines()));
+  };
+  const std::string shown(text);
+  if (text == "auto") return {shown, "", std::string(default_polish), true};
+  if (text == ipopt_name) return {shown, "", std::string(ipopt_name), false};
+  const auto plus = text.find('+');
+  if (plus == std::string_view::npos) {
+    if (!is_nlopt_algorithm(text)) refuse("not a pipeline name");
+    if (is_global_nlopt_algorithm(text)) return {shown, shown, std::string(default_polish), false};
+    return {shown, "", shown, false};
+  }
+  const std::string_view global = text.substr(0, plus);
+  const std::string_view local = text.substr(plus + 1);
+  if (!is_nlopt_algorithm(global) || !is_global_nlopt_algorithm(global))
+    refuse(fmt::format("\"{}\" before the + is not an NLopt global algorithm", global));
+  if (local != ipopt_name && (!is_nlopt_algorithm(local) || is_global_nlopt_algorithm(local)))
+    refuse(fmt::format("\"{}\" after the + is neither an NLopt local algorithm nor ipopt", local));
+  return {shown, std::string(global), std::string(local), false};
+}
+
+std::vector<std::string> pipeline_names() {
+  std::vector<std::string> names{"auto", std::string(ipopt_name)};
+  for (std::string& name : nlopt_algorithm_names()) names.push_back(std::move(name));
+  return names;
+}
+
+void validate_q_max(double q_max_C_kg) {
+  if (!std::isfinite(q_max_C_kg) || q_max_C_kg <= 0.0)
+    throw InputError(std::string(problem_keys::q_max), q_max_C_kg, std::string(q_max_allowed));
+}
+
+void validate_perigee_altitude_min(double altitude_min_m) {
+  if (!std::isfinite(altitude_min_m) || altitude_min_m < 0.0)
+    throw InputError(std::string(problem_keys::perigee_altitude_min), units::m_to_km(altitude_min_m),
+                     std::string(perigee_altitude_min_allowed));
+}
+
+void validate(const Problem& problem) {
+  validate(problem.env);
+  validate(problem.window);
+  for (const Element element : all_elements)
+    validate_element(element, problem.range(element).lo, problem.range(element).hi);
+  validate_q_max(problem.constraints.q_max_C_kg);
+  validate_perigee_altitude_min(problem.constraints.perigee_altitude_min_m);
+  const double altitude_min_km = units::m_to_km(problem.constraints.perigee_altitude_min_m);
+  // The highest perigee a(1 - e) of the box sits at the largest a and the smallest e.
+  const double a_km = units::m_to_km(problem.range(Element::a).hi);
+  const double e = problem.range(Element::e).lo;
+  const double highest_altitude_km = units::m_to_km(highest_perigee_radius_m(problem) - problem.env.earth_radius_m);
+  const std::string where = fmt::format("a = {} km, e = {}", format_number(a_km), format_number(e));
+  if (highest_altitude_km < 0.0)
+    throw InputError(std::string(element_key(Element::a)), a_km,
+                     fmt::format("a box holding an orbit whose perigee radius a(1 - e) is at least the Earth's "
+                                 "radius {} km; the highest in this box is {:.3f} km ({})",
+                                 format_number(units::m_to_km(problem.env.earth_radius_m)),
+                                 units::m_to_km(highest_perigee_radius_m(problem)), where));
+  if (!box_reaches_perigee_limit(problem))
+    throw InputError(std::string(problem_keys::perigee_altitude_min), altitude_min_km,
+                     fmt::format("at most {:.3f} km, the highest perigee altitude a(1 - e) - R_E in the orbit box ({})",
+                                 highest_altitude_km, where));
 }
 
 ProblemFileError::ProblemFileError(std::string file, std::size_t line, std::string key, std::string value,
@@ -193,33 +238,22 @@ class Table {
 
 // The numbers a key accepts.
 struct Domain {
-  double min = -infinity;
-  bool min_open = false;
-  double max = infinity;
-  bool max_open = false;
+  ElementDomain values;
   std::string_view unit{};
-  double max_span = infinity;  // the widest range [lo, hi] allowed
 
-  bool contains(double x) const {
-    return std::isfinite(x) && (min_open ? x > min : x >= min) && (max_open ? x < max : x <= max);
-  }
+  bool contains(double x) const { return values.contains(x); }
   std::string describe() const {
     std::string text = "a finite number";
-    if (std::isfinite(min) && std::isfinite(max))
-      text = fmt::format("a number in {}{}, {}{}", min_open ? '(' : '[', format_number(min), format_number(max),
-                         max_open ? ')' : ']');
-    else if (std::isfinite(min))
-      text = fmt::format("a number {} {}", min_open ? ">" : ">=", format_number(min));
+    if (std::isfinite(values.min) && std::isfinite(values.max))
+      text = fmt::format("a number in {}{}, {}{}", values.min_open ? '(' : '[', format_number(values.min), format_number(values.max),
+                         values.max_open ? ')' : ']');
+    else if (std::isfinite(values.min))
+      text = fmt::format("a number {} {}", values.min_open ? ">" : ">=", format_number(values.min));
     return unit.empty() ? text : fmt::format("{} ({})", text, unit);
-  }
-  // For keys that take a number or a range.
-  std::string describe_with_range() const {
-    return fmt::format("{}, or a range [lo, hi] of two such numbers", describe());
   }
 };
 
-constexpr Domain positive(std::string_view unit) { return {.min = 0.0, .min_open = true, .unit = unit}; }
-constexpr Domain angle_deg{.unit = "deg", .max_span = 360.0};
+constexpr Domain positive(std::string_view unit) { return {{.min = 0.0, .min_open = true}, unit}; }
 
 struct Interval {
   double lo;
@@ -238,25 +272,26 @@ double read_number(const Document& doc, const Entry& entry, const Domain& domain
   return *x;
 }
 
-// A number fixes the value; a pair [lo, hi] is a range.
-Interval read_number_or_range(const Document& doc, const Entry& entry, const Domain& domain) {
-  const std::string allowed = domain.describe_with_range();
-  const auto checked = [&](const toml::node& node) {
-    const auto x = number_value(node);
-    if (!x || !domain.contains(*x)) doc.reject(entry, allowed);
-    return *x;
-  };
+// Any number, for the keys validate() judges.
+double read_any_number(const Document& doc, const Entry& entry, std::string_view allowed) {
+  const auto x = number_value(*entry.node);
+  if (!x) doc.reject(entry, std::string(allowed));
+  return *x;
+}
+
+// A number fixes the value; a pair [lo, hi] is a range. Only the shape is read here: validate()
+// judges the values.
+Interval read_number_or_range(const Document& doc, const Entry& entry, std::string_view allowed) {
+  const std::string shape = fmt::format("{}, or a range [lo, hi] of two such numbers", allowed);
   const auto* array = entry.node->as_array();
   if (array == nullptr) {
-    const double x = checked(*entry.node);
+    const double x = read_any_number(doc, entry, shape);
     return {x, x};
   }
-  if (array->size() != 2) doc.reject(entry, allowed);
-  const Interval range{checked(*array->get(0)), checked(*array->get(1))};
-  if (range.lo > range.hi) doc.reject(entry, "a range [lo, hi] with lo <= hi");
-  if (range.hi - range.lo > domain.max_span)
-    doc.reject(entry, fmt::format("a range [lo, hi] at most {} {} wide", format_number(domain.max_span), domain.unit));
-  return range;
+  if (array->size() != 2) doc.reject(entry, shape);
+  const auto lo = number_value(*array->get(0)), hi = number_value(*array->get(1));
+  if (!lo || !hi) doc.reject(entry, shape);
+  return {*lo, *hi};
 }
 
 std::string read_text(const Document& doc, const Entry& entry, std::string_view allowed) {
@@ -306,25 +341,20 @@ struct EnvironmentKey {
 
 // R_c depends on the spacecraft, so a problem must state it; the rest default to the paper's values.
 constexpr std::array<EnvironmentKey, 6> environment_keys{{
-    {"srp_accel_m_s2", true, {.min = 0.0, .unit = "m/s^2"}, 1.0, &Environment::srp_accel_m_s2},
+    {"srp_accel_m_s2", true, {{.min = 0.0}, "m/s^2"}, 1.0, &Environment::srp_accel_m_s2},
     {"mu_km3_s2", false, positive("km^3/s^2"), km3_to_m3, &Environment::mu_m3_s2},
     {"dipole_T_km3", false, positive("T km^3"), km3_to_m3, &Environment::dipole_T_m3},
     {"earth_rotation_rad_s", false, positive("rad/s"), 1.0, &Environment::earth_rotation_rad_s},
-    {"obliquity_deg", false, {.min = 0.0, .max = 90.0, .unit = "deg"}, units::deg_to_rad(1.0),
+    {"obliquity_deg", false, {{.min = 0.0, .max = 90.0}, "deg"}, units::deg_to_rad(1.0),
      &Environment::obliquity_rad},
     {"earth_radius_km", false, positive("km"), units::metres_per_km, &Environment::earth_radius_m},
 }};
-constexpr std::string_view sun_longitude_key = "sun_longitude_deg";
+constexpr std::string_view sun_longitude_key = problem_keys::sun_longitude;
 
-const std::array<Domain, element_count> element_domains{{
-    positive("km"),
-    {.min = 0.0, .max = 1.0, .max_open = true},
-    {.min = 0.0, .max = 180.0, .unit = "deg"},
-    angle_deg,
-    angle_deg,
-}};
+// The entries of the keys validate() may name, by the key it names them with.
+using ValidatedEntries = std::map<std::string, Entry, std::less<>>;
 
-void read_environment(const Table& parent, Problem& problem) {
+void read_environment(const Table& parent, Problem& problem, ValidatedEntries& entries) {
   std::vector<std::string_view> known{sun_longitude_key};
   for (const auto& spec : environment_keys) known.push_back(spec.key);
   const Table table = *parent.table("environment", known, true);
@@ -335,24 +365,23 @@ void read_environment(const Table& parent, Problem& problem) {
     if (entry) problem.env.*spec.field = read_number(doc, *entry, spec.domain) * spec.to_si;
   }
   if (const auto entry = table.find(sun_longitude_key)) {
-    const Interval deg = read_number_or_range(doc, *entry, angle_deg);
+    const Interval deg = read_number_or_range(doc, *entry, "a finite sun longitude (deg)");
     problem.window = {units::deg_to_rad(deg.lo), units::deg_to_rad(deg.hi)};
+    entries.emplace(problem_keys::sun_longitude, *entry);
   }
 }
 
-// Returns the entry of a_km, which the perigee check names.
-Entry read_orbit(const Table& parent, Problem& problem) {
-  const Table table = *parent.table("orbit", element_keys, true);
-  std::optional<Entry> a_entry;
-  for (std::size_t k = 0; k < element_count; ++k) {
-    const auto element = static_cast<Element>(k);
-    const Domain& domain = element_domains[k];
-    const Entry entry = table.require(element_keys[k], domain.describe_with_range());
-    const Interval edge = read_number_or_range(table.document(), entry, domain);
-    problem.range(element) = {from_edge_units(element, edge.lo), from_edge_units(element, edge.hi)};
-    if (element == Element::a) a_entry = entry;
+void read_orbit(const Table& parent, Problem& problem, ValidatedEntries& entries) {
+  std::array<std::string_view, element_count> keys;
+  for (const ElementInfo& info : element_table) keys[index(info.element)] = info.key;
+  const Table table = *parent.table("orbit", keys, true);
+  for (const ElementInfo& info : element_table) {
+    const std::string shape = fmt::format("{}, or a range [lo, hi] of two such numbers", info.allowed);
+    const Entry entry = table.require(info.key, shape);
+    const Interval edge = read_number_or_range(table.document(), entry, info.allowed);
+    problem.range(info.element) = {info.to_si(edge.lo), info.to_si(edge.hi)};
+    entries.emplace(info.key, entry);
   }
-  return *a_entry;
 }
 
 void read_objective(const Table& parent, Problem& problem) {
@@ -362,50 +391,28 @@ void read_objective(const Table& parent, Problem& problem) {
   problem.objective = read_choice(table.document(), table.require("minimize", allowed_names(parse)), parse);
 }
 
-// Returns the entry of perigee_altitude_min_km when the file sets it.
-std::optional<Entry> read_constraints(const Table& parent, Problem& problem) {
-  constexpr std::array<std::string_view, 2> known{"q_max_C_kg", "perigee_altitude_min_km"};
+void read_constraints(const Table& parent, Problem& problem, ValidatedEntries& entries) {
+  constexpr std::array<std::string_view, 2> known{problem_keys::q_max, problem_keys::perigee_altitude_min};
   const auto table = parent.table("constraints", known, false);
-  if (!table) return std::nullopt;
+  if (!table) return;
   const Document& doc = table->document();
-  if (const auto entry = table->find("q_max_C_kg"))
-    problem.constraints.q_max_C_kg = read_number(doc, *entry, positive("C/kg"));
-  const auto altitude = table->find("perigee_altitude_min_km");
-  if (altitude)
-    problem.constraints.perigee_altitude_min_m =
-        units::km_to_m(read_number(doc, *altitude, {.min = 0.0, .unit = "km"}));
-  return altitude;
+  if (const auto entry = table->find(problem_keys::q_max)) {
+    problem.constraints.q_max_C_kg = read_any_number(doc, *entry, q_max_allowed);
+    entries.emplace(problem_keys::q_max, *entry);
+  }
+  if (const auto entry = table->find(problem_keys::perigee_altitude_min)) {
+    problem.constraints.perigee_altitude_min_m = units::km_to_m(read_any_number(doc, *entry, perigee_altitude_min_allowed));
+    entries.emplace(problem_keys::perigee_altitude_min, *entry);
+  }
 }
 
 void read_solver(const Table& parent, Problem& problem) {
-  constexpr std::array<std::string_view, 2> known{"pipeline", "seed"};
+  constexpr std::array<std::string_view, 2> known{problem_keys::pipeline, "seed"};
   const auto table = parent.table("solver", known, false);
   if (!table) return;
-  if (const auto entry = table->find("pipeline"))
-    problem.solver.pipeline =
-        read_text(table->document(), *entry,
-                  "a non-empty string: \"auto\", an NLopt algorithm such as \"LD_SLSQP\", \"ipopt\", or a "
-                  "global+local pair such as \"GN_DIRECT_L+LD_SLSQP\"");
+  if (const auto entry = table->find(problem_keys::pipeline))
+    problem.solver.pipeline = read_choice(table->document(), *entry, parse_pipeline);
   if (const auto entry = table->find("seed")) problem.solver.seed = read_seed(table->document(), *entry);
-}
-
-// The box must hold at least one orbit whose perigee clears the Earth and the altitude limit;
-// the highest perigee a(1 - e) sits at the largest a and the smallest e.
-void check_perigee(const Document& doc, const Problem& problem, const Entry& a_entry,
-                   const std::optional<Entry>& altitude_entry) {
-  const double a_m = problem.range(Element::a).hi;
-  const double e = problem.range(Element::e).lo;
-  const double highest_altitude_m = highest_perigee_radius_m(problem) - problem.env.earth_radius_m;
-  const std::string where = fmt::format("a = {} km, e = {}", format_number(units::m_to_km(a_m)), format_number(e));
-  if (highest_altitude_m < 0.0)
-    doc.reject(a_entry, fmt::format("a box holding an orbit whose perigee radius a(1 - e) is at least the Earth's "
-                                    "radius {} km; the highest in this box is {:.3f} km ({})",
-                                    format_number(units::m_to_km(problem.env.earth_radius_m)),
-                                    units::m_to_km(highest_perigee_radius_m(problem)), where));
-  if (altitude_entry && !box_reaches_perigee_limit(problem))
-    doc.reject(*altitude_entry, fmt::format("at most {:.3f} km, the highest perigee altitude a(1 - e) - R_E in the "
-                                            "orbit box ({})",
-                                            units::m_to_km(highest_altitude_m), where));
 }
 
 // The text of line `number` (1-based), which a syntax error quotes.
@@ -443,12 +450,20 @@ Problem parse_problem(std::string_view toml_text, std::string source) {
   if (const auto entry = top.find("dipole"))
     problem.env.dipole =
         read_choice(doc, *entry, [](std::string_view text) { return parse_dipole_polarity(text, "dipole"); });
-  read_environment(top, problem);
-  const Entry a_entry = read_orbit(top, problem);
+  ValidatedEntries entries;
+  read_environment(top, problem, entries);
+  read_orbit(top, problem, entries);
   read_objective(top, problem);
-  const auto altitude_entry = read_constraints(top, problem);
+  read_constraints(top, problem, entries);
   read_solver(top, problem);
-  check_perigee(doc, problem, a_entry, altitude_entry);
+  try {
+    validate(problem);
+  } catch (const InputError& error) {
+    // Point at the line where the user wrote what validate() refused, with the value as typed.
+    const auto entry = entries.find(error.field());
+    if (entry == entries.end()) throw ProblemFileError(source, 0, error.field(), error.value(), error.allowed());
+    doc.reject(entry->second, error.allowed());
+  }
   return problem;
 }
 

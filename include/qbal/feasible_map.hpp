@@ -51,9 +51,6 @@ PointFeasibility point_feasibility(const Problem& problem, const Orbit& orbit);
 // how far, relatively, the perigee falls short of the problem's floor; <= 0 when it clears it.
 double perigee_shortfall(const Problem& problem, const Orbit& orbit);
 
-// Throws InputError for an environment, sun window or q_max outside their domains.
-void validate_for_evaluation(const Problem& problem);
-
 // The point where the elements that are not being varied sit: fixed elements at their value,
 // free ones at the midpoint of their range (SI, indexed by Element).
 std::array<double, element_count> reference_point(const Problem& problem);

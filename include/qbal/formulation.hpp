@@ -91,9 +91,7 @@ std::string_view to_string(GradientSource source);
 
 class Formulation {
  public:
-  // Throws InputError for a range with lo > hi or non-finite ends, e outside [0, 1), a <= 0,
-  // i outside [0, 180] deg, a sun window that fails validate(), or a perigee limit that no orbit
-  // of the box reaches.
+  // Throws InputError for a problem that validate(const Problem&) refuses.
   explicit Formulation(const Problem& problem);
 
   const Problem& problem() const { return problem_; }

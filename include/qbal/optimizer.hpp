@@ -34,17 +34,14 @@
 namespace qbal {
 
 struct OptimizeOptions {
-  std::optional<std::string> pipeline;  // overrides Problem::solver.pipeline
+  std::optional<PipelinePlan> pipeline;  // overrides Problem::solver.pipeline
   std::optional<std::uint64_t> seed;    // overrides Problem::solver.seed
   // Called as each stage starts, with the stage in words and the seconds since optimize() began
   // (the CLI prints it on stderr once a run has lasted a second). Must not throw.
   std::function<void(std::string_view stage, double elapsed_s)> on_stage;
 };
 
-// "auto", "ipopt" and every NLopt algorithm name; "GLOBAL+LOCAL" pairs are accepted too.
-std::vector<std::string> pipeline_names();
-// Throws InputError (field "pipeline") listing the accepted names for anything else.
-void validate_pipeline(std::string_view pipeline);
+// The pipeline names (parse_pipeline, pipeline_names) are in problem.hpp.
 
 // Relative tolerances of the final re-check.
 // A point whose perigee is at most this fraction of the minimum perigee radius too low (0.7 m at
@@ -58,7 +55,11 @@ inline constexpr double perigee_tolerance = 1e-7;
 // bound), or beyond the limit.
 inline constexpr double active_tolerance = 1e-6;
 
+// What a constraint report limits: the peak charge, the perigee, or one end of a free element's range.
+enum class ConstraintKind { q_max, perigee_altitude_min, element_min, element_max };
+
 struct ConstraintReport {
+  ConstraintKind kind = ConstraintKind::q_max;
   std::string name;            // "q_max", "perigee_altitude_min", "a_km_min", "a_km_max", ...
   std::string units;           // "C/kg", "km", "deg" or "" (e)
   std::optional<double> value; // at the reported orbit; empty when the objective is undefined there
@@ -124,9 +125,8 @@ inline std::optional<double> least_peak_C_kg(const Summary& optimum) {
   return optimum.usable ? optimum.objective_value.q_C_kg : std::nullopt;
 }
 
-// Throws InputError for an unknown pipeline, a problem the formulation refuses (formulation.hpp),
-// a q_max that is not a finite positive charge, or an algorithm unsuitable for the problem (the
-// driver's message says what would work). Solver failures are reported in the Summary.
+// Throws InputError for a problem that validate() refuses, or an algorithm unsuitable for the
+// problem (the driver's message says what would work). Solver failures are reported in the Summary.
 Summary optimize(const Problem& problem, const OptimizeOptions& options = {});
 
 }  // namespace qbal

@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "qbal/balance.hpp"
 #include "qbal/elements.hpp"
@@ -18,14 +19,19 @@
 
 namespace qbal {
 
-// File / CLI names: "a_km", "e", "i_deg", "h_deg", "g_deg".
-std::string_view element_key(Element element);
-// Throws InputError naming `field` for an unknown name.
-Element parse_element(std::string_view key, std::string_view field);
-// SI value <-> edge-unit value (km, deg) of one element. (Not named si_value: <signal.h> defines
-// that as a macro.)
-double to_edge_units(Element element, double value_si);
-double from_edge_units(Element element, double value_edge);
+// Element keys, symbols, units and domains: elements.hpp's element_table.
+
+// The keys validate() names in its errors besides the elements' (element_table): each is the key
+// of the problem file within its table, the cases-file column, and what eval's flags map from.
+namespace problem_keys {
+inline constexpr std::string_view sun_longitude = "sun_longitude_deg";
+inline constexpr std::string_view q_max = "q_max_C_kg";
+inline constexpr std::string_view perigee_altitude_min = "perigee_altitude_min_km";
+inline constexpr std::string_view pipeline = "pipeline";
+}  // namespace problem_keys
+// What validate() allows of the constraints, for the fronts' messages about a value that is not a number.
+inline constexpr std::string_view q_max_allowed = "a finite charge > 0 (C/kg)";
+inline constexpr std::string_view perigee_altitude_min_allowed = "a finite altitude >= 0 (km)";
 
 // [lo, hi] in SI (m or rad); lo == hi fixes the element.
 struct ElementRange {
@@ -49,8 +55,22 @@ struct ProblemConstraints {
   double perigee_altitude_min_m = 0.0;   // a (1 - e) - earth radius >= this
 };
 
+// A solver pipeline, parsed once from its text: "auto" (the seeded multi-start polished by
+// LD_SLSQP, Ipopt as fallback), "ipopt", an NLopt algorithm (a global one is polished by LD_SLSQP),
+// or "GLOBAL+LOCAL".
+struct PipelinePlan {
+  std::string text;    // as the user wrote it
+  std::string global;  // empty: the multi-start
+  std::string local;   // the polish: an NLopt local algorithm or "ipopt"
+  bool ipopt_fallback = false;
+};
+// Throws InputError (field "pipeline") listing the accepted names for anything else.
+PipelinePlan parse_pipeline(std::string_view text);
+// "auto", "ipopt" and every NLopt algorithm name; "GLOBAL+LOCAL" pairs are accepted too.
+std::vector<std::string> pipeline_names();
+
 struct SolverSettings {
-  std::string pipeline = "auto";  // auto | an NLopt algorithm name | ipopt | "GLOBAL+LOCAL"
+  PipelinePlan pipeline = parse_pipeline("auto");
   std::uint64_t seed = 1;
 };
 
@@ -78,11 +98,25 @@ inline double perigee_radius_min_m(const Problem& problem) {
 inline double highest_perigee_radius_m(const Problem& problem) {
   return problem.range(Element::a).hi * (1.0 - problem.range(Element::e).lo);
 }
-// Whether any orbit of the box meets the perigee limit: the loader, the formulation and the
-// map's per-cell optimization all ask this one question.
+// Whether any orbit of the box meets the perigee limit: validate() and the map's per-cell
+// optimization ask this one question.
 inline bool box_reaches_perigee_limit(const Problem& problem) {
   return highest_perigee_radius_m(problem) >= perigee_radius_min_m(problem);
 }
+
+// The one check of a limit on the peak charge: throws InputError (field "q_max_C_kg") unless it
+// is a finite charge > 0 (C/kg). validate() and evaluate() call it.
+void validate_q_max(double q_max_C_kg);
+// The same for the minimum perigee altitude (field "perigee_altitude_min_km"): finite and >= 0.
+void validate_perigee_altitude_min(double altitude_min_m);
+
+// The one check of a Problem, however it was built (problem file, cases file, code), in the
+// spirit of Ceres' Solver::Options::IsValid: the environment, the sun window, every element
+// range inside its domain (validate_element), q_max, the perigee limit (finite, >= 0, and met by
+// some orbit of the box). (The pipeline is checked by parse_pipeline, once.) Throws InputError whose field is an element key or a
+// problem_keys entry, so that each front can point at where the user wrote it. optimize, the
+// formulation, maps, regions, limits studies and batch call it; nothing checks these again.
+void validate(const Problem& problem);
 
 // An error in a problem file: which file, which line (0 when the file as a whole is at fault, e.g. a
 // missing top-level key or an unreadable file), which key (dotted, "orbit.e"), what is allowed.
@@ -101,9 +135,8 @@ class ProblemFileError : public InputError {
   std::string message_;
 };
 
-// Reads and checks a problem file; throws ProblemFileError (also for a file that cannot be read).
-// Every check happens here, before any solver sees the problem: the box holds at least one orbit
-// whose perigee satisfies the constraints, every range has lo <= hi, and so on (docs/problems.md).
+// Reads a problem file and checks it with validate(); throws ProblemFileError (also for a file that
+// cannot be read), naming the line of the key that validate() named (docs/problems.md).
 Problem load_problem(const std::filesystem::path& path);
 // The same from text; `source` names it in messages.
 Problem parse_problem(std::string_view toml_text, std::string source = "<string>");

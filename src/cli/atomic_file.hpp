@@ -14,4 +14,12 @@ namespace qbal::cli {
 void write_file_atomically(const std::filesystem::path& path, const std::function<void(std::ostream&)>& write);
 void write_file_atomically(const std::filesystem::path& path, std::string_view content);
 
+// The first half of write_file_atomically, for outputs committed together: a fresh temporary
+// name beside `path` (its directory created), and the write of it, which removes it and rethrows
+// on any failure. The caller registers it with RemoveOnInterrupt first, and renames it over
+// `path` or removes it.
+std::filesystem::path temporary_beside(const std::filesystem::path& path);
+void write_temporary(const std::filesystem::path& tmp, const std::filesystem::path& path,
+                     const std::function<void(std::ostream&)>& write);
+
 }  // namespace qbal::cli

@@ -182,7 +182,7 @@ ordered_json summary_json(const BatchSummary& s) {
             {"bins", histogram}}}};
 }
 
-// The batch's record without its rows; rows are appended as text (see write_json).
+// The batch's record without its rows; rows are appended as text (see json_text).
 ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& options, const CasesFile& cases,
                        const BatchSummary& s) {
   const EvaluationRequest& defaults = options.defaults;
@@ -209,7 +209,7 @@ ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& optio
   if (cases.mode == BatchMode::optimize)
     head["defaults"].update({{"objective", to_string(options.optimize.objective)},
                              {"perigee_altitude_min_km", options.optimize.perigee_altitude_min_km},
-                             {"pipeline", options.optimize.pipeline},
+                             {"pipeline", options.optimize.pipeline.text},
                              {"seed", options.optimize.seed}});
   head["summary"]["judged_by"] = words(cases.mode).judged;
   for (const CaseColumn c : cases.layout.columns) head["columns"].push_back(column_key(c));
@@ -226,13 +226,12 @@ ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& optio
 // `rows_text` holds the rows' objects, one per line, each followed by ",\n"; empty when the rows
 // are left out. The head is dumped by nlohmann and the rows array spliced in before its closing
 // brace, so that the rows never become one large JSON tree in memory (about 3 kB a row).
-void write_json(const fs::path& path, ordered_json head, bool rows_included, std::size_t rows,
-                std::size_t json_max_rows, std::string& rows_text) {
+std::string json_text(ordered_json head, bool rows_included, std::size_t rows, std::size_t json_max_rows,
+                      std::string& rows_text) {
   if (!rows_included) {
     head["rows_omitted"] = fmt::format("{} rows exceed --json-max-rows {}; every row is in results.csv", rows,
                                        json_max_rows);
-    write_file_atomically(path, head.dump(2) + "\n");
-    return;
+    return head.dump(2) + "\n";
   }
   std::string text = head.dump(2);
   text.pop_back();  // the closing brace
@@ -240,7 +239,7 @@ void write_json(const fs::path& path, ordered_json head, bool rows_included, std
   if (!rows_text.empty()) rows_text.resize(rows_text.size() - 2);  // the last ",\n"
   text += rows_text;
   text += "\n  ]\n}\n";
-  write_file_atomically(path, text);
+  return text;
 }
 
 std::string html_escape(std::string_view text) {
@@ -403,7 +402,7 @@ std::string defaults_table(const BatchOptions& options, const CasesFile& cases) 
         "<tr><th class=\"text\">perigee altitude min (km)</th><td class=\"text\">{}</td></tr>\n"
         "<tr><th class=\"text\">pipeline, seed</th><td class=\"text\">{}, {}</td></tr>\n",
         to_string(options.optimize.objective), options.optimize.perigee_altitude_min_km,
-        html_escape(options.optimize.pipeline), options.optimize.seed);
+        html_escape(options.optimize.pipeline.text), options.optimize.seed);
   std::string given;
   for (const CaseColumn c : cases.layout.columns) given += fmt::format("{}<code>{}</code>", given.empty() ? "" : " ", column_key(c));
   return fmt::format(
@@ -520,14 +519,19 @@ BatchOptions batch_options(const BatchCommandOptions& opt) {
   d.window = parse_sun_window_deg(opt.theta, "--theta-deg");
   d.q_max_C_kg = opt.q_max;
   validate(d.env);
-  if (!std::isfinite(d.q_max_C_kg) || d.q_max_C_kg <= 0.0)
-    throw InputError("--q-max", d.q_max_C_kg, "a finite charge > 0 (C/kg)");
+  // The defaults are checked by the same functions as every row, under the flag the user typed.
+  const auto as_flag = [](const char* flag, const auto& check) {
+    try {
+      check();
+    } catch (const InputError& e) {
+      throw InputError(flag, e.value(), e.allowed());
+    }
+  };
+  as_flag("--q-max", [&] { validate_q_max(d.q_max_C_kg); });
   options.optimize.objective = parse_objective(opt.objective, "--objective");
-  if (!std::isfinite(opt.perigee_min_km) || opt.perigee_min_km < 0.0)
-    throw InputError("--perigee-min-km", opt.perigee_min_km, "a finite altitude >= 0 (km)");
+  as_flag("--perigee-min-km", [&] { validate_perigee_altitude_min(units::km_to_m(opt.perigee_min_km)); });
   options.optimize.perigee_altitude_min_km = opt.perigee_min_km;
-  validate_pipeline(opt.pipeline);
-  options.optimize.pipeline = opt.pipeline;
+  as_flag("--pipeline", [&] { options.optimize.pipeline = parse_pipeline(opt.pipeline); });
   options.optimize.seed = opt.seed;
   return options;
 }
@@ -542,9 +546,11 @@ void run_batch_command(const BatchCommandOptions& opt) {
 
   BatchSummary summary(opt.worst, first_errors_kept);
   std::string json_rows_text;
+  // results.csv, results.json and report.html are committed together, or none of them.
+  StagedOutputs outputs(dir, "--out");
   {
     Progress progress("qbal batch", cases.rows.size());
-    write_file_atomically(dir / "results.csv", [&](std::ostream& csv) {
+    outputs.stream("results.csv", [&](std::ostream& csv) {
       csv << results_csv_header(cases);
       run_batch(
           cases, options,
@@ -562,9 +568,10 @@ void run_batch_command(const BatchCommandOptions& opt) {
     });
   }
   if (!opt.no_json)
-    write_json(dir / "results.json", json_head(opt, options, cases, summary), json_rows, cases.rows.size(),
-               opt.json_max_rows, json_rows_text);
-  write_file_atomically(dir / "report.html", html_report(opt, options, cases, summary));
+    outputs.add("results.json", json_text(json_head(opt, options, cases, summary), json_rows, cases.rows.size(),
+                                          opt.json_max_rows, json_rows_text));
+  outputs.add("report.html", html_report(opt, options, cases, summary));
+  outputs.commit();
 
   const EvaluationRequest& d = options.defaults;
   fmt::print("qbal batch: {} · {} rows: {} good, {} bad (their reason is in the error column)\n", opt.cases,

@@ -101,7 +101,7 @@ void print_table(const Evaluation& ev) {
 Evaluation evaluate_naming_flags(const EvaluationRequest& rq) {
   static const std::map<std::string, std::string> flag_of{
       {"a_km", "--a-km"}, {"e", "--e"}, {"i_deg", "--i-deg"}, {"h_deg", "--h-deg"}, {"g_deg", "--g-deg"},
-      {"sun_longitude_deg", "--theta-deg"}, {"srp acceleration R_c", "--srp-accel"}, {"q_max", "--q-max"}};
+      {"sun_longitude_deg", "--theta-deg"}, {"srp acceleration R_c", "--srp-accel"}, {"q_max_C_kg", "--q-max"}};
   try {
     return evaluate(rq);
   } catch (const InputError& e) {

@@ -97,7 +97,7 @@ const char* charge_key(Balanced b) { return b == Balanced::node ? "q_h" : "q_g";
 
 std::string family_label(Element family, double value) {
   return family == Element::e ? fmt::format("e = {:g}", value)
-                              : fmt::format("{} = {:g} deg", element_key(family).substr(0, 1), value);
+                              : fmt::format("{} = {:g} deg", element_info(family).symbol, value);
 }
 
 // The balancing charge (C/kg) at the paper's sun longitude, as `qbal eval` computes it.

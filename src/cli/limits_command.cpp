@@ -66,11 +66,10 @@ OptimizeOptions optimize_options(const LimitsCommandOptions& opt) {
   OptimizeOptions o;
   if (!opt.pipeline.empty()) {
     try {
-      validate_pipeline(opt.pipeline);
+      o.pipeline = parse_pipeline(opt.pipeline);
     } catch (const InputError& e) {
       throw InputError("--pipeline", e.value(), e.allowed());  // the flag the user typed
     }
-    o.pipeline = opt.pipeline;
   }
   if (opt.seed_given) o.seed = opt.seed;
   return o;
@@ -103,7 +102,7 @@ std::string joined_or_none(const std::vector<std::string>& names, std::string_vi
 std::vector<ConstraintReport> constraints_but_q_max(const Summary& s) {
   std::vector<ConstraintReport> out;
   std::copy_if(s.constraints.begin(), s.constraints.end(), std::back_inserter(out),
-               [](const ConstraintReport& c) { return c.name != "q_max"; });
+               [](const ConstraintReport& c) { return c.kind != ConstraintKind::q_max; });
   return out;
 }
 
@@ -581,7 +580,7 @@ plot {q_max:.17g} with lines lw 2 dt 2 lc rgb '#444444' title {q_max_title}, \
       fmt::arg("footnote", gnuplot_quote(footnote(problem, fmt::format("{} values; optimize() pipeline {}", sweep.points.size(),
                                                                        sweep.points.front().optimum
                                                                            ? sweep.points.front().optimum->pipeline
-                                                                           : problem.solver.pipeline),
+                                                                           : problem.solver.pipeline.text),
                                                   stem + ".json"))),
       fmt::arg("refused_entry",
                refused == 0 ? std::string()

@@ -75,7 +75,7 @@ MapOptions::CellEvaluator optimizing_evaluator(const Problem& problem, const Map
       return point_feasibility(problem, orbit_at(point));
     }
     OptimizeOptions options;
-    options.pipeline = rest_pipeline;
+    options.pipeline = parse_pipeline(rest_pipeline);
     std::array<double, element_count> best = elements_of(optimize(sub, options).orbit);
     // The optimizer may nudge e or a onto the perigee limit; the cell keeps its own coordinates.
     for (const Element axis : {x.element, y.element})
@@ -409,7 +409,6 @@ void run_map(const MapCommandOptions& opt) {
     result.optimized = rest_elements(problem, x, y);
     if (result.optimized.empty())
       throw InputError("--optimize-rest", "given", "a problem with a free element besides the two axes");
-    validate_pipeline(rest_pipeline);
   }
   StagedOutputs outputs(opt.out, "--out");
   const unsigned threads =

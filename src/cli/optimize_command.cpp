@@ -93,7 +93,7 @@ void print_table(const Problem& problem, const Summary& s) {
 void run_optimize(const CLI::App& cmd, const OptimizeCommandOptions& opt) {
   const Problem problem = load_problem(opt.file);
   OptimizeOptions options;
-  if (cmd.count("--pipeline") > 0) options.pipeline = opt.pipeline;
+  if (cmd.count("--pipeline") > 0) options.pipeline = parse_pipeline(opt.pipeline);
   if (cmd.count("--seed") > 0) options.seed = opt.seed;
   options.on_stage = [](std::string_view stage, double elapsed_s) {
     if (elapsed_s >= progress_after_s) fmt::print(stderr, "qbal optimize: {:.1f} s: {}\n", elapsed_s, stage);

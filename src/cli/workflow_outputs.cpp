@@ -32,24 +32,9 @@ std::string describe_window(const SunWindow& window) {
 }
 
 namespace {
-struct ElementNames {
-  std::string_view symbol;
-  std::string_view unit;  // empty for e
-};
-ElementNames names(Element element) {
-  switch (element) {
-    case Element::a: return {"a", "km"};
-    case Element::e: return {"e", ""};
-    case Element::i: return {"i", "deg"};
-    case Element::h: return {"h", "deg"};
-    case Element::g: return {"g", "deg"};
-  }
-  throw InternalError("unknown Element value");
-}
-
 std::string with_unit(Element element, double si_value) {
-  const ElementNames n = names(element);
-  const double shown = to_edge_units(element, si_value);
+  const ElementInfo& n = element_info(element);
+  const double shown = n.to_user(si_value);
   return n.unit.empty() ? fmt::format("{} = {:.6g}", n.symbol, shown) : fmt::format("{} = {:.6g} {}", n.symbol, shown, n.unit);
 }
 
@@ -59,7 +44,7 @@ bool is_varied(Element element, const std::vector<Element>& varied) {
 }  // namespace
 
 std::string element_label(Element element) {
-  const ElementNames n = names(element);
+  const ElementInfo& n = element_info(element);
   return n.unit.empty() ? std::string(n.symbol) : fmt::format("{} ({})", n.symbol, n.unit);
 }
 
@@ -112,7 +97,7 @@ std::string objective_charge_name(ObjectiveKind kind) {
 ElementRange parse_edge_range(std::string_view text, Element element, std::string_view field) {
   if (const auto range = parse_number_range(text))
     return {from_edge_units(element, range->first), from_edge_units(element, range->second)};
-  const std::string unit(names(element).unit);
+  const std::string unit(element_info(element).unit);
   throw InputError(std::string(field), std::string(text),
                    fmt::format("a range LO:HI of {}{}, e.g. {}", element_key(element), unit.empty() ? "" : " in " + unit,
                                element == Element::e ? "0.01:0.1" : "0:90"));
@@ -162,7 +147,16 @@ StagedOutputs::StagedOutputs(fs::path directory, std::string flag) : directory_(
 
 StagedOutputs::~StagedOutputs() {
   std::error_code ec;
+  for (const Staged& s : staged_) fs::remove(s.temporary, ec);
   fs::remove_all(scratch_, ec);
+}
+
+void StagedOutputs::stream(const std::string& name, const std::function<void(std::ostream&)>& write) {
+  const fs::path target = directory_ / name;
+  Staged staged{target, temporary_beside(target), nullptr};
+  staged.guard = std::make_unique<RemoveOnInterrupt>(staged.temporary);
+  write_temporary(staged.temporary, target, write);
+  staged_.push_back(std::move(staged));
 }
 
 fs::path StagedOutputs::scratch_file(const std::string& name, std::string_view bytes) {
@@ -199,21 +193,26 @@ void StagedOutputs::render(const std::string& script) {
 
 std::vector<fs::path> StagedOutputs::commit() {
   if (!pending_pictures_.empty()) throw InternalError("StagedOutputs::commit with pictures that were never rendered");
-  std::vector<fs::path> written;
-  for (const auto& [name, parts] : texts_) {
-    write_file_atomically(directory_ / name, [&parts](std::ostream& out) {
+  for (const auto& [name, parts] : texts_)
+    stream(name, [&parts](std::ostream& out) {
       for (const std::string& part : parts) out.write(part.data(), static_cast<std::streamsize>(part.size()));
     });
-    written.push_back(directory_ / name);
-  }
   for (const auto& name : pictures_) {
     std::ifstream in(scratch_ / name, std::ios::binary);
-    std::ostringstream bytes;
-    bytes << in.rdbuf();
     if (!in) throw std::runtime_error(fmt::format("cannot read rendered picture {}", (scratch_ / name).string()));
-    write_file_atomically(directory_ / name, bytes.view());
-    written.push_back(directory_ / name);
+    stream(name, [&in](std::ostream& out) { out << in.rdbuf(); });
   }
+  // Every output is whole beside its name; refuse before the first rename what a rename would.
+  std::error_code ec;
+  for (const Staged& s : staged_)
+    if (fs::is_directory(s.target, ec))
+      throw std::runtime_error(fmt::format("cannot replace {}: it is a directory", s.target.string()));
+  std::vector<fs::path> written;
+  for (Staged& s : staged_) {
+    fs::rename(s.temporary, s.target);
+    written.push_back(s.target);
+  }
+  staged_.clear();
   return written;
 }
 

@@ -5,6 +5,8 @@
 // ready, so that a failed run leaves no file behind and a finished one leaves only whole files.
 #include <array>
 #include <filesystem>
+#include <functional>
+#include <ostream>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -50,9 +52,12 @@ ElementRange parse_edge_range(std::string_view text, Element element, std::strin
 ElementRange varied_range(const Problem& problem, Element element, const std::string& key, std::string_view key_flag,
                           const std::string& range_text, std::string_view range_flag);
 
-// Output files of one run. Text outputs are kept in memory, pictures are drawn by gnuplot into a
-// private scratch directory; commit() writes each into the output directory with
-// write_file_atomically. Nothing reaches the output directory before commit().
+// Output files of one run, committed whole or not at all. Text outputs are kept in memory,
+// pictures are drawn by gnuplot into a private scratch directory, and a streamed output (too
+// large to hold) is written at once to a hidden temporary in the output directory. commit()
+// writes the rest to such temporaries too, and only once every one of them is whole renames them
+// all into place: a failure before that leaves every earlier file as it was. Nothing reaches an
+// output's name before commit(); the destructor removes temporaries never committed.
 class StagedOutputs {
  public:
   // Throws InputError naming `flag` when `directory` is a file, or cannot be created or written.
@@ -67,6 +72,8 @@ class StagedOutputs {
   // of a large file assembled from pieces).
   void add(const std::string& name, std::string content);
   void add(const std::string& name, std::vector<std::string> parts);
+  // An output written now, by `write`, to its temporary (atomic_file.hpp's failures).
+  void stream(const std::string& name, const std::function<void(std::ostream&)>& write);
   // The scratch path gnuplot writes picture `name` to; it becomes an output once render() ran.
   std::filesystem::path picture(const std::string& name);
   // Runs a gnuplot script that writes the pictures requested since the last render().
@@ -82,6 +89,12 @@ class StagedOutputs {
   std::map<std::string, std::vector<std::string>> texts_;
   std::vector<std::string> pending_pictures_;
   std::vector<std::string> pictures_;
+  struct Staged {
+    std::filesystem::path target;
+    std::filesystem::path temporary;
+    std::unique_ptr<RemoveOnInterrupt> guard;
+  };
+  std::vector<Staged> staged_;  // written, not yet renamed
   // The scratch directory and its files, until the destructor has removed them.
   std::vector<std::unique_ptr<RemoveOnInterrupt>> interrupt_guards_;
 };

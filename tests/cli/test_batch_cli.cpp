@@ -2,6 +2,8 @@
 // atomic outputs, determinism across thread counts, and a report that opens cleanly in Chromium.
 #include <gtest/gtest.h>
 
+#include <algorithm>
+
 #include <array>
 #include <charconv>
 #include <filesystem>
@@ -89,7 +91,7 @@ TEST_F(BatchCli, ExampleRunsExitsZeroWithBadRowsAndWritesTheThreeFiles) {
   EXPECT_EQ(rows.front().at("name"), "paper-leo-th0");
   EXPECT_EQ(rows.back().at("line"), "15");
   EXPECT_EQ(rows.back().at("error"), "e = 1.2 is not allowed: a number in [0, 1): qbal treats closed orbits only");
-  EXPECT_EQ(rows[9].at("error"), "e = 0.05x is not allowed: a number in [0, 1)");
+  EXPECT_EQ(rows[9].at("error"), "e = 0.05x is not allowed: a number in [0, 1): qbal treats closed orbits only");
   EXPECT_EQ(rows[9].at("peak_q_C_kg"), "");
   // The circular orbit: q_g undefined, said in its status column, no number made up.
   EXPECT_EQ(rows[7].at("name"), "leo-circular");
@@ -187,6 +189,35 @@ TEST_F(BatchCli, AFailedWriteLeavesNoPartialResultsAndKeepsTheEarlierOnes) {
   EXPECT_EQ(read_results(out / "results.csv").size(), 3000u);
 }
 
+TEST_F(BatchCli, AFailureWhileWritingTheReportLeavesTheEarlierResultsAsTheyWere) {
+  // results.csv, results.json and report.html are committed together or not at all: when
+  // report.html cannot be replaced (a directory stands in its place), the new results.csv and
+  // results.json, already written in full, must not replace the earlier ones either.
+  write(dir_ / "first.csv", "a_km,e,i_deg,h_deg,g_deg\n7100,0.05,45,40,63\n");
+  write(dir_ / "second.csv", "a_km,e,i_deg,h_deg,g_deg\n7200,0.1,30,10,20\n7300,0.1,30,10,20\n");
+  const fs::path out = dir_ / "out";
+  ASSERT_EQ(qbal({"batch", (dir_ / "first.csv").string(), "--out", out.string()}).exit_code, 0);
+  const std::string csv = slurp(out / "results.csv"), json = slurp(out / "results.json");
+  ASSERT_EQ(read_results(out / "results.csv").size(), 1u);
+  fs::remove(out / "report.html");
+  fs::create_directories(out / "report.html" / "in the way");
+  const CliRun r = qbal({"batch", (dir_ / "second.csv").string(), "--out", out.string()});
+  EXPECT_EQ(r.exit_code, 3) << r.err;
+  EXPECT_NE(r.err.find("report.html"), std::string::npos) << r.err;
+  EXPECT_EQ(slurp(out / "results.csv"), csv);
+  EXPECT_EQ(slurp(out / "results.json"), json);
+  std::vector<std::string> left;
+  for (const auto& entry : fs::directory_iterator(out)) left.push_back(entry.path().filename().string());
+  std::sort(left.begin(), left.end());
+  EXPECT_EQ(left, (std::vector<std::string>{"report.html", "results.csv", "results.json"}))
+      << "no temporary file is left behind";
+  // Without the obstacle the same batch commits all three.
+  fs::remove_all(out / "report.html");
+  EXPECT_EQ(qbal({"batch", (dir_ / "second.csv").string(), "--out", out.string()}).exit_code, 0);
+  EXPECT_EQ(read_results(out / "results.csv").size(), 2u);
+  EXPECT_TRUE(fs::is_regular_file(out / "report.html"));
+}
+
 TEST_F(BatchCli, OutputsAreByteIdenticalAcrossThreadCounts) {
   std::string text = "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,model\n";
   std::mt19937_64 rng(7);
@@ -257,7 +288,7 @@ TEST_F(BatchCli, OptimizeSolvesEachRowsBoxAndReportsTheOptimum) {
   EXPECT_EQ(rows[0].at("feasible"), "true");
   EXPECT_EQ(rows[0].at("usable"), "true");
   EXPECT_EQ(number(rows[0].at("objective_C_kg")), number(rows[0].at("peak_q_C_kg")));  // objective peak_q
-  EXPECT_EQ(rows[2].at("error"), "e = [0.3, 0.1] is not allowed: a range [lo, hi] with lo <= hi");
+  EXPECT_EQ(rows[2].at("error"), "e = 0.3:0.1 is not allowed: a range [lo, hi] with lo <= hi");
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "results.json"));
   EXPECT_EQ(j["mode"], "optimize");
   EXPECT_EQ(j["rows"][0]["optimum"]["a_km"].get<double>(), a);

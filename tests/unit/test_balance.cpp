@@ -248,7 +248,7 @@ TEST(EvaluateValidation, RejectsBadChargeLimit) {
     rq.orbit = regular;
     rq.q_max_C_kg = bad;
     const auto e = evaluation_error(rq);
-    EXPECT_EQ(e.field(), "q_max");
+    EXPECT_EQ(e.field(), "q_max_C_kg");
     EXPECT_EQ(e.value(), qbal::format_number(bad));
     EXPECT_NE(e.allowed().find("> 0 (C/kg)"), std::string::npos);
   }

@@ -112,7 +112,8 @@ std::vector<BadCase> bad_cases() {
        "wrong number of fields: 5 found, the header has 7 (name,a_km,e,i_deg,h_deg,g_deg,model)"},
       {"too many fields", "many,7100,0.05,45,40,63,secular,extra",
        "wrong number of fields: 8 found, the header has 7 (name,a_km,e,i_deg,h_deg,g_deg,model)"},
-      {"non-number", "typo,7100,0.05x,45,40,63,secular", "e = 0.05x is not allowed: a number in [0, 1)"},
+      {"non-number", "typo,7100,0.05x,45,40,63,secular",
+       "e = 0.05x is not allowed: a number in [0, 1): qbal treats closed orbits only"},
       {"e >= 1", "open,7100,1.0,45,40,63,secular",
        "e = 1 is not allowed: a number in [0, 1): qbal treats closed orbits only"},
       {"perigee under the surface", "low,6500,0.1,45,40,63,secular",
@@ -445,12 +446,12 @@ TEST(OptimizeMode, BadProblemsGetTheReasonUnderTheColumnName) {
                     qbal::BatchMode::optimize, options)
         .error;
   };
-  EXPECT_EQ(error("7100,0.3:0.1,45,0,0,peak_q,0,1"), "e = [0.3, 0.1] is not allowed: a range [lo, hi] with lo <= hi");
+  EXPECT_EQ(error("7100,0.3:0.1,45,0,0,peak_q,0,1"), "e = 0.3:0.1 is not allowed: a range [lo, hi] with lo <= hi");
   EXPECT_EQ(error("7100,0.1,45,0,0,peak_x,0,1"),
             "objective = peak_x is not allowed: \"peak_q\" (the larger of peak |q_h| and peak |q_g|), \"peak_q_h\" "
             "(hold the node) or \"peak_q_g\" (hold the perigee)");
   EXPECT_EQ(error("7100,0.1,45,0,0,peak_q,-5,1"),
-            "perigee_altitude_min_km = -5 is not allowed: a finite number >= 0 (km)");
+            "perigee_altitude_min_km = -5 is not allowed: a finite altitude >= 0 (km)");
   EXPECT_EQ(error("7100,0.1,45,0,0,peak_q,0,-1"), "seed = -1 is not allowed: an integer in [0, 2^63)");
   EXPECT_EQ(error("7100:x,0.1,45,0,0,peak_q,0,1"),
             "a_km = 7100:x is not allowed: a finite number > 0 (km), or a free range LO:HI");

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <fmt/format.h>
 #include <set>
 #include <sstream>
@@ -12,6 +13,9 @@
 #include <vector>
 
 #include "qbal/balance.hpp"
+#include "qbal/batch.hpp"
+#include "qbal/evaluation.hpp"
+#include "qbal/optimizer.hpp"
 #include "qbal/law_set.hpp"
 #include "qbal/problem.hpp"
 
@@ -122,7 +126,7 @@ TEST(ProblemFile, LeoLeastPeakLandsInSi) {
   EXPECT_EQ(p.objective, qbal::ObjectiveKind::peak_q);
   EXPECT_DOUBLE_EQ(p.constraints.q_max_C_kg, 0.03);
   EXPECT_DOUBLE_EQ(p.constraints.perigee_altitude_min_m, 300e3);
-  EXPECT_EQ(p.solver.pipeline, "auto");
+  EXPECT_EQ(p.solver.pipeline.text, "auto");
   EXPECT_EQ(p.solver.seed, 1u);
 }
 
@@ -197,7 +201,7 @@ minimize = "peak_q_h"
   EXPECT_EQ(p.objective, qbal::ObjectiveKind::peak_q_h);
   EXPECT_EQ(p.constraints.q_max_C_kg, 0.03);
   EXPECT_EQ(p.constraints.perigee_altitude_min_m, 0.0);
-  EXPECT_EQ(p.solver.pipeline, "auto");
+  EXPECT_EQ(p.solver.pipeline.text, "auto");
   EXPECT_EQ(p.solver.seed, 1u);
   for (std::size_t k = 0; k < qbal::element_count; ++k) EXPECT_TRUE(p.orbit[k].fixed());
   EXPECT_DOUBLE_EQ(p.range(Element::a).lo, 42160e3);  // an integer where a number is wanted
@@ -228,7 +232,9 @@ TEST(ProblemFile, SolverSettingsAndChoicesAreRead) {
   EXPECT_EQ(p.law_set, qbal::LawSet::quadrature);
   EXPECT_EQ(p.env.dipole, qbal::DipolePolarity::paper);
   EXPECT_EQ(p.objective, qbal::ObjectiveKind::peak_q_g);
-  EXPECT_EQ(p.solver.pipeline, "GN_DIRECT_L+LD_SLSQP");
+  EXPECT_EQ(p.solver.pipeline.text, "GN_DIRECT_L+LD_SLSQP");
+  EXPECT_EQ(p.solver.pipeline.global, "GN_DIRECT_L");
+  EXPECT_EQ(p.solver.pipeline.local, "LD_SLSQP");
   EXPECT_EQ(p.solver.seed, 0u);
 }
 
@@ -277,12 +283,12 @@ TEST(ProblemFileErrors, UnknownKeyInEnvironment) {
 
 TEST(ProblemFileErrors, StringWhereANumberIsWanted) {
   expect_rejected(with_line(9, R"(e = "0.1")"), "orbit.e", 9,
-                  "a number in [0, 1), or a range [lo, hi] of two such numbers");
+                  "a number in [0, 1): qbal treats closed orbits only, or a range [lo, hi] of two such numbers");
   EXPECT_EQ(error_of(with_line(9, "e = '0.1'")).value(), "\"0.1\"");
 }
 
 TEST(ProblemFileErrors, BooleanWhereANumberIsWanted) {
-  expect_rejected(with_line(16, "q_max_C_kg = true"), "constraints.q_max_C_kg", 16, "a number > 0 (C/kg)");
+  expect_rejected(with_line(16, "q_max_C_kg = true"), "constraints.q_max_C_kg", 16, "a finite charge > 0 (C/kg)");
   EXPECT_EQ(error_of(with_line(16, "q_max_C_kg = true")).value(), "true");
 }
 
@@ -303,16 +309,16 @@ TEST(ProblemFileErrors, NegativeEccentricity) {
 }
 
 TEST(ProblemFileErrors, InclinationAbove180) {
-  expect_rejected(with_line(10, "i_deg = [10, 181]"), "orbit.i_deg", 10, "a number in [0, 180] (deg)");
+  expect_rejected(with_line(10, "i_deg = [10, 181]"), "orbit.i_deg", 10, "a number in [0, 180] deg");
 }
 
 TEST(ProblemFileErrors, NonPositiveSemiMajorAxis) {
-  expect_rejected(with_line(8, "a_km = 0"), "orbit.a_km", 8, "a number > 0 (km)");
+  expect_rejected(with_line(8, "a_km = 0"), "orbit.a_km", 8, "a finite number > 0 (km)");
 }
 
 TEST(ProblemFileErrors, SunWindowLongerThan360) {
   expect_rejected(with_line(6, "sun_longitude_deg = [0, 400]"), "environment.sun_longitude_deg", 6,
-                  "a range [lo, hi] at most 360 deg wide");
+                  "a window of at most 360 deg");
 }
 
 TEST(ProblemFileErrors, NodeRangeLongerThan360) {
@@ -325,7 +331,7 @@ TEST(ProblemFileErrors, RangeOfWrongLength) {
 }
 
 TEST(ProblemFileErrors, RangeOfStrings) {
-  expect_rejected(with_line(12, R"(g_deg = ["0", "360"])"), "orbit.g_deg", 12, "a finite number (deg)");
+  expect_rejected(with_line(12, R"(g_deg = ["0", "360"])"), "orbit.g_deg", 12, "a finite angle (deg)");
 }
 
 TEST(ProblemFileErrors, MissingNameHasNoLineToPointAt) {
@@ -337,7 +343,7 @@ TEST(ProblemFileErrors, EmptyName) {
 }
 
 TEST(ProblemFileErrors, MissingOrbitElementPointsAtItsTable) {
-  expect_rejected(with_line(12, ""), "orbit.g_deg", 7, "a required key: a finite number (deg)");
+  expect_rejected(with_line(12, ""), "orbit.g_deg", 7, "a required key: a finite angle (deg)");
 }
 
 TEST(ProblemFileErrors, MissingSrpAcceleration) {
@@ -394,8 +400,8 @@ TEST(ProblemFileErrors, FloatSeed) {
 }
 
 TEST(ProblemFileErrors, EmptyOrNonStringPipeline) {
-  expect_rejected(with_line(19, R"(pipeline = "")"), "solver.pipeline", 19, "a non-empty string");
-  expect_rejected(with_line(19, "pipeline = 3"), "solver.pipeline", 19, "a non-empty string");
+  expect_rejected(with_line(19, R"(pipeline = "")"), "solver.pipeline", 19, "accepted: auto, ipopt");
+  expect_rejected(with_line(19, "pipeline = 3"), "solver.pipeline", 19, "accepted: auto, ipopt");
 }
 
 TEST(ProblemFileErrors, TomlSyntaxErrorReportsTheLine) {
@@ -426,11 +432,11 @@ TEST(ProblemFileErrors, WholeBoxUnderTheSurface) {
 
 TEST(ProblemFileErrors, NegativePerigeeAltitudeLimit) {
   expect_rejected(with_line(17, "perigee_altitude_min_km = -10"), "constraints.perigee_altitude_min_km", 17,
-                  "a number >= 0 (km)");
+                  "a finite altitude >= 0 (km)");
 }
 
 TEST(ProblemFileErrors, NonPositiveChargeLimit) {
-  expect_rejected(with_line(16, "q_max_C_kg = 0"), "constraints.q_max_C_kg", 16, "a number > 0 (C/kg)");
+  expect_rejected(with_line(16, "q_max_C_kg = 0"), "constraints.q_max_C_kg", 16, "a finite charge > 0 (C/kg)");
 }
 
 TEST(ProblemFileErrors, UnreadableFile) {
@@ -481,6 +487,120 @@ TEST(ProblemElements, UnknownElementNamesTheField) {
     EXPECT_EQ(error.field(), "--free");
     EXPECT_EQ(error.allowed(), "one of a_km, e, i_deg, h_deg, g_deg");
   }
+}
+
+TEST(ProblemElements, TheTableNamesEveryElementOnceInOrder) {
+  const std::vector<std::string> keys{"a_km", "e", "i_deg", "h_deg", "g_deg"};
+  const std::vector<std::string> symbols{"a", "e", "i", "h", "g"};
+  for (const Element element : qbal::all_elements) {
+    const qbal::ElementInfo& info = qbal::element_info(element);
+    EXPECT_EQ(info.element, element);
+    EXPECT_EQ(info.key, keys[qbal::index(element)]);
+    EXPECT_EQ(info.symbol, symbols[qbal::index(element)]);
+    // The key is the symbol and, where there is one, the unit.
+    EXPECT_EQ(info.key, info.unit.empty() ? std::string(info.symbol) : fmt::format("{}_{}", info.symbol, info.unit));
+  }
+  EXPECT_NE(qbal::element_info(Element::h).name.find("RAAN"), std::string_view::npos);
+  EXPECT_EQ(qbal::element_info(Element::g).name, "argument of perigee");
+}
+
+TEST(ProblemElements, DomainsAreCheckedInUserUnits) {
+  using qbal::validate_element;
+  EXPECT_NO_THROW(validate_element(Element::i, 0.0, qbal::from_edge_units(Element::i, 180.0)));
+  EXPECT_THROW(validate_element(Element::i, 0.0, qbal::from_edge_units(Element::i, 180.5)), qbal::InputError);
+  EXPECT_THROW(validate_element(Element::e, 1.0, 1.0), qbal::InputError);
+  EXPECT_THROW(validate_element(Element::a, 0.0, 0.0), qbal::InputError);
+  EXPECT_THROW(validate_element(Element::e, 0.2, 0.1), qbal::InputError);
+  EXPECT_NO_THROW(validate_element(Element::h, 0.0, qbal::from_edge_units(Element::h, 360.0)));
+  EXPECT_THROW(validate_element(Element::h, 0.0, qbal::from_edge_units(Element::h, 361.0)), qbal::InputError);
+  EXPECT_THROW(validate_element(Element::g, 0.0, std::numeric_limits<double>::infinity()), qbal::InputError);
+}
+
+// --- one validation behind every front ---
+
+// The field validate() named and what it allows, whichever front fed the value in.
+struct Refusal {
+  std::string field;
+  std::string allowed;
+  bool operator==(const Refusal&) const = default;
+  friend void PrintTo(const Refusal& r, std::ostream* out) { *out << r.field << " | " << r.allowed; }
+};
+
+std::string leaf_of(const std::string& key) { return key.substr(key.rfind('.') + 1); }
+
+Refusal from_problem_file(std::size_t line, const std::string& text) {
+  const ProblemFileError error = error_of(with_line(line, text));
+  return {leaf_of(error.key()), error.allowed()};
+}
+
+qbal::EvaluationRequest leo_request() {
+  qbal::EvaluationRequest rq;
+  rq.orbit = qbal::orbit_from_km_deg(7100.0, 0.05, 45.0, 40.0, 63.0);
+  rq.env.srp_accel_m_s2 = 9.2e-5;
+  return rq;
+}
+
+Refusal from_evaluation(const qbal::EvaluationRequest& rq) {
+  try {
+    qbal::evaluate(rq);
+  } catch (const qbal::InputError& error) {
+    return {error.field(), error.allowed()};
+  }
+  ADD_FAILURE() << "evaluate() accepted the request";
+  return {};
+}
+
+// A cases-file row's error reads "FIELD = VALUE is not allowed: ALLOWED".
+Refusal from_cases_file(qbal::BatchMode mode, const std::string& header, const std::string& row) {
+  const std::string text = header + "\n" + row + "\n";  // the rows are views into it
+  const qbal::CasesFile cases = qbal::read_cases(text, "cases.csv", mode);
+  const qbal::BatchOptions options;
+  const qbal::BatchRow result = mode == qbal::BatchMode::evaluate ? qbal::evaluate_case(cases.layout, cases.rows[0], options)
+                                                                  : qbal::optimize_case(cases.layout, cases.rows[0], options);
+  const std::string& error = result.error;
+  const auto equals = error.find(" = "), allowed = error.find(" is not allowed: ");
+  if (equals == std::string::npos || allowed == std::string::npos) {
+    ADD_FAILURE() << "row accepted or refused in another form: " << error;
+    return {};
+  }
+  return {error.substr(0, equals), error.substr(allowed + 17)};
+}
+
+TEST(OneValidation, ABadChargeLimitIsNamedAlikeByEveryFront) {
+  const Refusal expected{"q_max_C_kg", "a finite charge > 0 (C/kg)"};
+  EXPECT_EQ(from_problem_file(16, "q_max_C_kg = -0.5"), expected);
+  qbal::EvaluationRequest rq = leo_request();
+  rq.q_max_C_kg = -0.5;
+  EXPECT_EQ(from_evaluation(rq), expected);
+  const std::string header = "a_km,e,i_deg,h_deg,g_deg,srp_accel_m_s2,q_max_C_kg";
+  EXPECT_EQ(from_cases_file(qbal::BatchMode::evaluate, header, "7100,0.05,45,40,63,9.2e-5,-0.5"), expected);
+  EXPECT_EQ(from_cases_file(qbal::BatchMode::optimize, header, "7100,0.01:0.1,45,40,63,9.2e-5,-0.5"), expected);
+  qbal::Problem problem = qbal::parse_problem(document(base_lines));
+  problem.constraints.q_max_C_kg = -0.5;
+  try {
+    qbal::optimize(problem);
+    ADD_FAILURE() << "optimize() accepted q_max = -0.5";
+  } catch (const qbal::InputError& error) {
+    EXPECT_EQ((Refusal{error.field(), error.allowed()}), expected);
+  }
+}
+
+TEST(OneValidation, ABadEccentricityIsNamedAlikeByEveryFront) {
+  const Refusal expected{"e", "a number in [0, 1): qbal treats closed orbits only"};
+  EXPECT_EQ(from_problem_file(9, "e = 1.5"), expected);
+  qbal::EvaluationRequest rq = leo_request();
+  rq.orbit.e = 1.5;
+  EXPECT_EQ(from_evaluation(rq), expected);
+  const std::string header = "a_km,e,i_deg,h_deg,g_deg,srp_accel_m_s2";
+  EXPECT_EQ(from_cases_file(qbal::BatchMode::evaluate, header, "7100,1.5,45,40,63,9.2e-5"), expected);
+  EXPECT_EQ(from_cases_file(qbal::BatchMode::optimize, header, "7100,1.5,45,40,63,9.2e-5"), expected);
+}
+
+TEST(OneValidation, TheCasesFileNamesTheColumnOfAPerigeeLimitNoOrbitMeets) {
+  const Refusal refusal = from_cases_file(qbal::BatchMode::optimize, "a_km,e,i_deg,h_deg,g_deg,perigee_altitude_min_km",
+                                          "7000,0.01:0.1,45,40,63,2000");
+  EXPECT_EQ(refusal.field, "perigee_altitude_min_km");
+  EXPECT_NE(refusal.allowed.find("the highest perigee altitude"), std::string::npos) << refusal.allowed;
 }
 
 TEST(ProblemObjective, NamesParseBack) {

@@ -51,7 +51,7 @@ class EachPipeline : public testing::TestWithParam<std::string> {};
 
 TEST_P(EachPipeline, AgreesWithAuto) {
   qbal::OptimizeOptions options;
-  options.pipeline = GetParam();
+  options.pipeline = qbal::parse_pipeline(GetParam());
   const qbal::Summary s = qbal::optimize(leo(), options);
   ASSERT_TRUE(s.usable) << s.message;
   ASSERT_TRUE(s.objective_value.q_C_kg);
@@ -75,7 +75,7 @@ INSTANTIATE_TEST_SUITE_P(GlobalThenPolish, EachPipeline,
 TEST(AlgorithmsAgree, SameSeedSameOrbit) {
   for (const std::string pipeline : {"auto", "GN_CRS2_LM", "GN_ISRES"}) {
     qbal::OptimizeOptions options;
-    options.pipeline = pipeline;
+    options.pipeline = qbal::parse_pipeline(pipeline);
     options.seed = 42;
     const qbal::Summary first = qbal::optimize(leo(), options);
     const qbal::Summary second = qbal::optimize(leo(), options);
@@ -99,7 +99,7 @@ TEST(AlgorithmsAgree, GlobalThenPolishNeverLosesTheGlobalPoint) {
     const qbal::Problem problem = qbal::load_problem(std::filesystem::path(QBAL_SOURCE_DIR) / "problems" / file);
     for (const std::string pipeline : {"GN_DIRECT_L+ipopt", "GN_DIRECT_L+LN_COBYLA"}) {
       qbal::OptimizeOptions options;
-      options.pipeline = pipeline;
+      options.pipeline = qbal::parse_pipeline(pipeline);
       const qbal::Summary s = qbal::optimize(problem, options);
       const std::string label = file + " " + pipeline;
       ASSERT_TRUE(s.usable) << label << ": " << s.message;
@@ -114,10 +114,8 @@ TEST(AlgorithmsAgree, GlobalThenPolishNeverLosesTheGlobalPoint) {
 }
 
 TEST(AlgorithmsAgree, UnknownPipelineIsRefusedWithTheAcceptedNames) {
-  qbal::OptimizeOptions options;
-  options.pipeline = "GN_DIRECTL";
   try {
-    qbal::optimize(leo(), options);
+    qbal::parse_pipeline("GN_DIRECTL");
     FAIL() << "an unknown pipeline was accepted";
   } catch (const qbal::InputError& e) {
     EXPECT_EQ(e.field(), "pipeline");
@@ -126,7 +124,7 @@ TEST(AlgorithmsAgree, UnknownPipelineIsRefusedWithTheAcceptedNames) {
       EXPECT_NE(allowed.find(name), std::string::npos) << name;
   }
   for (const char* bad : {"LD_SLSQP+GN_DIRECT_L", "GN_DIRECT_L+GN_CRS2_LM", "ipopt+LD_SLSQP", ""})
-    EXPECT_THROW(qbal::validate_pipeline(bad), qbal::InputError) << bad;
+    EXPECT_THROW(qbal::parse_pipeline(bad), qbal::InputError) << bad;
 }
 
 }  // namespace

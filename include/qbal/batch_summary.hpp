@@ -1,0 +1,52 @@
+#pragma once
+// What a batch report shows, accumulated block by block from the runner's rows.
+#include <cstddef>
+#include <map>
+#include <optional>
+#include <span>
+#include <vector>
+
+#include "qbal/batch_runner.hpp"
+
+namespace qbal {
+
+// What a batch report shows, accumulated block by block.
+class BatchSummary {
+ public:
+  // Histogram bins are a quarter of a decade of the judged peak: bin k holds [10^(k/4), 10^((k+1)/4)).
+  static constexpr int bins_per_decade = 4;
+  struct Bin {
+    std::size_t feasible = 0;
+    std::size_t infeasible = 0;
+  };
+
+  BatchSummary(std::size_t worst_count, std::size_t error_count);
+  void add(std::span<const BatchRow> rows);
+
+  std::size_t rows() const { return rows_; }
+  std::size_t bad_rows() const { return bad_rows_; }
+  std::size_t good_rows() const { return rows_ - bad_rows_; }
+  std::size_t feasible() const { return feasible_; }
+  std::size_t infeasible() const { return infeasible_; }          // judged peak defined and above q_max
+  std::size_t undefined_peak() const { return undefined_peak_; }  // singular orbit, or no usable optimum
+  std::size_t zero_peak() const { return zero_peak_; }            // feasible with peak 0 (R_c = 0): off a log axis
+  const std::map<int, Bin>& histogram() const { return histogram_; }
+  // Smallest and largest defined judged peak (C/kg); empty while there is none.
+  const std::optional<double>& min_peak() const { return min_peak_; }
+  const std::optional<double>& max_peak() const { return max_peak_; }
+  // The good rows with the largest peak / q_max, largest first (ties: earlier line first).
+  const std::vector<BatchRow>& worst() const { return worst_; }
+  // The first bad rows, in input order.
+  const std::vector<BatchRow>& first_errors() const { return first_errors_; }
+
+ private:
+  std::size_t worst_count_;
+  std::size_t error_count_;
+  std::size_t rows_ = 0, bad_rows_ = 0, feasible_ = 0, infeasible_ = 0, undefined_peak_ = 0, zero_peak_ = 0;
+  std::map<int, Bin> histogram_;
+  std::optional<double> min_peak_, max_peak_;
+  std::vector<BatchRow> worst_;
+  std::vector<BatchRow> first_errors_;
+};
+
+}  // namespace qbal
