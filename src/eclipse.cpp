@@ -48,6 +48,16 @@ double sunlit_fraction(const Eigen::Vector3d& r_m, const Eigen::Vector3d& sun, d
   return std::clamp(1.0 - covered / (units::pi * alpha * alpha), 0.0, 1.0);
 }
 
+Illumination illumination(const Eigen::Vector3d& r_m, const Eigen::Vector3d& sun, double earth_radius_m,
+                          ShadowModel model) {
+  if (model == ShadowModel::none) return Illumination::lit;
+  const double r = r_m.norm();
+  const double separation = std::acos(std::clamp(-r_m.dot(sun) / r, -1.0, 1.0));
+  const double edge = separation - std::asin(std::min(1.0, earth_radius_m / r));
+  const double sun_radius = model == ShadowModel::conical ? sun_apparent_radius_rad() : 0.0;
+  return edge - sun_radius >= 0.0 ? Illumination::lit : edge + sun_radius < 0.0 ? Illumination::umbra : Illumination::penumbra;
+}
+
 Eigen::Vector3d position_at_eccentric_anomaly(const Orbit& orbit, const PerifocalFrame<double>& frame,
                                               double eccentric_anomaly_rad) {
   const double eta = std::sqrt(1.0 - orbit.e * orbit.e);

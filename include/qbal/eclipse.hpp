@@ -44,6 +44,15 @@ double sunlit_fraction(const Eigen::Vector3d& r_m, const Eigen::Vector3d& sun, d
 
 enum class Illumination { lit, penumbra, umbra };
 
+// Which light reaches r_m, from the signed angles between the direction to the sun and the edge of
+// the Earth's disk seen from r_m (apparent radius asin(R_E / |r|)), widened (outer) and narrowed
+// (inner) by the sun's apparent radius: lit where the outer one is >= 0, umbra where the inner one
+// is < 0. Both are continuous along a trajectory, so a change of the result brackets a crossing
+// (the propagation referee locates its shadow boundaries this way). cylindrical: the sun's radius
+// taken as 0, which is r.S < 0 and |r x S| < R_E.
+Illumination illumination(const Eigen::Vector3d& r_m, const Eigen::Vector3d& sun, double earth_radius_m,
+                          ShadowModel model);
+
 // An arc of eccentric anomaly with one illumination (on a penumbra arc, sunlit_fraction varies).
 struct LightArc {
   double begin_E_rad = 0.0;

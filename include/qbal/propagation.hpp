@@ -11,6 +11,7 @@
 #include "qbal/environment.hpp"
 #include "qbal/kepler.hpp"
 #include "qbal/orbit.hpp"
+#include "qbal/shadow.hpp"
 
 namespace qbal {
 
@@ -26,6 +27,10 @@ struct PropagationSetup {
   std::function<double(double mean_anomaly_rad, double time_s)> charge_history_C_kg;
   bool srp = false;                       // whether -R_c S(th) acts
   double sun_longitude_rad = 0.0;         // th, held constant during the run (used only with srp)
+  // The Earth's shadow on SRP (eclipse.hpp's sunlit_fraction). With a shadow the run is integrated
+  // segment by segment: each step that crosses a shadow boundary is cut back to the crossing,
+  // located by bisection on the step length, so that no step straddles a jump of the force.
+  ShadowModel shadow = ShadowModel::none;
   int orbits = 0;                         // N: samples are taken at t_k = k T0, k = 0..N
   // Relative and absolute error bound per step of the adaptive Runge-Kutta-Fehlberg 7(8)
   // integrator, in units where the initial a is 1 and the initial mean motion n0 is 1.
@@ -41,7 +46,7 @@ struct ElementSample {
 // Integrates for N initial Kepler periods T0 = 2 pi / n0 (n0 from the initial a) and returns the
 // N + 1 osculating element sets at t_k = k T0, k = 0..N. Sampling once per period at nearly the
 // same mean anomaly lets the short-period terms fall out of the secular fit as a near-constant
-// offset. The Earth's surface and shadow are not modelled.
+// offset. The Earth's surface is not modelled; the shadow is, when setup.shadow says so.
 //
 // Throws InputError for: an orbit that validate(Orbit, env) rejects; e < min_defined_eccentricity
 // (g undefined at e = 0) or sin i < min_defined_sin_inclination (h undefined at i = 0, 180 deg);
