@@ -65,7 +65,8 @@ namespace shadow_peak_detail {
 template <class F>
 WindowPeak brent_maximum(F&& f, double lo, double hi, double x, double fx) {
   constexpr double golden = 0.3819660112501051;
-  constexpr double tolerance = 1e-10;
+  // In th: the value near a smooth top is then within f'' (1e-8)^2 / 2 of it, ~1e-14 relative.
+  constexpr double tolerance = 1e-8;
   double w = x, v = x, fw = fx, fv = fx, d = 0.0, e = 0.0;
   for (int iteration = 0; iteration < 100; ++iteration) {
     const double mid = 0.5 * (lo + hi);
