@@ -120,6 +120,39 @@ TEST(ChargeProfile, WorkedPointFullYear) {
   EXPECT_NEAR(there.peak_C_kg, p.peak_C_kg, 1e-12 * p.peak_C_kg);
 }
 
+// The window peak against brute force: t*(th) solved on a fine grid of the window. Two held
+// elements take the direct search over the dual direction, three the search over th.
+TEST(ChargeProfile, WindowPeakAgainstSampling) {
+  const qbal::Environment env = paper_env();
+  const struct {
+    HeldSet held;
+    qbal::SunWindow window;
+  } cases[] = {{{Element::h, Element::g}, {deg_to_rad(10.0), deg_to_rad(50.0)}},
+               {{Element::h, Element::g}, {deg_to_rad(80.0), deg_to_rad(300.0)}},
+               {{Element::a, Element::h, Element::g}, qbal::SunWindow::full_year()},
+               {{Element::e, Element::g}, {deg_to_rad(200.0), deg_to_rad(230.0)}}};
+  for (const auto& c : cases) {
+    const qbal::ChargeProfile peak =
+        qbal::peak_charge_profile(worked_orbit, env, c.held, ChargeFamily::switched, c.window);
+    ASSERT_EQ(peak.status, ProfileStatus::ok);
+    EXPECT_GE(peak.sun_longitude_rad, c.window.lo_rad);
+    EXPECT_LE(peak.sun_longitude_rad, c.window.hi_rad);
+    double sampled = 0.0;
+    constexpr int samples = 360;
+    for (int k = 0; k <= samples; ++k) {
+      const double th = c.window.lo_rad + (c.window.hi_rad - c.window.lo_rad) * k / samples;
+      sampled = std::max(sampled,
+                         qbal::solve_charge_profile(worked_orbit, env, c.held, ChargeFamily::switched, th).peak_C_kg);
+    }
+    std::cout << "hold " << c.held.to_string() << ": window peak " << peak.peak_C_kg << " at th = "
+              << rad_to_deg(peak.sun_longitude_rad) << " deg, largest of " << samples + 1 << " samples " << sampled
+              << "\n";
+    // Never below a sample; above the best sample only by what the grid of samples misses.
+    EXPECT_GE(peak.peak_C_kg, sampled * (1.0 - 1e-12)) << c.held.to_string();
+    EXPECT_LE(peak.peak_C_kg, sampled * (1.0 + 1e-4)) << c.held.to_string();
+  }
+}
+
 TEST(ChargeProfile, AllFiveAreUnholdable) {
   const qbal::ChargeProfile p =
       at_worked_point({Element::a, Element::e, Element::i, Element::h, Element::g});
