@@ -641,6 +641,45 @@ class ProfileSolver {
     return out;
   }
 
+  // dt*/dx by the envelope theorem at the dual optimum v* (normalized on the plane v . b = 1 of
+  // unit b): t* = (v* . b) / phi(v*), and at the optimum the motion of v* does not count, so
+  //   dt*/dx = (v* . db/dx - t* dphi/dx |_(v* fixed)) / phi(v*).
+  // db/dx and dphi/dx (= <sign(v*.Gamma) v* . dGamma/dx>, the zeros' motion contributing
+  // nothing because |v*.Gamma| vanishes there) by central differences of b and of phi at v*.
+  std::optional<std::array<double, element_count>> gradient(double sun_longitude_rad) const {
+    VectorXd v;
+    const ChargeProfile base = solve(sun_longitude_rad, v);
+    if (base.status != ProfileStatus::ok || family_ != ChargeFamily::switched || v.size() == 0) return std::nullopt;
+    const auto k = static_cast<Eigen::Index>(rows_.elements.size());
+    const auto b_of = [&](const Orbit& o) {
+      const ElementRates srp = secular_srp_element_rates(o, env_, sun_longitude_rad, shadow_).rates;
+      VectorXd b(k);
+      for (Eigen::Index r = 0; r < k; ++r) b[r] = -srp[rows_.elements[static_cast<std::size_t>(r)]] / rows_.scale[r];
+      return b;
+    };
+    const auto phi_of = [&](const Orbit& o) {
+      const RateSeries series = rate_series(o, env_);
+      return PhiEvaluator(series, rows_)(v).phi;
+    };
+    const double phi = PhiEvaluator(series_, rows_)(v).phi;
+    const double t = v.dot(b_of(orbit_)) / phi;
+    std::array<double, element_count> out{};
+    for (const Element x : all_elements) {
+      const double step = x == Element::a ? 1e-6 * orbit_.a_m : 1e-6;
+      Orbit plus = orbit_, minus = orbit_;
+      double* const plus_x = x == Element::a ? &plus.a_m : x == Element::e ? &plus.e : x == Element::i ? &plus.i_rad
+                                                          : x == Element::h ? &plus.h_rad : &plus.g_rad;
+      double* const minus_x = x == Element::a ? &minus.a_m : x == Element::e ? &minus.e : x == Element::i ? &minus.i_rad
+                                                            : x == Element::h ? &minus.h_rad : &minus.g_rad;
+      *plus_x += step;
+      *minus_x -= step;
+      const double db = v.dot(b_of(plus) - b_of(minus)) / (2.0 * step);
+      const double dphi = (phi_of(plus) - phi_of(minus)) / (2.0 * step);
+      out[index(x)] = (db - t * dphi) / phi;
+    }
+    return out;
+  }
+
   // The sun longitude of the window's largest t*, for two held elements without a shadow. There
   // b(th) = C cos th + S sin th, so max over th of t*(th) = max over v of
   // (window peak of v . b(th)) / phi(v) (peak.hpp), and v only turns on a half circle: a 1-D
@@ -713,6 +752,12 @@ ChargeProfile solve_charge_profile(const Orbit& orbit, const Environment& env, c
   const ProfileSolver solver(orbit, env, held, family, shadow);
   VectorXd warm;
   return solver.solve(sun_longitude_rad, warm);
+}
+
+std::optional<std::array<double, element_count>> least_peak_gradient(const Orbit& orbit, const Environment& env,
+                                                                     const HeldSet& held, double sun_longitude_rad,
+                                                                     ShadowModel shadow) {
+  return ProfileSolver(orbit, env, held, ChargeFamily::switched, shadow).gradient(sun_longitude_rad);
 }
 
 ChargeProfile peak_charge_profile(const Orbit& orbit, const Environment& env, const HeldSet& held, ChargeFamily family,

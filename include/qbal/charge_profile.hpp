@@ -116,4 +116,14 @@ ChargeProfile solve_charge_profile(const Orbit& orbit, const Environment& env, c
 ChargeProfile peak_charge_profile(const Orbit& orbit, const Environment& env, const HeldSet& held, ChargeFamily family,
                                   const SunWindow& window, ShadowModel shadow = ShadowModel::none);
 
+// dt*/dx of the switched least peak at one sun longitude, for x = a, e, i, h, g in that order
+// (C/kg per m, per unit of e, per rad), by the envelope theorem at the dual optimum u*:
+//   dt*/dx = (u* . db/dx - t* <sign(u* . Gamma) u* . dGamma/dx>) / <|u* . Gamma|>,
+// with db/dx and the average by central differences at fixed u* (no re-solve). The orbit must lie
+// at least 1e-6 (m: 1e-6 a; rad; e) inside the domain. nullopt when the profile's status is not ok.
+// Throws as solve_charge_profile.
+std::optional<std::array<double, element_count>> least_peak_gradient(const Orbit& orbit, const Environment& env,
+                                                                     const HeldSet& held, double sun_longitude_rad,
+                                                                     ShadowModel shadow = ShadowModel::none);
+
 }  // namespace qbal

@@ -221,3 +221,42 @@ TEST(ChargeProfile, Names) {
 }
 
 }  // namespace
+
+namespace {
+
+// The envelope-theorem gradient against central differences of the least peak itself, each side
+// re-solved (the dual direction free to move).
+TEST(ChargeProfile, GradientMatchesFiniteDifferences) {
+  const qbal::Environment env = paper_env();
+  const qbal::Orbit orbits[] = {worked_orbit, qbal::orbit_from_km_deg(26560.0, 0.6, 63.4, 40.0, 250.0)};
+  for (const qbal::Orbit& o : orbits) {
+    for (const HeldSet& held : {HeldSet{Element::h, Element::g}, HeldSet{Element::a, Element::h, Element::g}}) {
+      const auto gradient = qbal::least_peak_gradient(o, env, held, 0.3);
+      ASSERT_TRUE(gradient.has_value());
+      const auto peak = [&](const qbal::Orbit& p) {
+        return qbal::solve_charge_profile(p, env, held, ChargeFamily::switched, 0.3).peak_C_kg;
+      };
+      for (const Element x : qbal::all_elements) {
+        const double step = x == Element::a ? 2e-6 * o.a_m : 2e-6;
+        qbal::Orbit plus = o, minus = o;
+        const auto shift = [&](qbal::Orbit& p, double by) {
+          if (x == Element::a) p.a_m += by;
+          if (x == Element::e) p.e += by;
+          if (x == Element::i) p.i_rad += by;
+          if (x == Element::h) p.h_rad += by;
+          if (x == Element::g) p.g_rad += by;
+        };
+        shift(plus, step);
+        shift(minus, -step);
+        const double difference = (peak(plus) - peak(minus)) / (2.0 * step);
+        const double scale = peak(o) / (x == Element::a ? o.a_m : 1.0);
+        // Worst seen: 1.1e-5 relative (d/de holding a, h, g at the worked point), where the
+        // other derivatives pass 1e-5; not yet explained.
+        EXPECT_NEAR((*gradient)[qbal::index(x)], difference, 1e-6 * scale + 3e-5 * std::abs(difference))
+            << held.to_string() << " d/d" << HeldSet{x}.to_string() << " at e = " << o.e;
+      }
+    }
+  }
+}
+
+}  // namespace
