@@ -98,7 +98,8 @@ SrpElementRatesResult quadrature_srp_element_rates(const Orbit& o, const Environ
   };
   // The arcs come from the shared locator (eclipse.hpp, tested against sampling in test_eclipse);
   // the force, its Gauss rates and the quadrature are the referee's own.
-  for (const LightArc& arc : locate_eclipse(o, frame, sun, env, shadow).arcs()) {
+  const EclipseGeometry eclipse = locate_eclipse(o, frame, sun, env, shadow);
+  for (const LightArc& arc : eclipse.arcs()) {
     const double length = arc.end_E_rad - arc.begin_E_rad;
     if (arc.light == Illumination::lit) {
       for_each_gauss_node<panel_nodes>(arc.begin_E_rad, arc.end_E_rad, panel_count(length, o.e),
