@@ -88,8 +88,8 @@ struct FeasibleMap {
   const PointFeasibility& at(std::size_t ix, std::size_t iy) const { return cells[iy * x.count + ix]; }
 };
 
-// The grid x by y. Throws InputError for an invalid axis, equal axis elements, or an invalid
-// environment, window or q_max.
+// The grid x by y. Throws InputError for an invalid axis, equal axis elements, or a problem
+// that validate(const Problem&) refuses.
 FeasibleMap feasible_map(const Problem& problem, const MapAxis& x, const MapAxis& y, const MapOptions& options = {});
 
 }  // namespace qbal

@@ -81,7 +81,7 @@ struct BoxSample {
   std::vector<SampledOrbit> orbits;  // in the order drawn
 };
 
-// Throws InputError for count == 0 and for an environment or sun window outside their domains.
+// Throws InputError for count == 0 and for a problem that validate(const Problem&) refuses.
 // `on_orbits_done` (optional) is called with the number of orbits just evaluated.
 BoxSample sample_box(const Problem& problem, std::size_t count, std::uint64_t seed,
                      const std::function<void(std::size_t)>& on_orbits_done = {});

@@ -16,7 +16,6 @@
 #include <tuple>
 #include <unistd.h>
 
-#include "atomic_file.hpp"
 #include "commands.hpp"
 #include "interrupt_cleanup.hpp"
 #include "gnuplot.hpp"

@@ -235,7 +235,7 @@ std::string limits_csv(const Problem& problem, const LimitsStudy& study, const V
                                      : std::string(",,,,");
   for (const ChargeLimitPoint& p : study.points) {
     const FractionEstimate& f = p.fraction;
-    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", p.q_max_C_kg, p.feasible ? 1 : 0,
+    out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", p.q_max_C_kg, p.feasible ? "true" : "false",
                        to_string(p.role), joined_or_none(active_names(p.constraints), ";"), least, orbit, f.fraction,
                        f.standard_error, f.lower, f.upper, f.feasible, f.samples);
   }
@@ -430,7 +430,7 @@ void run_q_max_study(const LimitsCommandOptions& opt, const Problem& problem) {
   nlohmann::json record = limits_record(problem, study, sweep);
   record["columns"] = {
       {"q_max_C_kg", "the technology limit (C/kg)"},
-      {"feasible", "1 when the least peak is <= q_max"},
+      {"feasible", "true when the least peak is <= q_max, else false"},
       {"q_max_role", "slack | binding | blocks | no_usable_optimum"},
       {"active_constraints", "constraints active at the optimum with this q_max, ';'-separated"},
       {"least_peak_C_kg", "the optimum's peak charge (C/kg), the same for every q_max"},
@@ -487,13 +487,13 @@ std::string sweep_csv(const Problem& problem, const ElementSweep& sweep, const s
   for (const ElementSweepPoint& p : sweep.points) {
     out += fmt::format("{:.12g},", to_edge_units(sweep.element, p.value_si));
     if (!p.optimum) {
-      out += fmt::format(",0,,refused,,,,,,{}\n", csv_field(p.refused));
+      out += fmt::format(",false,,refused,,,,,,{}\n", csv_field(p.refused));
       continue;
     }
     const Summary& s = *p.optimum;
     const auto& x = s.orbit_edge_units;
     out += fmt::format("{},{},{},{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{}\n",
-                       least_peak_C_kg(s) ? fmt::format("{}", *least_peak_C_kg(s)) : std::string(), s.feasible ? 1 : 0,
+                       least_peak_C_kg(s) ? fmt::format("{}", *least_peak_C_kg(s)) : std::string(), s.feasible ? "true" : "false",
                        joined_or_none(active_names(s.constraints), ";"), to_string(s.status), x[0], x[1], x[2], x[3], x[4],
                        s.usable ? std::string() : csv_field(s.message));
   }

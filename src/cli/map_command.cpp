@@ -135,7 +135,7 @@ std::vector<std::string> map_csv(const Problem& problem, const MapResult& result
       "# model: {}; dipole: {}; objective: {} <= q_max = {} C/kg; {}; "
       "R_c = {} m/s^2\n"
       "# held: {}\n"
-      "# feasible: 1 when status is ok and the objective's peak is <= q_max; empty charge: undefined (see status)\n"
+      "# feasible: true when status is ok and the objective's peak is <= q_max; empty charge: undefined (see status)\n"
       "{},{},peak_q_h_C_kg,peak_q_g_C_kg,peak_q_C_kg,feasible,status{}\n",
       QBAL_VERSION, record_name, problem.source, problem.name, to_string(problem.law_set),
       describe_polarity(problem.env.dipole), to_string(problem.objective), problem.constraints.q_max_C_kg,
@@ -158,7 +158,7 @@ std::vector<std::string> map_csv(const Problem& problem, const MapResult& result
         append_charge(buffer, c.peak_q_h_C_kg);
         append_charge(buffer, c.peak_q_g_C_kg);
         append_charge(buffer, c.peak_q_C_kg);
-        fmt::format_to(std::back_inserter(buffer), "{},{}", c.feasible ? 1 : 0, to_string(c.status));
+        fmt::format_to(std::back_inserter(buffer), "{},{}", c.feasible ? "true" : "false", to_string(c.status));
         for (const Element el : result.optimized)
           fmt::format_to(std::back_inserter(buffer), ",{:.12g}",
                          to_edge_units(el, result.optimal[iy * map.x.count + ix][static_cast<std::size_t>(el)]));
@@ -451,7 +451,7 @@ void run_map(const MapCommandOptions& opt) {
       {"peak_q_h_C_kg", "max over the sun window of |q_h| (C/kg); empty where undefined"},
       {"peak_q_g_C_kg", "max over the sun window of |q_g| (C/kg); empty where undefined"},
       {"peak_q_C_kg", "the larger of the two (C/kg); empty where either is undefined"},
-      {"feasible", "1 when status is ok and the objective's peak is <= q_max, else 0"},
+      {"feasible", "true when status is ok and the objective's peak is <= q_max, else false"},
       {"status", "ok | circular_orbit | equatorial_orbit | no_authority | perigee_too_low (of the objective's charge)"},
       {"<element>_opt", "with --optimize-rest: the cell's minimizing value of that element (km, deg)"}};
   outputs.add(stem + ".csv", map_csv(problem, result, stem + ".json", threads));

@@ -3,7 +3,6 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
-
 #include <array>
 #include <charconv>
 #include <filesystem>
@@ -216,6 +215,33 @@ TEST_F(BatchCli, AFailureWhileWritingTheReportLeavesTheEarlierResultsAsTheyWere)
   EXPECT_EQ(qbal({"batch", (dir_ / "second.csv").string(), "--out", out.string()}).exit_code, 0);
   EXPECT_EQ(read_results(out / "results.csv").size(), 2u);
   EXPECT_TRUE(fs::is_regular_file(out / "report.html"));
+}
+
+TEST_F(BatchCli, EveryFrontRefusesABadChargeLimitWithOneMessage) {
+  // One check (qbal::validate_q_max) behind every front: the same bad value gives the same field and
+  // message from a problem file, eval's flag, a cases-file column and batch's flag; each front only
+  // says where the user typed it.
+  const std::string refusal = " = -0.5 is not allowed: a finite charge > 0 (C/kg)";
+  std::istringstream problem(slurp(fs::path(QBAL_SOURCE_DIR) / "problems" / "leo_least_peak.toml"));
+  std::string toml, line;
+  while (std::getline(problem, line)) toml += (line.rfind("q_max_C_kg", 0) == 0 ? "q_max_C_kg = -0.5" : line) + "\n";
+  write(dir_ / "bad.toml", toml);
+  const CliRun optimized = qbal({"optimize", (dir_ / "bad.toml").string()});
+  EXPECT_EQ(optimized.exit_code, 2);
+  EXPECT_NE(optimized.err.find("constraints.q_max_C_kg" + refusal), std::string::npos) << optimized.err;
+
+  const CliRun evaluated = qbal({"eval", "--preset", "leo", "--e", "0.05", "--h-deg", "40", "--g-deg", "63", "--q-max=-0.5"});
+  EXPECT_EQ(evaluated.exit_code, 2);
+  EXPECT_NE(evaluated.err.find("--q-max" + refusal), std::string::npos) << evaluated.err;
+
+  write(dir_ / "cases.csv", "a_km,e,i_deg,h_deg,g_deg,q_max_C_kg\n7100,0.05,45,40,63,-0.5\n");
+  ASSERT_EQ(qbal({"batch", (dir_ / "cases.csv").string(), "--out", (dir_ / "out").string()}).exit_code, 0);
+  EXPECT_EQ(read_results(dir_ / "out" / "results.csv").at(0).at("error"), "q_max_C_kg" + refusal);
+
+  write(dir_ / "plain.csv", "a_km,e,i_deg,h_deg,g_deg\n7100,0.05,45,40,63\n");
+  const CliRun flagged = qbal({"batch", (dir_ / "plain.csv").string(), "--q-max=-0.5", "--out", (dir_ / "o2").string()});
+  EXPECT_EQ(flagged.exit_code, 2);
+  EXPECT_NE(flagged.err.find("--q-max" + refusal), std::string::npos) << flagged.err;
 }
 
 TEST_F(BatchCli, OutputsAreByteIdenticalAcrossThreadCounts) {

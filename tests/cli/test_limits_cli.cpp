@@ -109,7 +109,7 @@ TEST_F(LimitsCli, ChargeLimitStudyWritesCsvJsonAndPictures) {
   for (std::size_t k = 1; k < rows.size(); ++k) {
     const double q_max = std::stod(rows[k][q]);
     const bool above = q_max >= std::stod(rows[k][least]);
-    EXPECT_EQ(rows[k][feasible], above ? "1" : "0") << q_max;
+    EXPECT_EQ(rows[k][feasible], above ? "true" : "false") << q_max;  // spelt as batch and map spell it
     EXPECT_EQ(rows[k][role], above ? "slack" : "blocks") << q_max;
     EXPECT_EQ(rows[k][active].find("q_max") != std::string::npos, !above) << rows[k][active];
     const double f = std::stod(rows[k][fraction]);
@@ -179,7 +179,7 @@ TEST_F(LimitsCli, ElementSweepTracesTheLeastPeak) {
   // At 6600 km no orbit of the box reaches the 300 km perigee floor; at GSO the charge is far above 0.03 C/kg.
   EXPECT_EQ(rows[1][status], "refused");
   EXPECT_TRUE(rows[1][least].empty());
-  EXPECT_EQ(rows[6][feasible], "0");
+  EXPECT_EQ(rows[6][feasible], "false");
   EXPECT_GT(std::stod(rows[6][least]), 0.03);
   for (std::size_t k = 2; k < rows.size(); ++k) EXPECT_NEAR(std::stod(rows[k][orbit_a]), std::stod(rows[k][a]), 1e-6);
   const auto record = nlohmann::json::parse(slurp(out / "limits_sweep_a_km.json"));

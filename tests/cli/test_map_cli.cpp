@@ -64,7 +64,10 @@ TEST_F(MapCli, CellsAgreeWithEvalAtSampledPoints) {
                                                    "feasible", "status"}));
   ASSERT_EQ(csv.rows.size(), 21u * 13u);
   std::size_t feasible = 0;
-  for (const auto& row : csv.rows) feasible += row[5] == "1";
+  for (const auto& row : csv.rows) {
+    EXPECT_TRUE(row[5] == "true" || row[5] == "false") << row[5];  // spelt as batch and limits spell it
+    feasible += row[5] == "true";
+  }
   EXPECT_GT(feasible, 0u);
   EXPECT_LT(feasible, csv.rows.size());
   // e = 0 (undefined q_g), the grid's corners, and a few cells in between.
@@ -79,7 +82,7 @@ TEST_F(MapCli, CellsAgreeWithEvalAtSampledPoints) {
     expect_charge(row[2], j.at("peak").at("q_h"), where);
     expect_charge(row[3], j.at("peak").at("q_g"), where);
     expect_charge(row[4], j.at("peak").at("q"), where);
-    EXPECT_EQ(row[5] == "1", j.at("feasible").get<bool>()) << where;
+    EXPECT_EQ(row[5] == "true", j.at("feasible").get<bool>()) << where;
     EXPECT_EQ(row[6], row[0] == "0" ? "circular_orbit" : "ok") << where;
   }
   const json record = json::parse(slurp(dir_ / "out" / "map_e_g_deg.json"));
@@ -300,7 +303,7 @@ TEST_F(MapCli, RegionBoundariesSolvePeakEqualsQMaxAndMatchTheMap) {
     bool inside = false;
     for (const json& interval : intervals)
       inside |= e >= interval.at("lo").at("value").get<double>() && e <= interval.at("hi").at("value").get<double>();
-    EXPECT_EQ(inside, row[5] == "1") << "e = " << row[0];
+    EXPECT_EQ(inside, row[5] == "true") << "e = " << row[0];
     ++checked;
   }
   EXPECT_EQ(checked, 201u);
