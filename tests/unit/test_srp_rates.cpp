@@ -6,6 +6,7 @@
 #include <cstdio>
 #include <random>
 
+#include "qbal/eclipse.hpp"
 #include "qbal/forces.hpp"
 #include "qbal/gauss_equations.hpp"
 #include "qbal/gauss_legendre.hpp"
@@ -113,6 +114,41 @@ TEST(SrpElementRates, ArcClosedFormIsTheQuadratureOfTheArc) {
   }
   std::printf("worst arc difference, relative to the term scale: %.3e\n", worst);
   EXPECT_LT(worst, 1e-12);
+}
+
+}  // namespace
+
+namespace {
+
+// The penumbra rule (for_each_penumbra_node), which the closed-form path and the quadrature referee
+// share, against a brute-force midpoint sum of the Gauss equations times the visible fraction over
+// the whole revolution (1e6 points in E): conical shadow, worked point and a high orbit.
+TEST(SrpElementRates, ConicalPenumbraRuleMatchesABruteForceSum) {
+  const Environment env;
+  for (const Orbit& o : {qbal::orbit_from_km_deg(7100.0, 0.05, 45.0, 40.107, 63.025),
+                         qbal::orbit_from_km_deg(42164.0, 0.2, 5.0, 10.0, 30.0)}) {
+    const double th = 0.2;
+    const auto frame = qbal::perifocal_frame(o);
+    const Eigen::Vector3d accel = qbal::srp_accel(th, env), sun = qbal::sun_direction(th, env.obliquity_rad);
+    qbal::ElementRates sum;
+    constexpr int points = 1000000;
+    for (int k = 0; k < points; ++k) {
+      const double ecc = qbal::units::two_pi * (k + 0.5) / points;
+      const auto pt = qbal::orbit_point_at_eccentric_anomaly(o, frame, ecc, env.mu_m3_s2);
+      const double nu = qbal::sunlit_fraction(pt.position_m, sun, env.earth_radius_m, ShadowModel::conical);
+      if (nu == 0.0) continue;
+      const auto g = qbal::gauss_rates(o, frame, pt, accel, env.mu_m3_s2);
+      const double w = nu * pt.radius_m / o.a_m / points;
+      sum.a_m_s += w * g.a_m_s, sum.e_per_s += w * g.e_per_s, sum.i_rad_s += w * g.i_rad_s;
+      sum.h_rad_s += w * g.h_rad_s, sum.g_rad_s += w * g.g_rad_s;
+    }
+    const auto closed = qbal::secular_srp_element_rates(o, env, th, ShadowModel::conical);
+    const double err = qbal::test_support::worst_scaled_difference(closed.rates, sum, qbal::test_support::srp_term_scales(o, env));
+    std::printf("conical, a = %.0f km: shadow %.6f, worst difference from the brute-force sum %.2e of the term scale\n",
+                o.a_m / 1e3, closed.shadow_fraction, err);
+    EXPECT_GT(closed.shadow_fraction, 0.0);
+    EXPECT_LT(err, 1e-9);  // the midpoint sum's own error, at the jumps of the derivative, is ~1e-11
+  }
 }
 
 }  // namespace
