@@ -110,8 +110,16 @@ Outcome run(ShadowModel model, std::size_t count, std::uint64_t seed) {
   return sum;
 }
 
+// 5e7 rate evaluations take about 50 s of CPU in Release; under AddressSanitizer (CI's second
+// run), which is some five times slower, the first 100 cases of the same population are checked.
+#if defined(__SANITIZE_ADDRESS__)
+constexpr std::size_t cylindrical_cases = 100;
+#else
+constexpr std::size_t cylindrical_cases = 500;
+#endif
+
 TEST(ShadowPeakVsSampling, FiveHundredOrbitsAndWindowsCylindrical) {
-  const Outcome o = run(ShadowModel::cylindrical, 500, 0x9ea4);
+  const Outcome o = run(ShadowModel::cylindrical, cylindrical_cases, 0x9ea4);
   std::printf("cylindrical: %d cases (%d with a shadow); peak above the best of %d samples by at most %.2e relative "
               "at smooth maxima, below it by at most %.2e; %d peaks on a cusp, excess there <= %.3f of spacing x slope\n",
               o.cases, o.with_shadow, samples, o.worst_excess, o.worst_shortfall, o.cusps, o.worst_cusp_excess_over_bound);
@@ -120,7 +128,7 @@ TEST(ShadowPeakVsSampling, FiveHundredOrbitsAndWindowsCylindrical) {
   EXPECT_LE(o.worst_shortfall, 1e-14);  // round-off of the rates themselves
   EXPECT_LE(o.worst_smooth_excess_over_allowed, 1.0);
   EXPECT_LE(o.worst_cusp_excess_over_bound, 1.0);
-  EXPECT_GT(o.with_shadow, 100);
+  EXPECT_GT(o.with_shadow, static_cast<int>(cylindrical_cases / 5));
 }
 
 TEST(ShadowPeakVsSampling, SixOrbitsAndWindowsConical) {
