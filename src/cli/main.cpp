@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 #include <exception>
 #include <fmt/format.h>
+#include <string>
 #include <string_view>
 
 #include "commands.hpp"
@@ -44,7 +45,10 @@ int main(int argc, char** argv) {
                what);
     return qbal::cli::exit_bad_input;
   } catch (const CLI::ParseError& e) {
-    fmt::print(stderr, "qbal: error: {} (see qbal --help)\n", e.what());
+    // Point to the help of the subcommand the user was typing, which lists its options.
+    const auto chosen = app.get_subcommands();
+    fmt::print(stderr, "qbal: error: {} (see qbal {}--help)\n", e.what(),
+               chosen.empty() ? std::string() : chosen.front()->get_name() + " ");
     return qbal::cli::exit_bad_input;
   } catch (const qbal::InputError& e) {
     fmt::print(stderr, "qbal: error: {}\n", e.what());

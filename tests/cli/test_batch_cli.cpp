@@ -244,6 +244,16 @@ TEST_F(BatchCli, EveryFrontRefusesABadChargeLimitWithOneMessage) {
   EXPECT_NE(flagged.err.find("--q-max" + refusal), std::string::npos) << flagged.err;
 }
 
+TEST_F(BatchCli, AnUnknownOptionPointsToTheSubcommandsHelp) {
+  write(dir_ / "plain.csv", "a_km,e,i_deg,h_deg,g_deg\n7100,0.05,45,40,63\n");
+  const CliRun batch = qbal({"batch", (dir_ / "plain.csv").string(), "--no-such-flag"});
+  EXPECT_EQ(batch.exit_code, 2);
+  EXPECT_NE(batch.err.find("(see qbal batch --help)"), std::string::npos) << batch.err;
+  const CliRun top = qbal({"--no-such-flag"});
+  EXPECT_EQ(top.exit_code, 2);
+  EXPECT_NE(top.err.find("(see qbal --help)"), std::string::npos) << top.err;
+}
+
 TEST_F(BatchCli, OutputsAreByteIdenticalAcrossThreadCounts) {
   std::string text = "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,model\n";
   std::mt19937_64 rng(7);
