@@ -198,8 +198,9 @@ double polish_root(const TrigPoly& p, double curvature, double lo, double hi, do
 // Every root of p in [0, 2 pi). The circle is cut into 32 intervals; an interval whose ends have
 // the same sign is root-free when min(|p(u)|, |p(v)|) > B (v - u)^2 / 8 with B >= |p''| (the
 // chord minus the largest sag a curvature of B allows), and is halved otherwise. An interval with
-// a sign change holds a root, which is polished. An interval still unproven at 1e-10 rad is a
-// tangency (or two roots closer than that, an eclipse too short to matter): no boundary.
+// a sign change holds a root, which is polished once p is proved monotone on it. An interval still
+// unproven at 1e-10 rad is a tangency (or two roots closer than that, an eclipse too short to
+// matter): no boundary.
 constexpr std::size_t grid = 32;
 struct GridTrig {
   std::array<double, grid + 1> cos_e{}, sin_e{};
@@ -245,17 +246,24 @@ void add_roots(const TrigPoly& p, const TrigPoly& x, double x_max, Boundaries& o
     value_lo = value_hi;
     while (top > 0) {
       const Interval iv = stack[--top];
-      if ((iv.value_lo <= 0.0) != (iv.value_hi <= 0.0)) {
-        const double root = polish_root(p, bound, iv.lo, iv.hi, iv.value_lo, iv.value_hi);
-        if (root < units::two_pi) out.add(root);
-        continue;
-      }
       const double width = iv.hi - iv.lo;
-      if (std::min(std::abs(iv.value_lo), std::abs(iv.value_hi)) > bound * width * width / 8.0) continue;
-      if (width < shortest || top + 2 > stack.size()) {
-        if (iv.lo - last_tangency > 1e3 * shortest) ++out.tangencies;
-        last_tangency = iv.hi;
-        continue;
+      const bool unresolvable = width < shortest || top + 2 > stack.size();
+      if ((iv.value_lo <= 0.0) != (iv.value_hi <= 0.0)) {
+        // A sign change proves an odd number of roots, not one (a penumbra entry, an umbra entry
+        // and exit can share an interval): polish only where p is monotone across the interval,
+        // |p'(lo)| above the most that |p''| <= B can turn it over the width; halve otherwise.
+        if (unresolvable || std::abs(evaluate(p, iv.lo).slope) > bound * width) {
+          const double root = polish_root(p, bound, iv.lo, iv.hi, iv.value_lo, iv.value_hi);
+          if (root < units::two_pi) out.add(root);
+          continue;
+        }
+      } else {
+        if (std::min(std::abs(iv.value_lo), std::abs(iv.value_hi)) > bound * width * width / 8.0) continue;
+        if (unresolvable) {
+          if (iv.lo - last_tangency > 1e3 * shortest) ++out.tangencies;
+          last_tangency = iv.hi;
+          continue;
+        }
       }
       const double mid = 0.5 * (iv.lo + iv.hi), value_mid = evaluate(p, mid).value;
       stack[top++] = {mid, iv.hi, value_mid, iv.value_hi};  // the left half is taken first

@@ -7,6 +7,7 @@
 
 #include <Eigen/Geometry>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <random>
@@ -95,6 +96,29 @@ TEST(Eclipse, ArcsMatchDenseSamplingOnRandomOrbits) {
   EXPECT_GT(eclipsed, 40);
   EXPECT_GT(penumbra_arcs, 40);
   EXPECT_LT(worst_fraction, 2e-4);  // the midpoint rule's error on a step of 1 / 10000
+}
+
+// A grid interval whose ends differ in sign holds an odd number of boundaries, not always one. Here
+// (found by an independent review) one grid interval holds the penumbra entry, the umbra entry and
+// exit, and the penumbra exit: polishing one root and moving on would call the whole umbra lit
+// (shadow fraction 0.0068 against 0.031). The arcs must follow dense sampling.
+TEST(Eclipse, AnIntervalWithThreeBoundariesKeepsAllOfThem) {
+  const Environment env;
+  const Orbit o = qbal::orbit_from_km_deg(12000.0, 0.3, 50.0, 40.0, 75.0);
+  const Eigen::Vector3d sun = qbal::sun_direction(3.014, env.obliquity_rad);
+  const auto frame = qbal::perifocal_frame(o);
+  const auto g = qbal::locate_eclipse(o, frame, sun, env, ShadowModel::conical);
+  int mismatches = 0;
+  constexpr int samples = 200000;
+  for (int k = 0; k < samples; ++k) {
+    const double ecc = two_pi * (k + 0.5) / samples;
+    mismatches += sampled_light(o, frame, ecc, sun, env, ShadowModel::conical) != arc_light(g, ecc);
+  }
+  EXPECT_EQ(mismatches, 0);
+  const bool has_umbra = std::any_of(g.arcs().begin(), g.arcs().end(),
+                                     [](const qbal::LightArc& arc) { return arc.light == Illumination::umbra; });
+  EXPECT_TRUE(has_umbra);
+  EXPECT_NEAR(g.shadow_fraction, sampled_shadow_fraction(o, frame, sun, env, ShadowModel::conical, samples), 1e-5);
 }
 
 // The sun on the orbit normal (i = 90 deg, h = 90 deg, th = 0: W = S): r . S = 0 all orbit long;
