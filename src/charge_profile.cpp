@@ -20,10 +20,7 @@ namespace qbal {
 // Names
 
 namespace {
-// The symbols of held sets ("h,g"), in element order. TODO(integration): elements.hpp's
-// element_symbol once the element table lands there.
-constexpr std::array<std::string_view, element_count> element_symbols{"a", "e", "i", "h", "g"};
-std::string_view held_symbol(Element element) { return element_symbols[index(element)]; }
+std::string_view held_symbol(Element element) { return element_info(element).symbol; }
 }  // namespace
 
 HeldSet::HeldSet(std::initializer_list<Element> elements) {

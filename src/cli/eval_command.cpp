@@ -4,8 +4,10 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 
 #include "commands.hpp"
+#include "hold_output.hpp"
 #include "output.hpp"
 #include "paper_cases.hpp"
 #include "qbal/errors.hpp"
@@ -24,6 +26,8 @@ struct EvalOptions {
   std::string theta = "0";
   double q_max = technology_limit_C_kg;
   bool json = false;
+  std::string hold;  // with --hold: the charge profile holding these elements
+  std::string charge = "switched";
 };
 
 double required(const CLI::App& cmd, const char* flag, double value, bool from_preset, const char* what) {
@@ -139,8 +143,19 @@ void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
                                    "--theta-deg");
   rq.q_max_C_kg = opt.q_max;
   const Evaluation ev = evaluate_naming_flags(rq);
+  // Solved before anything is printed: a refused --hold leaves no half-written output.
+  std::optional<ChargeProfile> profile;
+  if (!opt.hold.empty()) {
+    if (opt.json) throw InputError("--hold", opt.hold, "text output only for now: drop --json");
+    const HeldSet held = parse_held_set(opt.hold, "--hold");
+    const ChargeFamily family = parse_charge_family(opt.charge, "--charge");
+    if (family == ChargeFamily::constant && held.size() != 1)
+      throw InputError("--hold", opt.hold, "exactly one element with --charge constant; use --charge switched");
+    profile = peak_charge_profile(rq.orbit, rq.env, held, family, rq.window);
+  }
   if (opt.json) print_json(ev);
   else print_table(ev);
+  if (profile) print_hold_profile(*profile);
 }
 
 }  // namespace
@@ -168,6 +183,9 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--theta-deg", opt->theta, "sun true longitude T, or a window LO:HI (deg); default 0");
   cmd->add_option("--q-max", opt->q_max, "technology limit on |q| (C/kg), default 0.03");
   cmd->add_flag("--json", opt->json, "print one JSON object instead of the table");
+  cmd->add_option("--hold", opt->hold,
+                  "elements to hold, e.g. h,g: prints the least-peak charge profile (at the window's peak)");
+  cmd->add_option("--charge", opt->charge, "with --hold: switched (default, any set) | constant (one element)");
   cmd->callback([cmd, opt] { run_eval(*cmd, *opt); });
 }
 
