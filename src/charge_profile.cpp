@@ -723,29 +723,34 @@ class ProfileSolver {
       const VectorXd v = Eigen::Vector2d(std::cos(psi), std::sin(psi));
       return peak_magnitude(sun_linear(psi), prepared) / phi(v).phi;
     };
-    constexpr int grid = 16;
+    // ratio has period pi in psi (v and -v give the same peak and phi). The ratio of two norms can
+    // have several local maxima: each one of the grid is refined, and the best refined one kept.
+    constexpr std::size_t grid = 16;
     std::array<double, grid> values{};
-    std::size_t best = 0;
-    for (std::size_t j = 0; j < values.size(); ++j) {
-      values[j] = ratio(units::pi * static_cast<double>(j) / grid);
-      if (values[j] > values[best]) best = j;
-    }
+    for (std::size_t j = 0; j < grid; ++j) values[j] = ratio(units::pi * static_cast<double>(j) / grid);
     const double step = units::pi / grid;
-    std::uintmax_t iterations = 60;
-    const double center = step * static_cast<double>(best);
-    const auto found = boost::math::tools::brent_find_minima([&](double psi) { return -ratio(psi); }, center - step,
-                                                             center + step, 24, iterations);
+    double best_psi = 0.0, best_value = -1.0;
+    for (std::size_t j = 0; j < grid; ++j) {
+      if (values[j] < values[(j + grid - 1) % grid] || values[j] < values[(j + 1) % grid]) continue;
+      std::uintmax_t iterations = 60;
+      const double center = step * static_cast<double>(j);
+      const auto found = boost::math::tools::brent_find_minima([&](double psi) { return -ratio(psi); }, center - step,
+                                                               center + step, 24, iterations);
+      if (-found.second > best_value) {
+        best_value = -found.second;
+        best_psi = found.first;
+      }
+    }
     // Where in the window v* . b(th) peaks: at its phase (or the opposite one) when the window
-    // holds it, else at the end with the larger magnitude.
-    const SunLinear<double> x = sun_linear(found.first);
+    // holds it, else at the end with the larger magnitude. The window may lie anywhere on the
+    // real line (validate(SunWindow) takes any finite one up to 360 deg long): the candidates are
+    // counted from its lower end.
+    const SunLinear<double> x = sun_linear(best_psi);
     const double phase = std::atan2(x.sin_coeff, x.cos_coeff);
     double theta = std::abs(x.at(window.lo_rad)) >= std::abs(x.at(window.hi_rad)) ? window.lo_rad : window.hi_rad;
-    for (int turn = -4; turn <= 4; ++turn) {
-      const double candidate = phase + units::pi * turn;
-      if (candidate >= window.lo_rad && candidate <= window.hi_rad &&
-          std::abs(x.at(candidate)) > std::abs(x.at(theta)))
-        theta = candidate;
-    }
+    for (double candidate = phase + units::pi * std::ceil((window.lo_rad - phase) / units::pi);
+         candidate <= window.hi_rad; candidate += units::pi)
+      if (std::abs(x.at(candidate)) > std::abs(x.at(theta))) theta = candidate;
     return theta;
   }
 

@@ -130,7 +130,11 @@ TEST(ChargeProfile, WindowPeakAgainstSampling) {
   } cases[] = {{{Element::h, Element::g}, {deg_to_rad(10.0), deg_to_rad(50.0)}},
                {{Element::h, Element::g}, {deg_to_rad(80.0), deg_to_rad(300.0)}},
                {{Element::a, Element::h, Element::g}, qbal::SunWindow::full_year()},
-               {{Element::e, Element::g}, {deg_to_rad(200.0), deg_to_rad(230.0)}}};
+               {{Element::e, Element::g}, {deg_to_rad(200.0), deg_to_rad(230.0)}},
+               // The same window two years on and three years back: sun longitudes are not reduced
+               // to one turn, and the peak inside must still be found (an end was reported instead).
+               {{Element::h, Element::g}, {1.0 + 4.0 * qbal::units::pi, 2.2 + 4.0 * qbal::units::pi}},
+               {{Element::h, Element::g}, {1.0 - 6.0 * qbal::units::pi, 2.2 - 6.0 * qbal::units::pi}}};
   for (const auto& c : cases) {
     const qbal::ChargeProfile peak =
         qbal::peak_charge_profile(worked_orbit, env, c.held, ChargeFamily::switched, c.window);
