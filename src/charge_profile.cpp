@@ -310,16 +310,23 @@ class PhiEvaluator {
     const RateSeries& s = series_;
     const auto k = static_cast<Eigen::Index>(rows_.elements.size());
     const std::size_t nh = static_cast<std::size_t>(s.harmonics) + 1;
-    // The combined series p(E) = v . y'(E).
-    std::vector<double> pc(nh, 0.0), ps(nh, 0.0);
-    for (Eigen::Index r = 0; r < k; ++r) {
-      const std::size_t x = index(rows_.elements[static_cast<std::size_t>(r)]);
-      const double w = v[r] / rows_.scale[r];
-      for (std::size_t m = 0; m < nh; ++m) {
-        pc[m] += w * s.cos_coeff[x][m];
-        ps[m] += w * s.sin_coeff[x][m];
+    // The held rows of two per-element tables combined with the weights v_r / scale_r.
+    const auto combine = [&](const auto& first, const auto& second, std::size_t count, std::vector<double>& out_first,
+                             std::vector<double>& out_second) {
+      out_first.assign(count, 0.0);
+      out_second.assign(count, 0.0);
+      for (Eigen::Index r = 0; r < k; ++r) {
+        const std::size_t x = index(rows_.elements[static_cast<std::size_t>(r)]);
+        const double w = v[r] / rows_.scale[r];
+        for (std::size_t m = 0; m < count; ++m) {
+          out_first[m] += w * first[x][m];
+          out_second[m] += w * second[x][m];
+        }
       }
-    }
+    };
+    // The combined series p(E) = v . y'(E).
+    std::vector<double> pc, ps;
+    combine(s.cos_coeff, s.sin_coeff, nh, pc, ps);
     std::vector<double> c, sn;
     const auto p_at = [&](double ecc_anomaly) {
       harmonics_at(ecc_anomaly, s.harmonics, c, sn);
@@ -334,15 +341,8 @@ class PhiEvaluator {
       return sum;
     };
     const auto n = static_cast<std::size_t>(s.samples);
-    std::vector<double> grid(n, 0.0), grid_slope(n, 0.0);
-    for (Eigen::Index r = 0; r < k; ++r) {
-      const std::size_t x = index(rows_.elements[static_cast<std::size_t>(r)]);
-      const double w = v[r] / rows_.scale[r];
-      for (std::size_t j = 0; j < n; ++j) {
-        grid[j] += w * s.values[x][j];
-        grid_slope[j] += w * s.slopes[x][j];
-      }
-    }
+    std::vector<double> grid, grid_slope;
+    combine(s.values, s.slopes, n, grid, grid_slope);
     // The root of f in [lo, hi], where f(lo) and f(hi) differ in sign (to within round-off).
     const auto root = [](const auto& f, double lo, double hi) {
       const double f_lo = f(lo), f_hi = f(hi);
