@@ -10,6 +10,7 @@
 #include "hold_output.hpp"
 #include "output.hpp"
 #include "paper_cases.hpp"
+#include "shadow_output.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/evaluation.hpp"
 
@@ -28,6 +29,7 @@ struct EvalOptions {
   bool json = false;
   std::string hold;  // with --hold: the charge profile holding these elements
   std::string charge = "switched";
+  std::string shadow = "none";
 };
 
 double required(const CLI::App& cmd, const char* flag, double value, bool from_preset, const char* what) {
@@ -38,7 +40,7 @@ double required(const CLI::App& cmd, const char* flag, double value, bool from_p
 
 nlohmann::json charge_json(const Charge& c) { return json_or_null(c.q_C_kg); }
 
-void print_json(const Evaluation& ev) {
+void print_json(const Evaluation& ev, const std::optional<ShadowEvaluation>& shadow) {
   const auto& rq = ev.request;
   nlohmann::json status{{"q_h", to_string(ev.peak.q_h.status)}, {"q_g", to_string(ev.peak.q_g.status)}};
   std::string message;
@@ -74,14 +76,16 @@ void print_json(const Evaluation& ev) {
       {"environment", environment_json(rq.env)}};
   if (rq.law_set == LawSet::quadrature)
     out["quadrature_average"] = rq.quadrature.over == AnomalyAverage::mean ? "mean_anomaly" : "true_anomaly";
+  if (shadow) out["shadow"] = shadow_json(*shadow);
   fmt::print("{}\n", out.dump(2));
 }
 
-void print_table(const Evaluation& ev) {
+void print_table(const Evaluation& ev, const std::optional<ShadowEvaluation>& shadow) {
   const auto& rq = ev.request;
   const auto& o = rq.orbit;
-  fmt::print("qbal {} · law set: {} · dipole: {} (m = {}z)\n", QBAL_VERSION, to_string(rq.law_set),
-             to_string(rq.env.dipole), rq.env.dipole == DipolePolarity::paper ? "+" : "-");
+  fmt::print("qbal {} · law set: {} · dipole: {} (m = {}z){}\n", QBAL_VERSION, to_string(rq.law_set),
+             to_string(rq.env.dipole), rq.env.dipole == DipolePolarity::paper ? "+" : "-",
+             shadow ? fmt::format(" · shadow: {}", to_string(shadow->model)) : "");
   fmt::print("orbit: a = {} km, e = {}, i = {} deg, h = {} deg, g = {} deg\n", units::m_to_km(o.a_m), o.e,
              units::rad_to_deg(o.i_rad), units::rad_to_deg(o.h_rad), units::rad_to_deg(o.g_rad));
   fmt::print("sun longitude window: [{}, {}] deg · R_c = {} m/s^2\n\n", units::rad_to_deg(rq.window.lo_rad),
@@ -99,6 +103,7 @@ void print_table(const Evaluation& ev) {
              ev.feasible ? "FEASIBLE" : "NOT FEASIBLE");
   for (const auto& [element, st] : {std::pair{"h", ev.peak.q_h.status}, std::pair{"g", ev.peak.q_g.status}})
     if (st != ChargeStatus::ok) fmt::print("note: q_{} {}\n", element, describe(st, element));
+  if (shadow) print_shadow_block(*shadow);
 }
 
 // The library names fields as problem files do (a_km, sun_longitude_deg); here the user typed flags.
@@ -142,8 +147,11 @@ void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
   rq.window = parse_sun_window_deg(cmd.count("--theta-deg") || !p ? opt.theta : fmt::format("{}", preset->sun_longitude_deg),
                                    "--theta-deg");
   rq.q_max_C_kg = opt.q_max;
+  const ShadowModel shadow_model = parse_shadow_model(opt.shadow, "--shadow");
   const Evaluation ev = evaluate_naming_flags(rq);
   // Solved before anything is printed: a refused --hold leaves no half-written output.
+  std::optional<ShadowEvaluation> shadow;
+  if (shadow_model != ShadowModel::none) shadow = evaluate_shadow(rq, shadow_model);
   std::optional<ChargeProfile> profile;
   if (!opt.hold.empty()) {
     if (opt.json) throw InputError("--hold", opt.hold, "text output only for now: drop --json");
@@ -151,10 +159,10 @@ void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
     const ChargeFamily family = parse_charge_family(opt.charge, "--charge");
     if (family == ChargeFamily::constant && held.size() != 1)
       throw InputError("--hold", opt.hold, "exactly one element with --charge constant; use --charge switched");
-    profile = peak_charge_profile(rq.orbit, rq.env, held, family, rq.window);
+    profile = peak_charge_profile(rq.orbit, rq.env, held, family, rq.window, shadow_model);
   }
-  if (opt.json) print_json(ev);
-  else print_table(ev);
+  if (opt.json) print_json(ev, shadow);
+  else print_table(ev, shadow);
   if (profile) print_hold_profile(*profile);
 }
 
@@ -186,6 +194,12 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--hold", opt->hold,
                   "elements to hold, e.g. h,g: prints the least-peak charge profile (at the window's peak)");
   cmd->add_option("--charge", opt->charge, "with --hold: switched (default, any set) | constant (one element)");
+  cmd->add_option("--shadow", opt->shadow,
+                  "the Earth's shadow: none (default for now: lit all orbit, the paper's model) | cylindrical (SRP\n"
+                  "off in the umbra, r . S < 0 and |r x S| < R_E) | conical (umbra and penumbra: SRP scaled by the\n"
+                  "visible part of the solar disk). Not none: adds a block with the shadow fraction, the entry and\n"
+                  "exit anomalies, SRP's drift of a, e, i, h, g, the balancing charges and their peaks with the\n"
+                  "shadow (secular laws); with --hold, the profile is solved with the shadow");
   cmd->callback([cmd, opt] { run_eval(*cmd, *opt); });
 }
 

@@ -4,31 +4,15 @@
 
 #include <string>
 
+#include "output.hpp"
+
 namespace qbal::cli {
 
-namespace {
-
-constexpr double seconds_per_day = 86400.0;
-constexpr double seconds_per_year = 365.25 * seconds_per_day;
-
-// A drift in SI and in the unit a designer reads: m/day for a, 1/yr for e, deg/yr for the angles.
-std::string drift_text(Element x, double rate_si) {
-  switch (x) {
-    case Element::a: return fmt::format("{:.6e} m/s   ({:.6g} m/day)", rate_si, rate_si * seconds_per_day);
-    case Element::e: return fmt::format("{:.6e} 1/s   ({:.6g} 1/yr)", rate_si, rate_si * seconds_per_year);
-    case Element::i:
-    case Element::h:
-    case Element::g:
-      return fmt::format("{:.6e} rad/s ({:.6g} deg/yr)", rate_si, units::rad_to_deg(rate_si) * seconds_per_year);
-  }
-  return "";
-}
-
-}  // namespace
-
 void print_hold_profile(const ChargeProfile& p) {
-  fmt::print("\nhold {} with a {} charge (sun longitude {:.6g} deg):\n", p.held.to_string(), to_string(p.family),
-             units::rad_to_deg(p.sun_longitude_rad));
+  // The shadow is named only when modelled, so that the sunlit block reads as before.
+  const std::string shadow = p.shadow == ShadowModel::none ? "" : fmt::format(", {} shadow", to_string(p.shadow));
+  fmt::print("\nhold {} with a {} charge (sun longitude {:.6g} deg{}):\n", p.held.to_string(), to_string(p.family),
+             units::rad_to_deg(p.sun_longitude_rad), shadow);
   if (p.status != ProfileStatus::ok) {
     fmt::print("  unholdable ({}): {}\n", to_string(p.status), p.reason);
     return;

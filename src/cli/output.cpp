@@ -42,4 +42,18 @@ std::string format_charge(const Charge& charge) {
   return charge.q_C_kg ? fmt::format("{:.6e}", *charge.q_C_kg) : std::string(to_string(charge.status));
 }
 
+std::string drift_text(Element x, double rate_si) {
+  constexpr double seconds_per_day = 86400.0;
+  constexpr double seconds_per_year = 365.25 * seconds_per_day;
+  switch (x) {
+    case Element::a: return fmt::format("{:.6e} m/s   ({:.6g} m/day)", rate_si, rate_si * seconds_per_day);
+    case Element::e: return fmt::format("{:.6e} 1/s   ({:.6g} 1/yr)", rate_si, rate_si * seconds_per_year);
+    case Element::i:
+    case Element::h:
+    case Element::g:
+      return fmt::format("{:.6e} rad/s ({:.6g} deg/yr)", rate_si, units::rad_to_deg(rate_si) * seconds_per_year);
+  }
+  return "";
+}
+
 }  // namespace qbal::cli

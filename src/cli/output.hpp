@@ -7,6 +7,7 @@
 #include <string_view>
 
 #include "qbal/balance.hpp"
+#include "qbal/elements.hpp"
 #include "qbal/environment.hpp"
 #include "qbal/peak.hpp"
 
@@ -28,5 +29,9 @@ nlohmann::json environment_json(const Environment& env);
 // "1.234567e-05" style, or the status token where a charge is undefined.
 std::string format_charge(const Charge& charge);
 std::string format_optional(const std::optional<double>& value);
+
+// A drift of one element in SI and in the unit a designer reads: m/day for a, 1/yr for e,
+// deg/yr for the angles, e.g. "-5.686371e-03 m/s   (-491.302 m/day)".
+std::string drift_text(Element x, double rate_si);
 
 }  // namespace qbal::cli
