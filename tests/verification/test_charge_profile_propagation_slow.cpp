@@ -194,9 +194,11 @@ ProfileRun propagate(const ProfileCase& c, std::optional<HeldSet> held, qbal::Ch
       if (profile.status != qbal::ProfileStatus::ok) return run;
       if (k == 0) run.first_peak_C_kg = profile.peak_C_kg;
       setup.charge_history_C_kg = [&profile](double m, double) { return profile.charge_C_kg(m); };
-      for (const Element x : qbal::all_elements) {
-        planned[qbal::index(x)] += profile.residual_rates[x] / segments;
-        srp[qbal::index(x)] += profile.srp_rates[x] / segments;
+      // By index, not by a range-for over all_elements: GCC 12 at -O2 with the sanitizers sees a
+      // sixth iteration there and refuses the build (-Warray-bounds, a false positive).
+      for (std::size_t j = 0; j < qbal::element_count; ++j) {
+        planned[j] += profile.residual_rates[qbal::all_elements[j]] / segments;
+        srp[j] += profile.srp_rates[qbal::all_elements[j]] / segments;
       }
     }
     const auto samples = qbal::propagate_osculating_elements(setup);
