@@ -16,6 +16,7 @@
 #include "qbal/forces.hpp"
 #include "qbal/units.hpp"
 #include "support/random_orbits.hpp"
+#include "support/shadow_axis.hpp"
 
 namespace {
 
@@ -139,27 +140,6 @@ TEST(Eclipse, AlwaysLitOrbitsHaveOneLitArc) {
   }
 }
 
-// The orbit's closest approach to the shadow axis on the night side (r . S < 0): golden-section
-// refinement of the best of a dense sample, on its own.
-double closest_to_axis_m(const Orbit& o, const qbal::PerifocalFrame<double>& frame, const Eigen::Vector3d& sun) {
-  const auto axis_distance = [&](double ecc) {
-    const Eigen::Vector3d r = qbal::position_at_eccentric_anomaly(o, frame, ecc);
-    return r.dot(sun) < 0.0 ? r.cross(sun).norm() : 1e300;
-  };
-  double best = 0.0;
-  for (int k = 0; k < 100000; ++k) {
-    const double ecc = two_pi * k / 100000;
-    if (axis_distance(ecc) < axis_distance(best)) best = ecc;
-  }
-  double lo = best - two_pi / 100000, hi = best + two_pi / 100000;
-  const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
-  for (int it = 0; it < 200; ++it) {
-    const double x1 = hi - ratio * (hi - lo), x2 = lo + ratio * (hi - lo);
-    if (axis_distance(x1) < axis_distance(x2)) hi = x2; else lo = x1;
-  }
-  return axis_distance(0.5 * (lo + hi));
-}
-
 // An Earth radius equal to the orbit's closest approach to the axis makes the orbit graze the
 // cylinder: one tangency, no shadow. A part in 1e9 larger opens a short eclipse that the locator
 // must not miss; a part in 1e9 smaller leaves the orbit lit.
@@ -169,7 +149,7 @@ TEST(Eclipse, GrazingOrbitTouchesOnceAndAShortEclipseIsNotMissed) {
   for (const Orbit& o : {qbal::orbit_from_km_deg(9000.0, 0.05, 60.0, 20.0, 10.0),
                          qbal::orbit_from_km_deg(20000.0, 0.6, 75.0, 200.0, 250.0)}) {
     const auto frame = qbal::perifocal_frame(o);
-    const double touch = closest_to_axis_m(o, frame, sun);
+    const double touch = qbal::test_support::closest_to_shadow_axis_m(o, frame, sun, 100000);
     ASSERT_LT(touch, o.a_m * (1.0 - o.e));
 
     env.earth_radius_m = touch;

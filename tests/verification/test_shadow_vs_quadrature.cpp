@@ -24,6 +24,7 @@
 #include "qbal/srp_rates.hpp"
 #include "qbal/units.hpp"
 #include "support/random_orbits.hpp"
+#include "support/shadow_axis.hpp"
 #include "support/srp_term_scales.hpp"
 
 namespace {
@@ -42,27 +43,6 @@ struct Case {
   bool grazing = false;
 };
 
-// Closest approach to the shadow axis on the night side: the best of 4000 samples, refined by
-// golden section.
-double closest_to_axis_m(const Orbit& o, const Eigen::Vector3d& sun) {
-  const auto frame = qbal::perifocal_frame(o);
-  const auto distance = [&](double ecc) {
-    const Eigen::Vector3d r = qbal::position_at_eccentric_anomaly(o, frame, ecc);
-    return r.dot(sun) < 0.0 ? r.cross(sun).norm() : 1e300;
-  };
-  constexpr int samples = 4000;
-  double best = 0.0;
-  for (int k = 0; k < samples; ++k)
-    if (distance(two_pi * k / samples) < distance(best)) best = two_pi * k / samples;
-  double lo = best - two_pi / samples, hi = best + two_pi / samples;
-  const double ratio = 0.5 * (std::sqrt(5.0) - 1.0);
-  for (int it = 0; it < 100; ++it) {
-    const double x1 = hi - ratio * (hi - lo), x2 = lo + ratio * (hi - lo);
-    if (distance(x1) < distance(x2)) hi = x2; else lo = x1;
-  }
-  return distance(0.5 * (lo + hi));
-}
-
 std::vector<Case> population() {
   const Environment env;
   std::mt19937_64 rng(0x5ad0);
@@ -78,7 +58,8 @@ std::vector<Case> population() {
   }
   while (cases.size() < 4000) {
     Case c{qbal::test_support::random_orbit(rng), two_pi * unit(rng), env, true};
-    const double touch = closest_to_axis_m(c.orbit, qbal::sun_direction(c.sun_longitude_rad, env.obliquity_rad));
+    const double touch = qbal::test_support::closest_to_shadow_axis_m(
+        c.orbit, qbal::perifocal_frame(c.orbit), qbal::sun_direction(c.sun_longitude_rad, env.obliquity_rad), 4000);
     if (touch >= c.orbit.a_m * (1.0 - c.orbit.e)) continue;  // the night side's closest point is the perigee
     c.env.earth_radius_m = touch;
     cases.push_back(c);
