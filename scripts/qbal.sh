@@ -52,8 +52,8 @@ link_python_package() {
   echo "$here/build/release/python" >"$site/qbal-build.pth"
 }
 
-main_job() {  # the least peak charge of the bundled LEO problem
-  ./build/release/qbal optimize problems/leo_least_peak.toml
+main_job() {  # the least peak of the switched charge that holds the node and the perigee of the bundled LEO problem
+  ./build/release/qbal optimize problems/leo_hold_node_perigee.toml
 }
 
 case "${1:-}" in

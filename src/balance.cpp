@@ -13,6 +13,7 @@ std::string_view to_string(ChargeStatus status) {
     case ChargeStatus::circular_orbit: return "circular_orbit";
     case ChargeStatus::equatorial_orbit: return "equatorial_orbit";
     case ChargeStatus::no_authority: return "no_authority";
+    case ChargeStatus::dependent_rates: return "dependent_rates";
   }
   throw InternalError("unknown ChargeStatus value");
 }
@@ -27,6 +28,9 @@ std::string describe(ChargeStatus status, std::string_view element) {
                          element);
     case ChargeStatus::no_authority:
       return fmt::format("unbalanceable: the Lorentz rate of {} per unit charge vanishes on this orbit", element);
+    case ChargeStatus::dependent_rates:
+      return fmt::format("unholdable: the Lorentz rates per unit charge of {} are linearly dependent on this orbit",
+                         element);
   }
   throw InternalError("unknown ChargeStatus value");
 }

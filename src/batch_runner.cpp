@@ -92,7 +92,7 @@ void append_optimized(CsvBuffer& out, const BatchRow& row) {
     else fmt::format_to(fmt::appender(out), FMT_COMPILE("{}:{},"), v.lo[k], v.hi[k]);
   }
   append_fields(out, to_string(p.law_set), to_string(p.env.dipole), p.env.srp_accel_m_s2, v.theta_lo_deg,
-                v.theta_hi_deg, p.constraints.q_max_C_kg, to_string(p.objective),
+                v.theta_hi_deg, p.constraints.q_max_C_kg, objective_key(p.objective),
                 units::m_to_km(p.constraints.perigee_altitude_min_m), p.solver.pipeline.text);
   fmt::format_to(fmt::appender(out), FMT_COMPILE("{},"), s.seed);
   for (const double x : s.orbit_edge_units) append_fields(out, x);

@@ -662,36 +662,57 @@ class ProfileSolver {
   //   dt*/dx = (v* . db/dx - t* dphi/dx |_(v* fixed)) / phi(v*).
   // db/dx and dphi/dx (= <sign(v*.Gamma) v* . dGamma/dx>, the zeros' motion contributing
   // nothing because |v*.Gamma| vanishes there) by central differences of b and of phi at v*.
-  std::optional<std::array<double, element_count>> gradient(double sun_longitude_rad) const {
-    VectorXd v;
-    const ChargeProfile base = solve(sun_longitude_rad, v);
-    if (base.status != ProfileStatus::ok || family_ != ChargeFamily::switched || v.size() == 0) return std::nullopt;
+  // The gradients at several sun longitudes share the orbit's perturbed rate series, the costly
+  // part (ten of them); each longitude adds its own solve and SRP rates.
+  std::vector<std::optional<std::array<double, element_count>>> gradients(std::span<const double> sun_longitudes) const {
+    std::vector<std::optional<std::array<double, element_count>>> out(sun_longitudes.size());
+    if (family_ != ChargeFamily::switched) return out;
     const auto k = static_cast<Eigen::Index>(rows_.elements.size());
-    const auto b_of = [&](const Orbit& o) {
-      const ElementRates srp = secular_srp_element_rates(o, env_, sun_longitude_rad, shadow_).rates;
+    const auto b_of = [&](const Orbit& o, double th) {
+      const ElementRates srp = secular_srp_element_rates(o, env_, th, shadow_).rates;
       VectorXd b(k);
       for (Eigen::Index r = 0; r < k; ++r) b[r] = -srp[rows_.elements[static_cast<std::size_t>(r)]] / rows_.scale[r];
       return b;
     };
-    const auto phi_of = [&](const Orbit& o) {
-      const RateSeries series = rate_series(o, env_);
-      return PhiEvaluator(series, rows_)(v).phi;
+    struct Perturbed {
+      Orbit plus, minus;
+      double step;
+      std::optional<RateSeries> plus_series, minus_series;
     };
-    const double phi = PhiEvaluator(series_, rows_)(v).phi;
-    const double t = v.dot(b_of(orbit_)) / phi;
-    std::array<double, element_count> out{};
+    std::array<Perturbed, element_count> perturbed;
     for (const Element x : all_elements) {
-      const double step = x == Element::a ? 1e-6 * orbit_.a_m : 1e-6;
-      Orbit plus = orbit_, minus = orbit_;
-      double* const plus_x = x == Element::a ? &plus.a_m : x == Element::e ? &plus.e : x == Element::i ? &plus.i_rad
-                                                          : x == Element::h ? &plus.h_rad : &plus.g_rad;
-      double* const minus_x = x == Element::a ? &minus.a_m : x == Element::e ? &minus.e : x == Element::i ? &minus.i_rad
-                                                            : x == Element::h ? &minus.h_rad : &minus.g_rad;
-      *plus_x += step;
-      *minus_x -= step;
-      const double db = v.dot(b_of(plus) - b_of(minus)) / (2.0 * step);
-      const double dphi = (phi_of(plus) - phi_of(minus)) / (2.0 * step);
-      out[index(x)] = (db - t * dphi) / phi;
+      Perturbed& p = perturbed[index(x)];
+      p.step = x == Element::a ? 1e-6 * orbit_.a_m : 1e-6;
+      p.plus = orbit_;
+      p.minus = orbit_;
+      double* const plus_x = x == Element::a ? &p.plus.a_m : x == Element::e ? &p.plus.e : x == Element::i ? &p.plus.i_rad
+                                                            : x == Element::h ? &p.plus.h_rad : &p.plus.g_rad;
+      double* const minus_x = x == Element::a ? &p.minus.a_m : x == Element::e ? &p.minus.e
+                                                : x == Element::i ? &p.minus.i_rad : x == Element::h ? &p.minus.h_rad
+                                                                                     : &p.minus.g_rad;
+      *plus_x += p.step;
+      *minus_x -= p.step;
+    }
+    for (std::size_t n = 0; n < sun_longitudes.size(); ++n) {
+      const double th = sun_longitudes[n];
+      VectorXd v;
+      const ChargeProfile base = solve(th, v);
+      if (base.status != ProfileStatus::ok || v.size() == 0) continue;
+      const double phi = PhiEvaluator(series_, rows_)(v).phi;
+      const double t = v.dot(b_of(orbit_, th)) / phi;
+      std::array<double, element_count> gradient{};
+      for (const Element x : all_elements) {
+        Perturbed& p = perturbed[index(x)];
+        if (!p.plus_series) {
+          p.plus_series = rate_series(p.plus, env_);
+          p.minus_series = rate_series(p.minus, env_);
+        }
+        const double db = v.dot(b_of(p.plus, th) - b_of(p.minus, th)) / (2.0 * p.step);
+        const double dphi =
+            (PhiEvaluator(*p.plus_series, rows_)(v).phi - PhiEvaluator(*p.minus_series, rows_)(v).phi) / (2.0 * p.step);
+        gradient[index(x)] = (db - t * dphi) / phi;
+      }
+      out[n] = gradient;
     }
     return out;
   }
@@ -778,13 +799,19 @@ ChargeProfile solve_charge_profile(const Orbit& orbit, const Environment& env, c
 std::optional<std::array<double, element_count>> least_peak_gradient(const Orbit& orbit, const Environment& env,
                                                                      const HeldSet& held, double sun_longitude_rad,
                                                                      ShadowModel shadow) {
-  return ProfileSolver(orbit, env, held, ChargeFamily::switched, shadow).gradient(sun_longitude_rad);
+  const std::array<double, 1> th{sun_longitude_rad};
+  return ProfileSolver(orbit, env, held, ChargeFamily::switched, shadow).gradients(th).front();
 }
 
-ChargeProfile peak_charge_profile(const Orbit& orbit, const Environment& env, const HeldSet& held, ChargeFamily family,
-                                  const SunWindow& window, ShadowModel shadow) {
-  validate(window);
-  const ProfileSolver solver(orbit, env, held, family, shadow);
+std::vector<std::optional<std::array<double, element_count>>> least_peak_gradients(
+    const Orbit& orbit, const Environment& env, const HeldSet& held, std::span<const double> sun_longitudes_rad,
+    ShadowModel shadow) {
+  return ProfileSolver(orbit, env, held, ChargeFamily::switched, shadow).gradients(sun_longitudes_rad);
+}
+
+namespace {
+
+ChargeProfile window_peak(const ProfileSolver& solver, const SunWindow& window, ShadowModel shadow) {
   VectorXd warm;
   if (window.hi_rad > window.lo_rad && solver.has_direct_window_search())
     return solver.solve(solver.peak_sun_longitude(window), warm);
@@ -814,6 +841,26 @@ ChargeProfile peak_charge_profile(const Orbit& orbit, const Environment& env, co
     if (p.peak_C_kg > best.peak_C_kg) best = p;
   }
   return best;
+}
+
+}  // namespace
+
+ChargeProfile peak_charge_profile(const Orbit& orbit, const Environment& env, const HeldSet& held, ChargeFamily family,
+                                  const SunWindow& window, ShadowModel shadow) {
+  validate(window);
+  const ProfileSolver solver(orbit, env, held, family, shadow);
+  return window_peak(solver, window, shadow);
+}
+
+std::vector<ChargeProfile> peak_charge_profiles(const Orbit& orbit, const Environment& env, const HeldSet& held,
+                                                ChargeFamily family, std::span<const SunWindow> windows,
+                                                ShadowModel shadow) {
+  for (const SunWindow& window : windows) validate(window);
+  const ProfileSolver solver(orbit, env, held, family, shadow);
+  std::vector<ChargeProfile> out;
+  out.reserve(windows.size());
+  for (const SunWindow& window : windows) out.push_back(window_peak(solver, window, shadow));
+  return out;
 }
 
 }  // namespace qbal

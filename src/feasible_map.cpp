@@ -22,6 +22,7 @@ std::string_view to_string(PointStatus status) {
     case PointStatus::circular_orbit: return "circular_orbit";
     case PointStatus::equatorial_orbit: return "equatorial_orbit";
     case PointStatus::no_authority: return "no_authority";
+    case PointStatus::dependent_rates: return "dependent_rates";
     case PointStatus::perigee_too_low: return "perigee_too_low";
   }
   throw InternalError("unknown PointStatus value");
@@ -35,20 +36,12 @@ PointStatus point_status(ChargeStatus status) {
     case ChargeStatus::circular_orbit: return PointStatus::circular_orbit;
     case ChargeStatus::equatorial_orbit: return PointStatus::equatorial_orbit;
     case ChargeStatus::no_authority: return PointStatus::no_authority;
+    case ChargeStatus::dependent_rates: return PointStatus::dependent_rates;
   }
   throw InternalError("unknown ChargeStatus value");
 }
 
 }  // namespace
-
-std::optional<double> objective_peak_C_kg(const PointFeasibility& point, ObjectiveKind objective) {
-  switch (objective) {
-    case ObjectiveKind::peak_q: return point.peak_q_C_kg;
-    case ObjectiveKind::peak_q_h: return point.peak_q_h_C_kg;
-    case ObjectiveKind::peak_q_g: return point.peak_q_g_C_kg;
-  }
-  throw InternalError("unknown ObjectiveKind value");
-}
 
 double perigee_shortfall(const Problem& problem, const Orbit& orbit) {
   // Relative, so that it compares with the charge margin (a ratio) in PointFeasibility::margin.
@@ -71,7 +64,12 @@ PointFeasibility point_feasibility(const Problem& problem, const Orbit& orbit) {
   out.peak_q_h_C_kg = peak.q_h.q_C_kg;
   out.peak_q_g_C_kg = peak.q_g.q_C_kg;
   out.peak_q_C_kg = peak.q.q_C_kg;
-  const Charge& objective = objective_charge(peak, problem.objective);
+  const Charge objective = objective_on_balance_laws(problem.objective, problem.shadow)
+                               ? objective_charge(peak, problem.objective)
+                               : objective_peak(problem.objective, problem.law_set, problem.shadow, orbit, env,
+                                                problem.window)
+                                     .charge;
+  out.objective_peak_C_kg = objective.q_C_kg;
   const double charge_margin = objective.q_C_kg ? *objective.q_C_kg / problem.constraints.q_max_C_kg - 1.0
                                                 : std::numeric_limits<double>::infinity();
   out.margin = std::max(charge_margin, shortfall);

@@ -91,7 +91,7 @@ class RegionScanner {
     std::array<double, element_count> x = reference_;
     x[index_] = value;
     const double shortfall = perigee_shortfall(problem_, orbit_at(x));
-    const std::optional<double> peak = objective_peak_C_kg(point, problem_.objective);
+    const std::optional<double> peak = point.objective_peak_C_kg;
     if (!peak) return BoundaryKind::undefined;
     return shortfall >= *peak / problem_.constraints.q_max_C_kg - 1.0 ? BoundaryKind::perigee_limit
                                                                      : BoundaryKind::charge_limit;

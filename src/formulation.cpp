@@ -30,6 +30,22 @@ OrbitT<T> regularized(OrbitT<T> o) {
   return o;
 }
 
+// A charge profile is defined only for orbits clear of the Earth (its SRP rates validate the
+// orbit); solvers also visit points whose perigee is underground, which the perigee constraint
+// then rejects. There the profile is read at the orbit of the same a lifted to a perigee on the
+// surface: a continuous extension, so that the charge a solver sees has no jump at the surface.
+Orbit above_surface(Orbit o, const Environment& env) {
+  const double surface_m = env.earth_radius_m * (1.0 + 1e-9);
+  if (o.a_m * (1.0 - o.e) >= surface_m) return o;
+  if (o.a_m <= surface_m) {
+    o.a_m = surface_m;
+    o.e = 0.0;
+  } else {
+    o.e = 1.0 - surface_m / o.a_m;
+  }
+  return regularized(o);
+}
+
 // Distance (rad) from the nearest crest phi + k pi to a window shorter than pi; 0 inside it.
 template <class T>
 T crest_distance(const T& phi, const SunWindow& w) {
@@ -62,6 +78,7 @@ T squared_candidate(const SunLinear<T>& x, WindowPoint where, const SunWindow& w
       const T fade = 1.0 - d * d;
       return value_of(fade) > 0.0 ? T(amplitude2 * fade) : T(0.0);
     }
+    case WindowPoint::window_peak: break;  // a charge profile's: not a sun-linear rate
   }
   throw InternalError("unknown WindowPoint value");
 }
@@ -83,20 +100,45 @@ void squared_charges_of(const AveragedRatesT<T>& rates, const T& a_m, const Envi
 }  // namespace
 
 std::string describe(const PeakCandidate& c) {
+  if (c.element == BalancedElement::held_set)
+    return fmt::format("the charge profile's peak over part {} of {} of the window", c.part + 1,
+                       profile_window_part_count);
   const char* charge = c.element == BalancedElement::node ? "q_h" : "q_g";
   switch (c.where) {
     case WindowPoint::amplitude: return fmt::format("{} amplitude", charge);
     case WindowPoint::window_lo: return fmt::format("{} at window lo", charge);
     case WindowPoint::window_hi: return fmt::format("{} at window hi", charge);
     case WindowPoint::crest: return fmt::format("{} crest", charge);
+    case WindowPoint::window_peak: return fmt::format("{} window peak", charge);
   }
   throw InternalError("unknown WindowPoint value");
 }
 
-std::vector<PeakCandidate> peak_candidates(ObjectiveKind objective, const SunWindow& window) {
+std::vector<SunWindow> profile_window_parts(const SunWindow& window, ShadowModel shadow) {
+  if (window.hi_rad == window.lo_rad) return {window};
+  const double length = window.hi_rad - window.lo_rad;
+  const double span = shadow == ShadowModel::none ? std::min(length, units::pi) : length;
+  std::vector<SunWindow> parts;
+  for (std::size_t j = 0; j < profile_window_part_count; ++j)
+    parts.push_back({window.lo_rad + span * static_cast<double>(j) / profile_window_part_count,
+                     j + 1 == profile_window_part_count
+                         ? window.lo_rad + span
+                         : window.lo_rad + span * static_cast<double>(j + 1) / profile_window_part_count});
+  return parts;
+}
+
+std::vector<PeakCandidate> peak_candidates(const Objective& objective, ShadowModel shadow, const SunWindow& window) {
+  if (!objective_on_balance_laws(objective, shadow)) {
+    std::vector<PeakCandidate> out;
+    for (std::size_t j = 0; j < profile_window_parts(window, shadow).size(); ++j)
+      out.push_back({BalancedElement::held_set, WindowPoint::window_peak, j});
+    return out;
+  }
   std::vector<BalancedElement> elements;
-  if (objective != ObjectiveKind::peak_q_g) elements.push_back(BalancedElement::node);
-  if (objective != ObjectiveKind::peak_q_h) elements.push_back(BalancedElement::perigee);
+  if (objective.larger_single_element_charge || objective.hold.contains(Element::h))
+    elements.push_back(BalancedElement::node);
+  if (objective.larger_single_element_charge || objective.hold.contains(Element::g))
+    elements.push_back(BalancedElement::perigee);
   const double length = window.hi_rad - window.lo_rad;
   std::vector<WindowPoint> points;
   if (length >= units::pi) points = {WindowPoint::amplitude};
@@ -112,6 +154,7 @@ std::string_view to_string(GradientSource source) {
   switch (source) {
     case GradientSource::automatic_differentiation: return "automatic_differentiation";
     case GradientSource::central_differences: return "central_differences";
+    case GradientSource::envelope_theorem: return "envelope_theorem";
   }
   throw InternalError("unknown GradientSource value");
 }
@@ -121,13 +164,17 @@ Formulation::Formulation(const Problem& problem) : problem_(problem) {
   perigee_radius_min_m_ = perigee_radius_min_m(problem_);
   for (std::size_t k = 0; k < element_count; ++k)
     if (!problem_.orbit[k].fixed()) free_.push_back(static_cast<Element>(k));
-  candidates_ = peak_candidates(problem_.objective, problem_.window);
+  candidates_ = peak_candidates(problem_.objective, problem_.shadow, problem_.window);
+  if (on_charge_profile()) profile_parts_ = profile_window_parts(problem_.window, problem_.shadow);
   // One node count for the whole box (the most eccentric orbit's), so that the rule is the same
   // at neighbouring points and finite differences see no jumps.
   quadrature_.nodes = default_quadrature_nodes(problem_.range(Element::e).hi);
 }
 
 GradientSource Formulation::gradient_source() const {
+  if (on_charge_profile())
+    return problem_.objective.charge == ChargeFamily::switched ? GradientSource::envelope_theorem
+                                                               : GradientSource::central_differences;
   return problem_.law_set == LawSet::quadrature ? GradientSource::central_differences
                                                 : GradientSource::automatic_differentiation;
 }
@@ -148,6 +195,17 @@ std::array<double, element_count> Formulation::elements_at(std::span<const doubl
 }
 
 void Formulation::values_by_law_set(std::span<const double> u, std::span<double> values) const {
+  if (on_charge_profile()) {
+    const Orbit o = above_surface(regularized(orbit_at(elements_at(u))), problem_.env);
+    ++law_evaluations_;
+    const std::vector<ChargeProfile> peaks = peak_charge_profiles(o, problem_.env, problem_.objective.hold,
+                                                                  problem_.objective.charge, profile_parts_,
+                                                                  problem_.shadow);
+    for (std::size_t j = 0; j < peaks.size(); ++j)
+      values[j] = peaks[j].status == ProfileStatus::ok ? peaks[j].peak_C_kg * peaks[j].peak_C_kg
+                                                       : unholdable_squared_charge_C2_kg2;
+    return;
+  }
   const Orbit o = regularized(orbit_at(elements_at(u)));
   const AveragedRates rates = averaged_rates(problem_.law_set, o, problem_.env, quadrature_);
   ++law_evaluations_;
@@ -169,6 +227,41 @@ void Formulation::automatic_jacobian(std::span<const double> u) const {
     for (std::size_t k = 0; k < dimension(); ++k) {
       const ElementRange& r = problem_.range(free_[k]);
       cache_.jacobian[j * dimension() + k] = out[j].derivatives()(static_cast<int>(free_[k])) * (r.hi - r.lo);
+    }
+  }
+}
+
+// At the peak's sun longitude, by least_peak_gradient; where it has none (a status other than ok,
+// or an orbit too near the domain's edge for its differences), by central differences.
+void Formulation::envelope_jacobian(std::span<const double> u) const {
+  const Orbit raw = regularized(orbit_at(elements_at(u)));
+  const Orbit o = above_surface(raw, problem_.env);
+  const std::vector<ChargeProfile> peaks = peak_charge_profiles(o, problem_.env, problem_.objective.hold,
+                                                                problem_.objective.charge, profile_parts_,
+                                                                problem_.shadow);
+  ++law_evaluations_;
+  const double edge = 1e-6;
+  // Lifted orbits are differentiated by differences, which see the extension's own slope.
+  const bool inside = o.e == raw.e && o.a_m == raw.a_m && o.e >= edge && o.e <= 1.0 - edge && o.i_rad >= edge &&
+                      o.i_rad <= units::pi - edge;
+  std::vector<double> sun_longitudes;
+  for (const ChargeProfile& peak : peaks) sun_longitudes.push_back(peak.sun_longitude_rad);
+  const bool all_ok = std::all_of(peaks.begin(), peaks.end(),
+                                  [](const ChargeProfile& p) { return p.status == ProfileStatus::ok; });
+  const auto gradients =
+      inside && all_ok ? least_peak_gradients(o, problem_.env, problem_.objective.hold, sun_longitudes, problem_.shadow)
+                       : std::vector<std::optional<std::array<double, element_count>>>(peaks.size());
+  for (std::size_t j = 0; j < peaks.size(); ++j) {
+    const auto& gradient = gradients[j];
+    if (!gradient) {
+      finite_difference_jacobian(u);
+      return;
+    }
+    const double q = peaks[j].peak_C_kg;
+    cache_.values[j] = q * q;
+    for (std::size_t k = 0; k < dimension(); ++k) {
+      const ElementRange& r = problem_.range(free_[k]);
+      cache_.jacobian[j * dimension() + k] = 2.0 * q * (*gradient)[static_cast<std::size_t>(free_[k])] * (r.hi - r.lo);
     }
   }
 }
@@ -211,6 +304,7 @@ void Formulation::evaluate_at(std::span<const double> u, bool with_jacobian) con
   cache_.values.resize(candidates_.size());
   cache_.jacobian.resize(candidates_.size() * dimension());
   if (!with_jacobian) values_by_law_set(u, cache_.values);
+  else if (gradient_source() == GradientSource::envelope_theorem) envelope_jacobian(u);
   else if (gradient_source() == GradientSource::central_differences) finite_difference_jacobian(u);
   else automatic_jacobian(u);
   const auto finite = [](const std::vector<double>& xs) {

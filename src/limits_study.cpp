@@ -52,16 +52,16 @@ FractionEstimate estimate_fraction(std::size_t feasible, std::size_t samples) {
 }
 
 namespace {
-double threshold_of(const PointFeasibility& point, ObjectiveKind objective) {
+double threshold_of(const PointFeasibility& point) {
   if (point.status != PointStatus::ok) return std::numeric_limits<double>::infinity();
-  const std::optional<double> peak = objective_peak_C_kg(point, objective);
+  const std::optional<double> peak = point.objective_peak_C_kg;
   if (!peak) throw InternalError("point_feasibility reported status ok with the objective's charge undefined");
   return *peak;
 }
 }  // namespace
 
 double feasibility_threshold_C_kg(const Problem& problem, const Orbit& orbit) {
-  return threshold_of(point_feasibility(problem, orbit), problem.objective);
+  return threshold_of(point_feasibility(problem, orbit));
 }
 
 BoxSample sample_box(const Problem& problem, std::size_t count, std::uint64_t seed,
@@ -82,7 +82,7 @@ BoxSample sample_box(const Problem& problem, std::size_t count, std::uint64_t se
     }
     const PointFeasibility point = point_feasibility(problem, orbit_at(s.elements));
     s.status = point.status;
-    s.threshold_C_kg = threshold_of(point, problem.objective);
+    s.threshold_C_kg = threshold_of(point);
     if (on_orbits_done && ((n + 1) % report_every == 0 || n + 1 == count))
       on_orbits_done((n + 1) % report_every == 0 ? report_every : (n + 1) % report_every);
   }

@@ -23,6 +23,10 @@ namespace {
 // start_separation apart (max norm), so that the polished runs explore different basins.
 constexpr std::size_t sample_count = 4096;
 constexpr std::size_t start_count = 32;
+// A charge profile's window peak costs about 25 times the balance laws' (a convex solve per sun
+// longitude of a search), so its multi-start is smaller.
+constexpr std::size_t profile_sample_count = 256;
+constexpr std::size_t profile_start_count = 4;
 constexpr double start_separation = 0.125;
 
 std::vector<std::vector<double>> multistart_points(const Formulation& f, std::uint64_t seed) {
@@ -36,7 +40,8 @@ std::vector<std::vector<double>> multistart_points(const Formulation& f, std::ui
     std::vector<double> u;
     double merit;
   };
-  std::vector<Sample> samples(sample_count);
+  std::vector<Sample> samples(f.on_charge_profile() ? profile_sample_count : sample_count);
+  const std::size_t starts_wanted = f.on_charge_profile() ? profile_start_count : start_count;
   for (Sample& s : samples) {
     s.u.resize(n);
     for (std::size_t k = 0; k < n; ++k) {
@@ -55,7 +60,7 @@ std::vector<std::vector<double>> multistart_points(const Formulation& f, std::ui
       return distance >= start_separation;
     });
     if (separated) starts.push_back(s.u);
-    if (starts.size() == start_count) break;
+    if (starts.size() == starts_wanted) break;
   }
   return starts;
 }
@@ -75,6 +80,14 @@ DriverResult run_polish(const Formulation& f, std::span<const double> u, const s
   // Near a zero charge s falls to 0 and below while the peak constraints are still being met
   // (EpigraphProblem); equal values of s there would meet any ftol_rel, so only xtol_rel stops.
   settings.ftol_rel = 0.0;
+  if (f.on_charge_profile()) {
+    // A profile's peak comes from a search over the sun longitude and a convex solve, smooth only
+    // to about 1e-9 relative, and kinked where two local maxima in th trade places: xtol_rel alone
+    // would let SLSQP zig-zag to its time limit. It stops when the peak stalls, and within an
+    // evaluation budget that keeps the result independent of the machine's speed.
+    settings.ftol_rel = 1e-12;
+    settings.max_evaluations = 120;
+  }
   return run_nlopt(epigraph, x0, settings);
 }
 
@@ -120,7 +133,8 @@ class Pipeline {
       if (const auto found = record("global", global))
         best = pick(found, polish_from("polish", found->u, plan.local, seed));
     } else {
-      stage(fmt::format("sampling {} points of the box", sample_count));
+      stage(fmt::format("sampling {} points of the box",
+                        formulation_.on_charge_profile() ? profile_sample_count : sample_count));
       const auto starts = multistart_points(formulation_, seed);
       best = polish_each(starts, plan.local, seed);
       if (plan.ipopt_fallback && !(best && best->run_usable))
@@ -196,9 +210,9 @@ void project_onto_perigee_limit(std::array<double, element_count>& x, const Prob
   }
 }
 
-std::string_view objective_element(const PeakBalancingCharges& peaks, ObjectiveKind kind) {
-  if (kind == ObjectiveKind::peak_q_g) return "g";
-  if (kind == ObjectiveKind::peak_q_h) return "h";
+// The element (or set) a status of the objective's charge concerns, for its sentence.
+std::string objective_element(const PeakBalancingCharges& peaks, const Objective& objective) {
+  if (!objective.larger_single_element_charge) return objective.hold.to_string();
   return peaks.q_h.q_C_kg ? "g" : "h";
 }
 
@@ -238,7 +252,10 @@ std::vector<ConstraintReport> constraint_reports(const Problem& problem, const O
   return out;
 }
 
-Verification verify(const EvaluationRequest& request, const Charge& objective, ObjectiveKind kind) {
+// Only where the objective comes from the balance laws: a charge profile is the same computation
+// under every law set (Gauss rates of the actual force, secular SRP rates), so re-running it with
+// another would check nothing; its referees are the LP and the propagation tests.
+Verification verify(const EvaluationRequest& request, const Charge& objective, const Objective& kind) {
   EvaluationRequest referee = request;
   referee.law_set = LawSet::quadrature;
   Verification v;
@@ -280,7 +297,8 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
   out.orbit = orbit_at(x);
   for (const Element el : all_elements) out.orbit_edge_units[index(el)] = to_edge_units(el, x[index(el)]);
 
-  const std::string objective_name(to_string(problem.objective));
+  const std::string objective_name(objective_key(problem.objective));
+  const bool on_balance_laws = objective_on_balance_laws(problem.objective, problem.shadow);
   const std::string q_max_text = format_number(problem.constraints.q_max_C_kg);
   std::string head;
   if (best) {
@@ -306,7 +324,10 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
     pipeline.stage("re-checking the optimum on the exact peak");
     out.peaks = evaluate(request).peak;
     ++final_evaluations;
-    out.objective_value = objective_charge(out.peaks, problem.objective);
+    out.objective_value = on_balance_laws ? objective_charge(out.peaks, problem.objective)
+                                          : objective_peak(problem.objective, problem.law_set, problem.shadow,
+                                                           out.orbit, problem.env, problem.window)
+                                                .charge;
   }
   out.constraints = constraint_reports(problem, out.orbit, x, out.objective_value);
   // The box centre stands in for an orbit when no run returned one: evaluated, never a result.
@@ -332,9 +353,15 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
                       : fmt::format("{}; least reachable {} = {} C/kg exceeds q_max = {} C/kg: the technology "
                                     "limit q_max blocks",
                                     head, objective_name, format_number(q), q_max_text);
-    pipeline.stage("verifying with the quadrature law set");
-    out.verification = verify(request, out.objective_value, problem.objective);
-    ++final_evaluations;
+    if (!on_balance_laws) {
+      out.verification.skipped =
+          "a charge profile is computed alike under every law set; its referees are the LP cross-check and "
+          "Cartesian propagation (tests)";
+    } else {
+      pipeline.stage("verifying with the quadrature law set");
+      out.verification = verify(request, out.objective_value, problem.objective);
+      ++final_evaluations;
+    }
   }
   out.runs = pipeline.runs();
   out.evaluations = f.law_evaluations() + final_evaluations;

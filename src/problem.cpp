@@ -20,32 +20,6 @@
 
 namespace qbal {
 
-std::string_view to_string(ObjectiveKind kind) {
-  switch (kind) {
-    case ObjectiveKind::peak_q: return "peak_q";
-    case ObjectiveKind::peak_q_h: return "peak_q_h";
-    case ObjectiveKind::peak_q_g: return "peak_q_g";
-  }
-  throw InternalError("unknown ObjectiveKind value");
-}
-
-const Charge& objective_charge(const PeakBalancingCharges& peaks, ObjectiveKind kind) {
-  switch (kind) {
-    case ObjectiveKind::peak_q: return peaks.q;
-    case ObjectiveKind::peak_q_h: return peaks.q_h;
-    case ObjectiveKind::peak_q_g: return peaks.q_g;
-  }
-  throw InternalError("unknown ObjectiveKind value");
-}
-
-ObjectiveKind parse_objective(std::string_view text, std::string_view field) {
-  for (const auto kind : {ObjectiveKind::peak_q, ObjectiveKind::peak_q_h, ObjectiveKind::peak_q_g})
-    if (text == to_string(kind)) return kind;
-  throw InputError(std::string(field), std::string(text),
-                   "\"peak_q\" (the larger of peak |q_h| and peak |q_g|), \"peak_q_h\" (hold the node) or "
-                   "\"peak_q_g\" (hold the perigee)");
-}
-
 namespace {
 constexpr std::string_view ipopt_name = "ipopt";
 constexpr std::string_view default_polish = "LD_SLSQP";
@@ -100,6 +74,7 @@ void validate_perigee_altitude_min(double altitude_min_m) {
 
 void validate(const Problem& problem) {
   validate(problem.env);
+  validate(problem.objective, problem.law_set, problem.shadow);
   validate(problem.window);
   for (const Element element : all_elements)
     validate_element(element, problem.range(element).lo, problem.range(element).hi);
@@ -355,7 +330,7 @@ constexpr std::string_view sun_longitude_key = problem_keys::sun_longitude;
 using ValidatedEntries = std::map<std::string, Entry, std::less<>>;
 
 void read_environment(const Table& parent, Problem& problem, ValidatedEntries& entries) {
-  std::vector<std::string_view> known{sun_longitude_key};
+  std::vector<std::string_view> known{sun_longitude_key, problem_keys::shadow};
   for (const auto& spec : environment_keys) known.push_back(spec.key);
   const Table table = *parent.table("environment", known, true);
   const Document& doc = table.document();
@@ -368,6 +343,10 @@ void read_environment(const Table& parent, Problem& problem, ValidatedEntries& e
     const Interval deg = read_number_or_range(doc, *entry, "a finite sun longitude (deg)");
     problem.window = {units::deg_to_rad(deg.lo), units::deg_to_rad(deg.hi)};
     entries.emplace(problem_keys::sun_longitude, *entry);
+  }
+  if (const auto entry = table.find(problem_keys::shadow)) {
+    problem.shadow = read_choice(doc, *entry, [](std::string_view text) { return parse_shadow_model(text, "shadow"); });
+    entries.emplace(problem_keys::shadow, *entry);
   }
 }
 
@@ -384,11 +363,61 @@ void read_orbit(const Table& parent, Problem& problem, ValidatedEntries& entries
   }
 }
 
-void read_objective(const Table& parent, Problem& problem) {
-  constexpr std::array<std::string_view, 1> known{"minimize"};
-  const Table table = *parent.table("objective", known, true);
-  const auto parse = [](std::string_view text) { return parse_objective(text, "objective.minimize"); };
-  problem.objective = read_choice(table.document(), table.require("minimize", allowed_names(parse)), parse);
+// [objective] is optional: without it the switched history holding h and g is minimized.
+void read_objective(const Table& parent, Problem& problem, ValidatedEntries& entries) {
+  constexpr std::array<std::string_view, 3> known{"minimize", problem_keys::hold, problem_keys::charge};
+  const auto table = parent.table("objective", known, false);
+  if (!table) return;
+  const Document& doc = table->document();
+  const auto minimize = table->find("minimize");
+  if (minimize) {
+    const auto parse = [](std::string_view text) {
+      if (text == "least_peak") return false;
+      if (text == larger_single_element_charge_key) return true;
+      const std::string renamed = text == "peak_q"     ? fmt::format("\"{}\", its new name: no single charge holds h and g "
+                                                                     "at once (the default, \"least_peak\" with hold = "
+                                                                     "[\"h\", \"g\"], is the history that does)",
+                                                                     larger_single_element_charge_key)
+                                  : text == "peak_q_h" ? std::string("hold = [\"h\"] with charge = \"constant\", its new form")
+                                  : text == "peak_q_g" ? std::string("hold = [\"g\"] with charge = \"constant\", its new form")
+                                                       : fmt::format("\"least_peak\" (the default: the least peak of the "
+                                                                     "charge that holds `hold`) or \"{}\" (the larger of "
+                                                                     "the constant q_h and q_g, for comparison only)",
+                                                                     larger_single_element_charge_key);
+      throw InputError("objective.minimize", std::string(text), renamed);
+    };
+    problem.objective.larger_single_element_charge = read_choice(doc, *minimize, parse);
+  }
+  const auto hold = table->find(problem_keys::hold);
+  const auto charge = table->find(problem_keys::charge);
+  if (problem.objective.larger_single_element_charge && (hold || charge))
+    doc.reject(hold ? *hold : *charge,
+               fmt::format("no hold or charge with minimize = \"{}\", which compares the two constant charges",
+                           larger_single_element_charge_key));
+  if (hold) {
+    const std::string allowed = "a non-empty array of distinct element symbols, e.g. [\"h\", \"g\"] (a, e, i, h, g)";
+    const auto* array = hold->node->as_array();
+    if (array == nullptr || array->empty()) doc.reject(*hold, allowed);
+    std::string symbols;
+    for (const auto& item : *array) {
+      const auto* symbol = item.as_string();
+      if (symbol == nullptr) doc.reject(*hold, allowed);
+      symbols += (symbols.empty() ? "" : ",") + symbol->get();
+    }
+    try {
+      problem.objective.hold = parse_held_set(symbols, "objective.hold");
+    } catch (const InputError&) {
+      doc.reject(*hold, allowed);
+    }
+    entries.emplace(problem_keys::hold, *hold);
+  }
+  if (charge) {
+    const auto parse = [](std::string_view text) { return parse_charge_family(text, "objective.charge"); };
+    problem.objective.charge = read_choice(doc, *charge, parse);
+    entries.emplace(problem_keys::charge, *charge);
+    // A set refused for this family is best shown where the family was chosen, if hold was not written.
+    entries.emplace(problem_keys::hold, *charge);
+  }
 }
 
 void read_constraints(const Table& parent, Problem& problem, ValidatedEntries& entries) {
@@ -443,17 +472,19 @@ Problem parse_problem(std::string_view toml_text, std::string source) {
 
   Problem problem;
   problem.source = source;
+  ValidatedEntries entries;
   problem.name = read_text(doc, top.require("name", "a non-empty string naming the problem"),
                            "a non-empty string naming the problem");
-  if (const auto entry = top.find("model"))
+  if (const auto entry = top.find("model")) {
     problem.law_set = read_choice(doc, *entry, [](std::string_view text) { return parse_law_set(text, "model"); });
+    entries.emplace(problem_keys::model, *entry);
+  }
   if (const auto entry = top.find("dipole"))
     problem.env.dipole =
         read_choice(doc, *entry, [](std::string_view text) { return parse_dipole_polarity(text, "dipole"); });
-  ValidatedEntries entries;
   read_environment(top, problem, entries);
   read_orbit(top, problem, entries);
-  read_objective(top, problem);
+  read_objective(top, problem, entries);
   read_constraints(top, problem, entries);
   read_solver(top, problem);
   try {

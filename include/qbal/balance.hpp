@@ -17,11 +17,12 @@ enum class ChargeStatus {
   circular_orbit,    // e = 0: the argument of perigee is undefined and q_g is unbounded (~1/e)
   equatorial_orbit,  // i = 0 or 180 deg: the node is undefined and SRP's h and g rates are unbounded (~1/sin i)
   no_authority,      // the Lorentz rate per unit q vanishes: no charge can balance this element
+  dependent_rates,   // a held set's rates per unit charge are linearly dependent here (charge_profile.hpp)
 };
 
-// A short token for machines ("ok", "circular_orbit", "equatorial_orbit", "no_authority").
+// A short token for machines ("ok", "circular_orbit", "equatorial_orbit", "no_authority", "dependent_rates").
 std::string_view to_string(ChargeStatus status);
-// A sentence for people, naming the element concerned ("h" or "g").
+// A sentence for people, naming the element (or held set) concerned ("h", "g", "h,g").
 std::string describe(ChargeStatus status, std::string_view element);
 
 // A charge in C/kg, or the reason it cannot be defined. Never NaN.

@@ -38,7 +38,7 @@ enum class CaseColumn {
   model,              // secular | paper | quadrature
   dipole,             // earth | paper
   // Optimize mode only:
-  objective,                // peak_q | peak_q_h | peak_q_g
+  objective,                // an objective key (objective.hpp): switched:h,g | constant:h | ...
   perigee_altitude_min_km,
   pipeline,                 // as Problem::solver.pipeline
   seed,
@@ -84,7 +84,7 @@ struct CaseValues {
 
 // Defaults of the optimize-mode columns (problem.hpp's defaults).
 struct OptimizeDefaults {
-  ObjectiveKind objective = ObjectiveKind::peak_q;
+  Objective objective;
   double perigee_altitude_min_km = 0.0;
   PipelinePlan pipeline = parse_pipeline("auto");
   std::uint64_t seed = 1;

@@ -14,6 +14,7 @@
 // SI inside: m, s, rad, C/kg. Switch anomalies are radians here; outputs show degrees.
 #include <array>
 #include <optional>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -116,6 +117,11 @@ ChargeProfile solve_charge_profile(const Orbit& orbit, const Environment& env, c
 ChargeProfile peak_charge_profile(const Orbit& orbit, const Environment& env, const HeldSet& held, ChargeFamily family,
                                   const SunWindow& window, ShadowModel shadow = ShadowModel::none);
 
+// peak_charge_profile over each of several windows of one orbit, sharing the orbit's rate tables
+// (the optimizer's candidates: the parts of one window).
+std::vector<ChargeProfile> peak_charge_profiles(const Orbit& orbit, const Environment& env, const HeldSet& held,
+                                                ChargeFamily family, std::span<const SunWindow> windows,
+                                                ShadowModel shadow = ShadowModel::none);
 // dt*/dx of the switched least peak at one sun longitude, for x = a, e, i, h, g in that order
 // (C/kg per m, per unit of e, per rad), by the envelope theorem at the dual optimum u*:
 //   dt*/dx = (u* . db/dx - t* <sign(u* . Gamma) u* . dGamma/dx>) / <|u* . Gamma|>,
@@ -125,5 +131,9 @@ ChargeProfile peak_charge_profile(const Orbit& orbit, const Environment& env, co
 std::optional<std::array<double, element_count>> least_peak_gradient(const Orbit& orbit, const Environment& env,
                                                                      const HeldSet& held, double sun_longitude_rad,
                                                                      ShadowModel shadow = ShadowModel::none);
+// The same at several sun longitudes of one orbit, sharing its perturbed rate tables.
+std::vector<std::optional<std::array<double, element_count>>> least_peak_gradients(
+    const Orbit& orbit, const Environment& env, const HeldSet& held, std::span<const double> sun_longitudes_rad,
+    ShadowModel shadow = ShadowModel::none);
 
 }  // namespace qbal

@@ -20,9 +20,10 @@ enum class PointStatus {
   circular_orbit,    // e = 0: the objective's q_g is unbounded
   equatorial_orbit,  // i = 0 or 180 deg: the node, and with it the objective's charge, is undefined
   no_authority,      // the Lorentz rate per unit charge of the objective's element vanishes
+  dependent_rates,   // the held elements' rates per unit charge are linearly dependent here
   perigee_too_low,   // a (1 - e) - earth radius is below the problem's minimum perigee altitude
 };
-// "ok", "circular_orbit", "equatorial_orbit", "no_authority", "perigee_too_low".
+// "ok", "circular_orbit", "equatorial_orbit", "no_authority", "dependent_rates", "perigee_too_low".
 std::string_view to_string(PointStatus status);
 
 struct PointFeasibility {
@@ -31,6 +32,9 @@ struct PointFeasibility {
   std::optional<double> peak_q_h_C_kg;
   std::optional<double> peak_q_g_C_kg;
   std::optional<double> peak_q_C_kg;
+  // The objective's peak (problem.objective, objective.hpp): one of the three above, or the
+  // peak of a charge profile; empty where undefined.
+  std::optional<double> objective_peak_C_kg;
   PointStatus status = PointStatus::ok;
   // status ok and the objective's peak charge (problem.objective) <= q_max.
   bool feasible = false;
@@ -39,9 +43,6 @@ struct PointFeasibility {
   // it is not. What region boundaries are root-found on.
   double margin = 0.0;
 };
-
-// The objective's peak charge (problem.objective picks q, q_h or q_g), empty where undefined.
-std::optional<double> objective_peak_C_kg(const PointFeasibility& point, ObjectiveKind objective);
 
 // Evaluates one orbit under the problem's law set, environment, sun window and limits. Does not
 // throw for orbits of the box that are singular or below the surface: those get a status.

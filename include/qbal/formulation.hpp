@@ -60,23 +60,36 @@
 
 namespace qbal {
 
-enum class BalancedElement { node, perigee };  // the charge q_h, resp. q_g
+enum class BalancedElement {
+  node,      // the constant charge q_h
+  perigee,   // the constant charge q_g
+  held_set,  // the objective's charge profile (objective.hpp): its peak over the window
+};
 
 enum class WindowPoint {
   amplitude,  // the window is 180 deg or longer: the peak is the amplitude
   window_lo,  // the value at the window's first longitude
   window_hi,  // the value at its last longitude
   crest,      // the amplitude, fading outside the window (see above)
+  window_peak,  // a charge profile's peak over the window (charge_profile.hpp)
 };
 
 struct PeakCandidate {
   BalancedElement element = BalancedElement::perigee;
   WindowPoint where = WindowPoint::amplitude;
+  std::size_t part = 0;  // held_set: which of profile_window_parts
 };
 // e.g. "q_g amplitude", "q_h at window lo".
 std::string describe(const PeakCandidate& candidate);
 // The candidates whose max is the objective's exact peak (see above).
-std::vector<PeakCandidate> peak_candidates(ObjectiveKind objective, const SunWindow& window);
+// An objective outside the balance laws (objective_on_balance_laws) is a charge profile's peak
+// over the window: a max over th of t*(th), minimized where several local maxima in th tie, a kink
+// no single smooth candidate can express. Its candidates are the peaks over equal parts of the
+// window (of one half-turn without a shadow, where t* has period pi), each smooth where its
+// maximum is unique; the epigraph then handles the ties, as it does for q_h against q_g.
+inline constexpr std::size_t profile_window_part_count = 4;
+std::vector<SunWindow> profile_window_parts(const SunWindow& window, ShadowModel shadow);
+std::vector<PeakCandidate> peak_candidates(const Objective& objective, ShadowModel shadow, const SunWindow& window);
 
 inline constexpr double charge_floor_C_kg = 1e-12;
 inline constexpr double eccentricity_floor = 1e-9;
@@ -85,8 +98,14 @@ inline constexpr double inclination_floor_rad = 1e-9;
 // charge per unit of margin: a perigee 1 km too low costs as much as a charge 15% larger.
 inline constexpr double perigee_penalty_weight = 1e3;
 inline constexpr double finite_difference_step = 1e-5;
+// The squared charge of a charge profile where it has no value (a status: no authority, dependent
+// rates): (1e6 C/kg)^2, which no solver chooses unless the box leaves nothing else.
+inline constexpr double unholdable_squared_charge_C2_kg2 = 1e12;
 
-enum class GradientSource { automatic_differentiation, central_differences };
+// A switched profile's peak is differentiated by the envelope theorem at its dual optimum and at
+// the sun longitude of the peak (least_peak_gradient; Danskin's theorem for the max over the
+// window); a constant profile's by central differences.
+enum class GradientSource { automatic_differentiation, central_differences, envelope_theorem };
 std::string_view to_string(GradientSource source);
 
 class Formulation {
@@ -98,6 +117,8 @@ class Formulation {
   std::size_t dimension() const { return free_.size(); }  // the free elements
   const std::vector<PeakCandidate>& candidates() const { return candidates_; }
   GradientSource gradient_source() const;
+  // Whether the objective is a charge profile's window peak (one candidate), not the balance laws'.
+  bool on_charge_profile() const { return candidates_.front().element == BalancedElement::held_set; }
 
   // All five elements (SI) at a point u of the unit box; u is clamped into [0, 1] first (interior
   // point solvers may step outside the box by their bound relaxation).
@@ -132,10 +153,12 @@ class Formulation {
   void values_by_law_set(std::span<const double> u, std::span<double> values) const;
   void automatic_jacobian(std::span<const double> u) const;
   void finite_difference_jacobian(std::span<const double> u) const;
+  void envelope_jacobian(std::span<const double> u) const;
 
   Problem problem_;
   std::vector<Element> free_;
   std::vector<PeakCandidate> candidates_;
+  std::vector<SunWindow> profile_parts_;  // of the window, for a charge profile (candidate part j)
   double perigee_radius_min_m_ = 0.0;
   QuadratureOptions quadrature_;
   mutable Cache cache_;

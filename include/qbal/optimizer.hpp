@@ -6,7 +6,8 @@
 //  - "auto": a seeded Sobol sample of the box (a random shift of the sequence) ranked by the exact
 //    peak with the perigee penalty (Formulation::merit), the best well-separated starts polished by
 //    LD_SLSQP on the epigraph form (formulation.hpp); Ipopt from the same starts if no SLSQP run is
-//    usable.
+//    usable. 4096 samples and 32 starts on the balance laws; 256 and 4 on a charge profile, whose
+//    every evaluation is a convex solve per sun longitude.
 //  - "ipopt": the same multi-start, polished by Ipopt.
 //  - an NLopt local algorithm (LD_SLSQP, LD_MMA, LN_COBYLA, ...): the same multi-start with it.
 //  - an NLopt global algorithm (GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, GN_MLSL_LDS, GN_AGS, ...): the
@@ -94,6 +95,7 @@ struct Verification {
   std::optional<double> objective_C_kg;       // the objective re-evaluated with law_set
   std::optional<double> difference_C_kg;      // that - Summary::objective: meaningful where the optimum is near 0
   std::optional<double> relative_difference;  // |that - Summary::objective| / Summary::objective (objective > 0)
+  std::string skipped;  // why none ran (a charge profile is the same under every law set); empty when one did
 };
 
 struct Summary {
@@ -106,7 +108,7 @@ struct Summary {
 
   Orbit orbit;                                          // SI
   std::array<double, element_count> orbit_edge_units{}; // a_km, e, i_deg, h_deg, g_deg
-  ObjectiveKind objective = ObjectiveKind::peak_q;
+  Objective objective;
   Charge objective_value;          // C/kg, or why it is undefined
   PeakBalancingCharges peaks;      // exact peaks of q_h, q_g and q over the window (qbal::evaluate)
   std::vector<ConstraintReport> constraints;

@@ -14,8 +14,10 @@
 #include "qbal/environment.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/law_set.hpp"
+#include "qbal/objective.hpp"
 #include "qbal/orbit.hpp"
 #include "qbal/peak.hpp"
+#include "qbal/shadow.hpp"
 
 namespace qbal {
 
@@ -28,6 +30,10 @@ inline constexpr std::string_view sun_longitude = "sun_longitude_deg";
 inline constexpr std::string_view q_max = "q_max_C_kg";
 inline constexpr std::string_view perigee_altitude_min = "perigee_altitude_min_km";
 inline constexpr std::string_view pipeline = "pipeline";
+inline constexpr std::string_view model = "model";    // the law set
+inline constexpr std::string_view shadow = "shadow";  // [environment]
+inline constexpr std::string_view hold = "hold";      // [objective]
+inline constexpr std::string_view charge = "charge";  // [objective]
 }  // namespace problem_keys
 // What validate() allows of the constraints, for the fronts' messages about a value that is not a number.
 inline constexpr std::string_view q_max_allowed = "a finite charge > 0 (C/kg)";
@@ -39,16 +45,6 @@ struct ElementRange {
   double hi = 0.0;
   bool fixed() const { return lo == hi; }
 };
-
-enum class ObjectiveKind {
-  peak_q,    // max of peak |q_h| and peak |q_g| over the sun window
-  peak_q_h,  // peak |q_h| alone: hold the node
-  peak_q_g,  // peak |q_g| alone: hold the perigee
-};
-std::string_view to_string(ObjectiveKind kind);
-ObjectiveKind parse_objective(std::string_view text, std::string_view field);
-// The peak the objective minimizes, from the peaks of an evaluation.
-const Charge& objective_charge(const PeakBalancingCharges& peaks, ObjectiveKind kind);
 
 struct ProblemConstraints {
   double q_max_C_kg = 0.03;              // the technology limit on the objective's peak charge
@@ -79,9 +75,10 @@ struct Problem {
   std::string source;  // the file it came from, or "<string>"
   LawSet law_set = LawSet::secular;
   Environment env;     // includes the dipole polarity and R_c
+  ShadowModel shadow = ShadowModel::none;
   SunWindow window = SunWindow::full_year();
   std::array<ElementRange, element_count> orbit;  // indexed by Element
-  ObjectiveKind objective = ObjectiveKind::peak_q;
+  Objective objective;  // default: the switched history holding h and g
   ProblemConstraints constraints;
   SolverSettings solver;
 
@@ -111,7 +108,8 @@ void validate_q_max(double q_max_C_kg);
 void validate_perigee_altitude_min(double altitude_min_m);
 
 // The one check of a Problem, however it was built (problem file, cases file, code), in the
-// spirit of Ceres' Solver::Options::IsValid: the environment, the sun window, every element
+// spirit of Ceres' Solver::Options::IsValid: the environment, the objective with the law set and
+// shadow (validate(Objective)), the sun window, every element
 // range inside its domain (validate_element), q_max, the perigee limit (finite, >= 0, and met by
 // some orbit of the box). (The pipeline is checked by parse_pipeline, once.) Throws InputError whose field is an element key or a
 // problem_keys entry, so that each front can point at where the user wrote it. optimize, the

@@ -188,9 +188,13 @@ const std::array<Field, 20> fields{{
     {"h_deg", "longitude of the ascending node (deg): a number or a pair (lo, hi); required", false,
      set_element<Element::h>},
     {"g_deg", "argument of perigee (deg): a number or a pair (lo, hi); required", false, set_element<Element::g>},
-    {"minimize", "objective: 'peak_q' (default; the larger of peak |q_h| and |q_g|), 'peak_q_h' or 'peak_q_g'", false,
+    {"minimize",
+     "objective: 'switched:h,g' (default; the least-peak switched history holding h and g), 'switched:SET', "
+     "'constant:X' (one constant charge holding X) or 'larger_single_element_charge' (the larger of the constant "
+     "q_h and q_g, for comparison)",
+     false,
      [](Problem& p, py::handle v) {
-       p.objective = parse_objective(as_text(v, "minimize", "'peak_q', 'peak_q_h' or 'peak_q_g'"), "minimize");
+       p.objective = parse_objective(as_text(v, "minimize", objective_keys_allowed()), "minimize");
      }},
     {"perigee_altitude_min_km", "least perigee altitude a (1 - e) - R_E (km); default 0", false,
      [](Problem& p, py::handle v) {
@@ -543,7 +547,7 @@ py::dict summary_dict(const Summary& s) {
   out["feasible"] = s.feasible;
   out["message"] = s.message;
   out["orbit"] = edge_unit_elements({s.orbit.a_m, s.orbit.e, s.orbit.i_rad, s.orbit.h_rad, s.orbit.g_rad});
-  out["objective"] = std::string(to_string(s.objective));
+  out["objective"] = std::string(objective_key(s.objective));
   out["objective_C_kg"] = optional_value(s.objective_value.q_C_kg);
   out["objective_status"] = std::string(to_string(s.objective_value.status));
   out["peak_q_C_kg"] = optional_value(s.peaks.q.q_C_kg);
@@ -745,10 +749,12 @@ PYBIND11_MODULE(_core, m) {
   });
 
   m.attr("charge_status_names") = enum_names(std::array{ChargeStatus::ok, ChargeStatus::circular_orbit,
-                                                        ChargeStatus::equatorial_orbit, ChargeStatus::no_authority});
+                                                        ChargeStatus::equatorial_orbit, ChargeStatus::no_authority,
+                                                        ChargeStatus::dependent_rates});
   m.attr("point_status_names") =
       enum_names(std::array{PointStatus::ok, PointStatus::circular_orbit, PointStatus::equatorial_orbit,
-                            PointStatus::no_authority, PointStatus::perigee_too_low});
+                            PointStatus::no_authority, PointStatus::dependent_rates,
+                            PointStatus::perigee_too_low});
   m.attr("technology_limit_C_kg") = technology_limit_C_kg;
   py::list table;
   for (const auto& f : fields) table.append(py::make_tuple(f.name, f.doc, f.evaluate));
@@ -771,7 +777,7 @@ PYBIND11_MODULE(_core, m) {
                                return py::make_tuple(units::rad_to_deg(p.window.lo_rad), units::rad_to_deg(p.window.hi_rad));
                              })
       .def("range", [](const Problem& p, const std::string& key) { return edge_range(p, parse_element(key, "element")); })
-      .def_property_readonly("minimize", [](const Problem& p) { return std::string(to_string(p.objective)); })
+      .def_property_readonly("minimize", [](const Problem& p) { return std::string(objective_key(p.objective)); })
       .def_property_readonly("q_max_C_kg", [](const Problem& p) { return p.constraints.q_max_C_kg; })
       .def_property_readonly("perigee_altitude_min_km",
                              [](const Problem& p) { return units::m_to_km(p.constraints.perigee_altitude_min_m); })

@@ -45,7 +45,7 @@ struct BatchCommandOptions {
   std::size_t json_max_rows = 10000;
   std::size_t worst = 20;
   bool optimize = false;
-  std::string objective = "peak_q";
+  std::string objective = "switched:h,g";
   double perigee_min_km = 0.0;
   std::string pipeline = "auto";
   std::uint64_t seed = 1;
@@ -126,7 +126,7 @@ ordered_json optimized_json(const BatchRow& row) {
   j["srp_accel_m_s2"] = p.env.srp_accel_m_s2;
   j["sun_longitude_deg"] = {v.theta_lo_deg, v.theta_hi_deg};
   j["q_max_C_kg"] = p.constraints.q_max_C_kg;
-  j["objective"] = to_string(p.objective);
+  j["objective"] = objective_key(p.objective);
   j["perigee_altitude_min_km"] = units::m_to_km(p.constraints.perigee_altitude_min_m);
   j["pipeline"] = s.pipeline;
   j["seed"] = s.seed;
@@ -206,7 +206,7 @@ ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& optio
         {"lengths", "km"}}},
       {"summary", summary_json(s)}};
   if (cases.mode == BatchMode::optimize)
-    head["defaults"].update({{"objective", to_string(options.optimize.objective)},
+    head["defaults"].update({{"objective", objective_key(options.optimize.objective)},
                              {"perigee_altitude_min_km", options.optimize.perigee_altitude_min_km},
                              {"pipeline", options.optimize.pipeline.text},
                              {"seed", options.optimize.seed}});
@@ -400,7 +400,7 @@ std::string defaults_table(const BatchOptions& options, const CasesFile& cases) 
         "<tr><th class=\"text\">objective</th><td class=\"text\">{}</td></tr>\n"
         "<tr><th class=\"text\">perigee altitude min (km)</th><td class=\"text\">{}</td></tr>\n"
         "<tr><th class=\"text\">pipeline, seed</th><td class=\"text\">{}, {}</td></tr>\n",
-        to_string(options.optimize.objective), options.optimize.perigee_altitude_min_km,
+        objective_key(options.optimize.objective), options.optimize.perigee_altitude_min_km,
         html_escape(options.optimize.pipeline.text), options.optimize.seed);
   std::string given;
   for (const CaseColumn c : cases.layout.columns) given += fmt::format("{}<code>{}</code>", given.empty() ? "" : " ", column_key(c));
@@ -446,7 +446,7 @@ std::string worst_table(const BatchSummary& s, BatchMode mode, bool with_name) {
       orbit = o.summary.orbit_edge_units;
       model = to_string(o.problem.law_set);
       peaks = o.summary.peaks;
-      objective = fmt::format("<td class=\"text\">{}</td><td>{}</td>", to_string(o.problem.objective),
+      objective = fmt::format("<td class=\"text\">{}</td><td>{}</td>", objective_key(o.problem.objective),
                               shown(o.summary.objective_value.q_C_kg));
     }
     t += fmt::format(
@@ -621,7 +621,9 @@ void register_batch_command(CLI::App& app) {
                 "each row is a problem: a_km..g_deg may be free ranges LO:HI, and qbal finds the orbit in that box\n"
                 "needing the least peak charge (one row at a time; optional columns objective,\n"
                 "perigee_altitude_min_km, pipeline, seed)");
-  cmd->add_option("--objective", opt->objective, "with --optimize, for rows without one: peak_q (default) | peak_q_h | peak_q_g");
+  cmd->add_option("--objective", opt->objective,
+                  "with --optimize, for rows without one: switched:h,g (default) | switched:SET | constant:X |\n"
+                  "larger_single_element_charge (the larger of the constant q_h and q_g, for comparison)");
   cmd->add_option("--perigee-min-km", opt->perigee_min_km, "with --optimize: least perigee altitude (km), default 0");
   cmd->add_option("--pipeline", opt->pipeline, "with --optimize: solver pipeline (default auto; see docs/problems.md)");
   cmd->add_option("--seed", opt->seed, "with --optimize: seed of the pipeline's random start points (default 1)");

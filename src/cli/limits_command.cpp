@@ -127,7 +127,7 @@ std::string csv_preamble(const Problem& problem, std::string_view what, std::str
       "# model: {}; dipole: {}; objective: {}; {}; perigee altitude >= {} km\n"
       "# constants: {}\n",
       QBAL_VERSION, what, record_name, problem.source, problem.name, to_string(problem.law_set),
-      describe_polarity(problem.env.dipole), to_string(problem.objective), describe_window(problem.window),
+      describe_polarity(problem.env.dipole), objective_key(problem.objective), describe_window(problem.window),
       units::m_to_km(problem.constraints.perigee_altitude_min_m), constants_text(problem.env));
 }
 
@@ -138,7 +138,7 @@ nlohmann::json optimum_json(const Summary& s, const std::vector<ConstraintReport
           {"message", s.message},
           {"pipeline", s.pipeline},
           {"seed", s.seed},
-          {"objective", to_string(s.objective)},
+          {"objective", objective_key(s.objective)},
           {"least_peak_C_kg", json_or_null(s.objective_value.q_C_kg)},
           {"least_peak_status", to_string(s.objective_value.status)},
           {"peaks_at_optimum_C_kg", peaks_json(s.peaks)},
@@ -294,7 +294,7 @@ nlohmann::json render_limits_picture(StagedOutputs& outputs, const std::string& 
     data += fmt::format("{:.17g} {} {} {:.17g} {:.17g} {:.17g}\n", p.q_max_C_kg, plot_number(least), p.feasible ? 1 : 0,
                         p.fraction.fraction, p.fraction.lower, p.fraction.upper);
   data += "EOD\n";
-  const std::string objective(to_string(problem.objective));
+  const std::string objective(objective_key(problem.objective));
   const std::string title = fmt::format(
       "qbal limits: the technology limit q_max against {}\nlaw set: {}, dipole: {}; {} over {}; "
       "perigee altitude >= {:g} km\n{}",
@@ -369,7 +369,7 @@ unset multiplot
 }
 
 void print_limits(const Problem& problem, const LimitsStudy& study) {
-  const std::string objective(to_string(problem.objective));
+  const std::string objective(objective_key(problem.objective));
   fmt::print("qbal limits: {} ({})\nlaw set {}, dipole {}; {} over {}\n", problem.name, problem.source,
              to_string(problem.law_set), describe_polarity(problem.env.dipole), objective, describe_window(problem.window));
   if (const auto least = least_peak_C_kg(study.optimum)) {
@@ -476,7 +476,7 @@ std::string sweep_csv(const Problem& problem, const ElementSweep& sweep, const s
       problem,
       fmt::format("the least {} against {} over {:g}..{:g} ({} values, {} spacing), the other free elements optimized at "
                   "each value; feasible: least peak <= q_max = {} C/kg",
-                  to_string(problem.objective), key, to_edge_units(sweep.element, sweep.values.lo),
+                  objective_key(problem.objective), key, to_edge_units(sweep.element, sweep.values.lo),
                   to_edge_units(sweep.element, sweep.values.hi), sweep.values.steps, spacing_name(sweep.values.log_spacing),
                   problem.constraints.q_max_C_kg),
       record_name);
@@ -545,7 +545,7 @@ nlohmann::json render_sweep_picture(StagedOutputs& outputs, const std::string& s
   }
   data += "EOD\n";
   const double q_max = problem.constraints.q_max_C_kg;
-  const std::string objective(to_string(problem.objective));
+  const std::string objective(objective_key(problem.objective));
   const std::string title = fmt::format(
       "qbal limits: least {} against {}, the other free elements optimized at each value\n{}\nlaw set: {}, dipole: {}; "
       "{}; perigee altitude >= {:g} km",
@@ -598,7 +598,7 @@ void print_sweep(const Problem& problem, const ElementSweep& sweep) {
   const Element el = sweep.element;
   fmt::print("qbal limits: least {} against {} ({}), the other free elements optimized at each value\n"
              "law set {}, dipole {}; {}; feasible: least peak <= q_max = {} C/kg\n",
-             to_string(problem.objective), element_key(el), problem.name, to_string(problem.law_set),
+             objective_key(problem.objective), element_key(el), problem.name, to_string(problem.law_set),
              describe_polarity(problem.env.dipole), describe_window(problem.window), problem.constraints.q_max_C_kg);
   fmt::print("{:>12}  {:>14}  {:<8}  {}\n", element_key(el), "least (C/kg)", "feasible", "active constraints / why not");
   for (const ElementSweepPoint& p : sweep.points) {

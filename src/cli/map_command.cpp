@@ -132,14 +132,14 @@ std::vector<std::string> map_csv(const Problem& problem, const MapResult& result
   std::string header = fmt::format(
       "# qbal {} map: exact peak charges over the sun window, one row a cell; {} records everything\n"
       "# problem: {} ({})\n"
-      "# model: {}; dipole: {}; objective: {} <= q_max = {} C/kg; {}; "
+      "# model: {}; dipole: {}; shadow: {}; objective: {} <= q_max = {} C/kg; {}; "
       "R_c = {} m/s^2\n"
       "# held: {}\n"
       "# feasible: true when status is ok and the objective's peak is <= q_max; empty charge: undefined (see status)\n"
-      "{},{},peak_q_h_C_kg,peak_q_g_C_kg,peak_q_C_kg,feasible,status{}\n",
+      "{},{},peak_q_h_C_kg,peak_q_g_C_kg,larger_single_element_charge_C_kg,objective_peak_C_kg,feasible,status{}\n",
       QBAL_VERSION, record_name, problem.source, problem.name, to_string(problem.law_set),
-      describe_polarity(problem.env.dipole), to_string(problem.objective), problem.constraints.q_max_C_kg,
-      describe_window(problem.window), problem.env.srp_accel_m_s2, result.held, x_key, y_key, optimized_columns);
+      describe_polarity(problem.env.dipole), to_string(problem.shadow), objective_key(problem.objective),
+      problem.constraints.q_max_C_kg, describe_window(problem.window), problem.env.srp_accel_m_s2, result.held, x_key, y_key, optimized_columns);
   // Coordinates are formatted once each: "x," for every column, "y," for every row.
   std::vector<std::string> xs(map.x.count);
   for (std::size_t ix = 0; ix < map.x.count; ++ix)
@@ -158,6 +158,7 @@ std::vector<std::string> map_csv(const Problem& problem, const MapResult& result
         append_charge(buffer, c.peak_q_h_C_kg);
         append_charge(buffer, c.peak_q_g_C_kg);
         append_charge(buffer, c.peak_q_C_kg);
+        append_charge(buffer, c.objective_peak_C_kg);
         fmt::format_to(std::back_inserter(buffer), "{},{}", c.feasible ? "true" : "false", to_string(c.status));
         for (const Element el : result.optimized)
           fmt::format_to(std::back_inserter(buffer), ",{:.12g}",
@@ -182,14 +183,14 @@ struct CellCounts {
   std::optional<std::size_t> least;  // index of the cell with the least defined objective peak
 };
 
-CellCounts count_cells(const Problem& problem, const FeasibleMap& map) {
+CellCounts count_cells(const FeasibleMap& map) {
   CellCounts counts;
   std::optional<double> least;
   for (std::size_t k = 0; k < map.cells.size(); ++k) {
     const PointFeasibility& c = map.cells[k];
     counts.feasible += c.feasible;
     ++counts.by_status[std::string(to_string(c.status))];
-    const auto peak = objective_peak_C_kg(c, problem.objective);
+    const auto peak = c.objective_peak_C_kg;
     if (peak && c.status == PointStatus::ok && (!least || *peak < *least)) {
       least = *peak;
       counts.least = k;
@@ -220,12 +221,12 @@ std::array<double, element_count> cell_elements(const MapResult& result, std::si
 CellMark mark_of(const PointFeasibility& c, const Problem& problem, const std::array<double, element_count>& x) {
   const Orbit orbit = orbit_at(x);
   if (orbit.a_m * (1.0 - orbit.e) < problem.env.earth_radius_m) return CellMark::below_surface;
-  if (!objective_peak_C_kg(c, problem.objective)) return CellMark::charge_undefined;
+  if (!c.objective_peak_C_kg) return CellMark::charge_undefined;
   return c.status == PointStatus::perigee_too_low ? CellMark::below_altitude_limit : CellMark::none;
 }
 
-// "peak |q|", "peak |q_h|" or "peak |q_g|": what the picture shows.
-std::string objective_symbol(ObjectiveKind objective) { return fmt::format("peak |{}|", objective_charge_name(objective)); }
+// "peak |q_h|", "peak |q (switched h,g)|", ...: what the picture shows.
+std::string objective_symbol(const Objective& objective) { return fmt::format("peak |{}|", objective_charge_symbol(objective)); }
 
 struct MarkStyle {
   CellMark mark;
@@ -278,7 +279,7 @@ nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& ste
   for (std::size_t j = 0; j < py.size(); ++j)
     for (std::size_t i = 0; i < px.size(); ++i) {
       const PointFeasibility& c = map.at(px[i], py[j]);
-      if (const auto peak = objective_peak_C_kg(c, problem.objective)) peaks.push_back(*peak);
+      if (const auto peak = c.objective_peak_C_kg) peaks.push_back(*peak);
     }
   const auto [lo, hi] = colour_range(peaks, problem.constraints.q_max_C_kg);
   // Contour levels are log charges; gnuplot stops a contour at undefined (NaN) cells.
@@ -288,7 +289,7 @@ nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& ste
     for (std::size_t i = 0; i < px.size(); ++i) {
       const std::size_t k = j * px.size() + i;
       const PointFeasibility& c = map.at(px[i], py[j]);
-      const auto peak = objective_peak_C_kg(c, problem.objective);
+      const auto peak = c.objective_peak_C_kg;
       values[k] = peak ? static_cast<float>(std::clamp(*peak, lo, hi)) : undefined;
       levels[k] = !peak ? undefined : static_cast<float>(*peak > 0.0 ? std::log10(*peak) : log_of_zero);
       const CellMark mark = mark_of(c, problem, cell_elements(result, px[i], py[j]));
@@ -329,8 +330,8 @@ nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& ste
                           mark_styles[s].rgba[3] / 255.0, mark_styles[s].rgba[0], mark_styles[s].rgba[1],
                           mark_styles[s].rgba[2], gnuplot_quote(mark_styles[s].legend));
 
-  const std::string objective_name = problem.objective == ObjectiveKind::peak_q
-                                         ? "peak |q| = max(peak |q_h|, peak |q_g|)"
+  const std::string objective_name = problem.objective.larger_single_element_charge
+                                         ? "max(peak |q_h|, peak |q_g|), the larger single-element charge"
                                          : objective_symbol(problem.objective);
   const std::string title = fmt::format(
       "{} over the {}\nlaw set: {}, dipole: {}; {}\nheld: {}", objective_name, describe_window(problem.window),
@@ -429,7 +430,7 @@ void run_map(const MapCommandOptions& opt) {
   result.held = describe_rest(problem, map, result.optimized);
 
   const std::string stem = fmt::format("map_{}_{}", element_key(x.element), element_key(y.element));
-  const CellCounts counts = count_cells(problem, map);
+  const CellCounts counts = count_cells(map);
   nlohmann::json record = problem_record(problem);
   record["command"] = "map";
   record["x"] = axis_json(x);
@@ -450,9 +451,12 @@ void run_map(const MapCommandOptions& opt) {
       {element_key(y.element), element_label(y.element)},
       {"peak_q_h_C_kg", "max over the sun window of |q_h| (C/kg); empty where undefined"},
       {"peak_q_g_C_kg", "max over the sun window of |q_g| (C/kg); empty where undefined"},
-      {"peak_q_C_kg", "the larger of the two (C/kg); empty where either is undefined"},
+      {"larger_single_element_charge_C_kg",
+       "the larger of the two (C/kg), for comparison: no constant charge holds both; empty where either is undefined"},
+      {"objective_peak_C_kg", "the objective's peak over the sun window (C/kg); empty where undefined"},
       {"feasible", "true when status is ok and the objective's peak is <= q_max, else false"},
-      {"status", "ok | circular_orbit | equatorial_orbit | no_authority | perigee_too_low (of the objective's charge)"},
+      {"status", "ok | circular_orbit | equatorial_orbit | no_authority | dependent_rates | perigee_too_low (of the objective's "
+                 "charge)"},
       {"<element>_opt", "with --optimize-rest: the cell's minimizing value of that element (km, deg)"}};
   outputs.add(stem + ".csv", map_csv(problem, result, stem + ".json", threads));
   if (!opt.no_picture) record["picture"] = render_map_picture(outputs, stem, problem, result);
@@ -462,13 +466,13 @@ void run_map(const MapCommandOptions& opt) {
   fmt::print("qbal map: {} x {} cells of {} x {}; law set {}, dipole {}; held: {}\n", x.count, y.count,
              element_key(x.element), element_key(y.element), to_string(problem.law_set),
              describe_polarity(problem.env.dipole), result.held);
-  fmt::print("feasible cells ({} <= q_max = {} C/kg): {} of {} ({:.1f}%)\n", to_string(problem.objective),
+  fmt::print("feasible cells ({} <= q_max = {} C/kg): {} of {} ({:.1f}%)\n", objective_key(problem.objective),
              problem.constraints.q_max_C_kg, counts.feasible, map.cells.size(),
              100.0 * static_cast<double>(counts.feasible) / static_cast<double>(map.cells.size()));
   if (counts.least) {
     const std::size_t ix = *counts.least % x.count, iy = *counts.least / x.count;
-    fmt::print("least {}: {:.6e} C/kg at {} = {:.6g}, {} = {:.6g}\n", to_string(problem.objective),
-               *objective_peak_C_kg(map.cells[*counts.least], problem.objective), element_key(x.element),
+    fmt::print("least {}: {:.6e} C/kg at {} = {:.6g}, {} = {:.6g}\n", objective_key(problem.objective),
+               *map.cells[*counts.least].objective_peak_C_kg, element_key(x.element),
                to_edge_units(x.element, x.value(ix)), element_key(y.element), to_edge_units(y.element, y.value(iy)));
   }
   for (const auto& path : written) fmt::print("wrote {}\n", path.string());

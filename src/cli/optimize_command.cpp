@@ -39,7 +39,9 @@ nlohmann::json summary_json(const Problem& problem, const Summary& s) {
   out["usable"] = s.usable;
   out["feasible"] = s.feasible;
   out["message"] = s.message;
-  out["objective"] = {{"name", to_string(s.objective)},
+  out["objective"] = {{"name", objective_key(s.objective)},
+                      {"description", describe(s.objective)},
+                      {"shadow", to_string(problem.shadow)},
                       {"value_C_kg", json_or_null(s.objective_value.q_C_kg)},
                       {"charge_status", to_string(s.objective_value.status)}};
   out["orbit"] = orbit_json(s);
@@ -65,16 +67,18 @@ std::string shown(const std::optional<double>& value, std::string_view units) {
 void print_table(const Problem& problem, const Summary& s) {
   const auto& x = s.orbit_edge_units;
   fmt::print("qbal {} optimize · {} ({})\n", QBAL_VERSION, problem.name, problem.source);
-  fmt::print("law set: {} · dipole: {} · sun longitude [{}, {}] deg · R_c = {} m/s^2\n\n", to_string(problem.law_set),
-             describe_polarity(problem.env.dipole), units::rad_to_deg(problem.window.lo_rad),
+  fmt::print("law set: {} · dipole: {} · shadow: {} · sun longitude [{}, {}] deg · R_c = {} m/s^2\n\n",
+             to_string(problem.law_set), describe_polarity(problem.env.dipole), to_string(problem.shadow),
+             units::rad_to_deg(problem.window.lo_rad),
              units::rad_to_deg(problem.window.hi_rad), problem.env.srp_accel_m_s2);
   fmt::print("{} · {}\n", s.feasible ? "FEASIBLE" : "NOT FEASIBLE", s.message);
   fmt::print("status {} · usable {}\n\n", to_string(s.status), s.usable ? "yes" : "no");
   fmt::print("orbit: a = {:.10g} km, e = {:.10g}, i = {:.10g} deg, h = {:.10g} deg, g = {:.10g} deg\n", x[0], x[1], x[2],
              x[3], x[4]);
-  fmt::print("objective: minimize {} (peak |{}| over the window) = {}\n", to_string(s.objective),
-             objective_charge_name(s.objective), format_charge(s.objective_value) + (s.objective_value.q_C_kg ? " C/kg" : ""));
-  fmt::print("peaks at the optimum: q_h {} · q_g {} · q {} (C/kg)\n\n", format_charge(s.peaks.q_h),
+  fmt::print("objective: minimize {} ({} over the window) = {}\n", objective_key(s.objective), describe(s.objective),
+             format_charge(s.objective_value) + (s.objective_value.q_C_kg ? " C/kg" : ""));
+  fmt::print("constant single-element charges at the optimum, peaks: q_h {} · q_g {} · larger {} (C/kg)\n\n",
+             format_charge(s.peaks.q_h),
              format_charge(s.peaks.q_g), format_charge(s.peaks.q));
   fmt::print("{:<24}{:>22}{:>22}{:>10}{:>12}\n", "constraint", "value", "limit", "active", "satisfied");
   for (const ConstraintReport& c : s.constraints)
@@ -83,6 +87,10 @@ void print_table(const Problem& problem, const Summary& s) {
   fmt::print("(active: within {} of the limit, relative to its scale, or beyond it)\n\n", active_tolerance);
   fmt::print("solver: pipeline {} · seed {} · {} runs · {} law evaluations · gradients by {} · {:.3f} s\n",
              s.pipeline, s.seed, s.runs.size(), s.evaluations, to_string(s.gradients), s.wall_time_s);
+  if (!s.verification.skipped.empty()) {
+    fmt::print("verification: not run: {}\n", s.verification.skipped);
+    return;
+  }
   fmt::print("verification: {} law set gives {} · difference {} · relative difference {}\n",
              to_string(s.verification.law_set), shown(s.verification.objective_C_kg, "C/kg"),
              shown(s.verification.difference_C_kg, "C/kg"),

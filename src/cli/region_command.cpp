@@ -36,7 +36,7 @@ std::string describe_boundary(const RegionBoundary& b) {
 std::optional<double> peak_at(const Problem& problem, const FeasibleRegion& region, double value) {
   auto x = region.reference;
   x[static_cast<std::size_t>(region.element)] = value;
-  return objective_peak_C_kg(point_feasibility(problem, orbit_at(x)), problem.objective);
+  return point_feasibility(problem, orbit_at(x)).objective_peak_C_kg;
 }
 
 nlohmann::json boundary_json(const Problem& problem, const FeasibleRegion& region, const RegionBoundary& b) {
@@ -67,7 +67,7 @@ void print_text(const Problem& problem, const FeasibleRegion& region, const Regi
   const auto shown = [&](double si) { return fmt::format("{:.12g}", to_edge_units(el, si)); };
   fmt::print("qbal {} region of {} | problem: {} ({})\n", QBAL_VERSION, element_key(el), problem.name, problem.source);
   fmt::print("law set: {} | dipole: {} | objective: {} <= q_max = {} C/kg | {}\n", to_string(problem.law_set),
-             describe_polarity(problem.env.dipole), to_string(problem.objective), problem.constraints.q_max_C_kg,
+             describe_polarity(problem.env.dipole), objective_key(problem.objective), problem.constraints.q_max_C_kg,
              describe_window(problem.window));
   fmt::print("held: {}\n", describe_held_elements(problem, region.reference, {el}));
   fmt::print("scanned {} over [{}, {}] with {} points; boundaries root-found to {} relative\n\n", element_label(el),

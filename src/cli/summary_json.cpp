@@ -29,7 +29,8 @@ nlohmann::json verification_json(const Verification& v) {
   return {{"model", to_string(v.law_set)},
           {"objective_C_kg", json_or_null(v.objective_C_kg)},
           {"difference_C_kg", json_or_null(v.difference_C_kg)},
-          {"relative_difference", json_or_null(v.relative_difference)}};
+          {"relative_difference", json_or_null(v.relative_difference)},
+          {"skipped", v.skipped.empty() ? nlohmann::json(nullptr) : nlohmann::json(v.skipped)}};
 }
 
 }  // namespace qbal::cli

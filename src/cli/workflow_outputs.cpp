@@ -56,7 +56,9 @@ nlohmann::json problem_record(const Problem& problem) {
           {"dipole_moment", problem.env.dipole == DipolePolarity::paper ? "+z" : "-z"},
           {"environment", environment_json(problem.env)},
           {"sun_longitude_deg", {units::rad_to_deg(problem.window.lo_rad), units::rad_to_deg(problem.window.hi_rad)}},
-          {"objective", to_string(problem.objective)},
+          {"objective", objective_key(problem.objective)},
+          {"objective_description", describe(problem.objective)},
+          {"shadow", to_string(problem.shadow)},
           {"q_max_C_kg", problem.constraints.q_max_C_kg},
           {"perigee_altitude_min_km", units::m_to_km(problem.constraints.perigee_altitude_min_m)}};
 }
@@ -83,15 +85,6 @@ std::string describe_held_elements(const Problem& problem, const std::array<doub
                         problem.range(element).fixed() ? "" : " (midpoint)");
   }
   return text;
-}
-
-std::string objective_charge_name(ObjectiveKind kind) {
-  switch (kind) {
-    case ObjectiveKind::peak_q: return "q";
-    case ObjectiveKind::peak_q_h: return "q_h";
-    case ObjectiveKind::peak_q_g: return "q_g";
-  }
-  throw InternalError("unknown ObjectiveKind value");
 }
 
 ElementRange parse_edge_range(std::string_view text, Element element, std::string_view field) {

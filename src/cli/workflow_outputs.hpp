@@ -41,9 +41,6 @@ std::string describe_held_elements(const Problem& problem, const std::array<doub
 
 // Parses "LO:HI" in the element's edge units (km, deg or none) into an SI range. Throws InputError
 // naming `field`.
-// "q", "q_h" or "q_g": the charge an objective minimizes the peak of.
-std::string objective_charge_name(ObjectiveKind kind);
-
 ElementRange parse_edge_range(std::string_view text, Element element, std::string_view field);
 
 // The range an element is varied over: `range_text` (LO:HI in edge units, flag `range_flag`) when

@@ -310,7 +310,9 @@ TEST_F(BatchCli, OptimizeSolvesEachRowsBoxAndReportsTheOptimum) {
              "gso,42160,0.01:0.5,45,0:360,0:360,0:360,300\n"
              "reversed,7100,0.3:0.1,45,0,0,0,0\n");
   const fs::path out = dir_ / "out";
-  const CliRun r = qbal({"batch", (dir_ / "boxes.csv").string(), "--optimize", "--srp-accel", "9.2e-5", "--out", out.string()});
+  // The balance laws' objective keeps the rows fast; the switched default has its own tests.
+  const CliRun r = qbal({"batch", (dir_ / "boxes.csv").string(), "--optimize", "--objective",
+                         "larger_single_element_charge", "--srp-accel", "9.2e-5", "--out", out.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("3 rows: 2 good, 1 bad"), std::string::npos) << r.out;
   const auto rows = read_results(out / "results.csv");
@@ -323,7 +325,7 @@ TEST_F(BatchCli, OptimizeSolvesEachRowsBoxAndReportsTheOptimum) {
   EXPECT_GE(a * (1 - e) - 6378.137, 300.0 - 1e-6);
   EXPECT_EQ(rows[0].at("feasible"), "true");
   EXPECT_EQ(rows[0].at("usable"), "true");
-  EXPECT_EQ(number(rows[0].at("objective_C_kg")), number(rows[0].at("peak_q_C_kg")));  // objective peak_q
+  EXPECT_EQ(number(rows[0].at("objective_C_kg")), number(rows[0].at("peak_q_C_kg")));  // the larger of q_h, q_g
   EXPECT_EQ(rows[2].at("error"), "e = 0.3:0.1 is not allowed: a range [lo, hi] with lo <= hi");
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "results.json"));
   EXPECT_EQ(j["mode"], "optimize");

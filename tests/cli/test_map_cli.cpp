@@ -32,7 +32,7 @@ h_deg = [0, 360]
 g_deg = [0, 360]
 
 [objective]
-minimize = "peak_q"
+minimize = "larger_single_element_charge"
 
 [constraints]
 q_max_C_kg = 0.005
@@ -60,13 +60,15 @@ TEST_F(MapCli, CellsAgreeWithEvalAtSampledPoints) {
                            (dir_ / "out").string(), "--no-picture"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const Csv csv = read_csv(dir_ / "out" / "map_e_g_deg.csv");
-  ASSERT_EQ(csv.columns, (std::vector<std::string>{"e", "g_deg", "peak_q_h_C_kg", "peak_q_g_C_kg", "peak_q_C_kg",
+  ASSERT_EQ(csv.columns, (std::vector<std::string>{"e", "g_deg", "peak_q_h_C_kg", "peak_q_g_C_kg",
+                                                   "larger_single_element_charge_C_kg", "objective_peak_C_kg",
                                                    "feasible", "status"}));
   ASSERT_EQ(csv.rows.size(), 21u * 13u);
   std::size_t feasible = 0;
   for (const auto& row : csv.rows) {
-    EXPECT_TRUE(row[5] == "true" || row[5] == "false") << row[5];  // spelt as batch and limits spell it
-    feasible += row[5] == "true";
+    EXPECT_TRUE(row[6] == "true" || row[6] == "false") << row[6];  // spelt as batch and limits spell it
+    EXPECT_EQ(row[5], row[4]);  // the problem minimizes the larger single-element charge
+    feasible += row[6] == "true";
   }
   EXPECT_GT(feasible, 0u);
   EXPECT_LT(feasible, csv.rows.size());
@@ -82,8 +84,8 @@ TEST_F(MapCli, CellsAgreeWithEvalAtSampledPoints) {
     expect_charge(row[2], j.at("peak").at("q_h"), where);
     expect_charge(row[3], j.at("peak").at("q_g"), where);
     expect_charge(row[4], j.at("peak").at("q"), where);
-    EXPECT_EQ(row[5] == "true", j.at("feasible").get<bool>()) << where;
-    EXPECT_EQ(row[6], row[0] == "0" ? "circular_orbit" : "ok") << where;
+    EXPECT_EQ(row[6] == "true", j.at("feasible").get<bool>()) << where;
+    EXPECT_EQ(row[7], row[0] == "0" ? "circular_orbit" : "ok") << where;
   }
   const json record = json::parse(slurp(dir_ / "out" / "map_e_g_deg.json"));
   EXPECT_EQ(record.at("model"), "paper");
@@ -255,7 +257,7 @@ TEST_F(MapCli, OptimizeRestMinimizesOverTheOtherFreeElement) {
     if (k % 10 != 3) continue;
     // The cell is the exact evaluation at its coordinates and the optimal h.
     const CliRun ev = qbal({"eval", "--json", "--model", "paper", "--dipole", "paper", "--a-km", "7100", "--e", row[0],
-                            "--i-deg", "45", "--h-deg", row[7], "--g-deg", row[1], "--srp-accel", "9.2e-5",
+                            "--i-deg", "45", "--h-deg", row[8], "--g-deg", row[1], "--srp-accel", "9.2e-5",
                             "--theta-deg", "10:100", "--q-max", "0.005"});
     ASSERT_EQ(ev.exit_code, 0) << ev.err;
     EXPECT_NEAR(std::stod(row[4]), json::parse(ev.out).at("peak").at("q").get<double>(), 1e-9 * std::stod(row[4]));
@@ -303,7 +305,7 @@ TEST_F(MapCli, RegionBoundariesSolvePeakEqualsQMaxAndMatchTheMap) {
     bool inside = false;
     for (const json& interval : intervals)
       inside |= e >= interval.at("lo").at("value").get<double>() && e <= interval.at("hi").at("value").get<double>();
-    EXPECT_EQ(inside, row[5] == "true") << "e = " << row[0];
+    EXPECT_EQ(inside, row[6] == "true") << "e = " << row[0];
     ++checked;
   }
   EXPECT_EQ(checked, 201u);

@@ -40,7 +40,7 @@ TEST(OptimizeCli, JsonContract) {
   EXPECT_EQ(j["status"], "converged");
   EXPECT_EQ(j["usable"], true);
   EXPECT_EQ(j["feasible"], true);
-  EXPECT_EQ(j["objective"]["name"], "peak_q");
+  EXPECT_EQ(j["objective"]["name"], "larger_single_element_charge");
   EXPECT_EQ(j["model"], "secular");
   EXPECT_EQ(j["dipole"], "earth");
   for (const char* key : {"a_km", "e", "i_deg", "h_deg", "g_deg"}) EXPECT_TRUE(j["orbit"][key].is_number()) << key;

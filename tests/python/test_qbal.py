@@ -119,7 +119,7 @@ def test_evaluate_names_every_singular_place_and_never_gives_nan_without_a_statu
     assert r["q_status"][1, 1] == S.ok and r["feasible"][1, 1]
     for key in ("q_h", "q_g", "q"):
         assert np.array_equal(np.isnan(r[f"peak_{key}_C_kg"]), r[f"{key}_status"] != S.ok)
-    assert [s.name for s in S] == ["ok", "circular_orbit", "equatorial_orbit", "no_authority"]
+    assert [s.name for s in S] == ["ok", "circular_orbit", "equatorial_orbit", "no_authority", "dependent_rates"]
 
 
 def test_evaluate_reports_no_authority_where_the_lorentz_rate_vanishes():
@@ -177,9 +177,9 @@ def test_help_teaches_units_and_every_setting():
 
 # ---- Problem ----
 
-LEO_FIELDS = dict(name="LEO: least peak charge holding node and perigee", model="secular", dipole="earth",
+LEO_FIELDS = dict(name="LEO: least larger single-element charge", model="secular", dipole="earth",
                   srp_accel_m_s2=9.2e-5, sun_longitude_deg=(0, 360), a_km=(6878, 7378), e=(0.001, 0.1), i_deg=45,
-                  h_deg=(0, 360), g_deg=(0, 360), minimize="peak_q", q_max_C_kg=0.03, perigee_altitude_min_km=300,
+                  h_deg=(0, 360), g_deg=(0, 360), minimize="larger_single_element_charge", q_max_C_kg=0.03, perigee_altitude_min_km=300,
                   pipeline="auto", seed=1)
 
 

@@ -402,7 +402,7 @@ qbal::BatchRow only_row(const std::string& text, qbal::BatchMode mode, const Bat
 TEST(OptimizeMode, ARowSolvesTheSameProblemAsTheEquivalentProblemFile) {
   const BatchRow row = only_row(
       "name,a_km,e,i_deg,h_deg,g_deg,perigee_altitude_min_km,objective\n"
-      "leo,6878:7378,0.001:0.1,45,0:360,0:360,300,peak_q\n",
+      "leo,6878:7378,0.001:0.1,45,0:360,0:360,300,larger_single_element_charge\n",
       qbal::BatchMode::optimize, full_year_options(2));
   ASSERT_TRUE(row.good()) << row.error;
   ASSERT_NE(row.optimum, nullptr);
@@ -419,7 +419,7 @@ i_deg = 45
 h_deg = [0, 360]
 g_deg = [0, 360]
 [objective]
-minimize = "peak_q"
+minimize = "larger_single_element_charge"
 [constraints]
 q_max_C_kg = 0.03
 perigee_altitude_min_km = 300
@@ -446,16 +446,15 @@ TEST(OptimizeMode, BadProblemsGetTheReasonUnderTheColumnName) {
                     qbal::BatchMode::optimize, options)
         .error;
   };
-  EXPECT_EQ(error("7100,0.3:0.1,45,0,0,peak_q,0,1"), "e = 0.3:0.1 is not allowed: a range [lo, hi] with lo <= hi");
+  EXPECT_EQ(error("7100,0.3:0.1,45,0,0,larger_single_element_charge,0,1"), "e = 0.3:0.1 is not allowed: a range [lo, hi] with lo <= hi");
   EXPECT_EQ(error("7100,0.1,45,0,0,peak_x,0,1"),
-            "objective = peak_x is not allowed: \"peak_q\" (the larger of peak |q_h| and peak |q_g|), \"peak_q_h\" "
-            "(hold the node) or \"peak_q_g\" (hold the perigee)");
-  EXPECT_EQ(error("7100,0.1,45,0,0,peak_q,-5,1"),
+            "objective = peak_x is not allowed: " + qbal::objective_keys_allowed());
+  EXPECT_EQ(error("7100,0.1,45,0,0,larger_single_element_charge,-5,1"),
             "perigee_altitude_min_km = -5 is not allowed: a finite altitude >= 0 (km)");
-  EXPECT_EQ(error("7100,0.1,45,0,0,peak_q,0,-1"), "seed = -1 is not allowed: an integer in [0, 2^63)");
-  EXPECT_EQ(error("7100:x,0.1,45,0,0,peak_q,0,1"),
+  EXPECT_EQ(error("7100,0.1,45,0,0,larger_single_element_charge,0,-1"), "seed = -1 is not allowed: an integer in [0, 2^63)");
+  EXPECT_EQ(error("7100:x,0.1,45,0,0,larger_single_element_charge,0,1"),
             "a_km = 7100:x is not allowed: a finite number > 0 (km), or a free range LO:HI");
-  EXPECT_NE(error("6400:6500,0:0.01,45,0,0,peak_q,300,1").find("perigee_altitude_min_km = 300 is not allowed"),
+  EXPECT_NE(error("6400:6500,0:0.01,45,0,0,larger_single_element_charge,300,1").find("perigee_altitude_min_km = 300 is not allowed"),
             std::string::npos);
 }
 

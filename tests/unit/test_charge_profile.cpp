@@ -13,6 +13,7 @@
 #include "qbal/errors.hpp"
 #include "qbal/law_set.hpp"
 #include "qbal/lorentz_gauss_rates.hpp"
+#include "support/worked_point.hpp"
 
 namespace {
 
@@ -23,13 +24,8 @@ using qbal::ProfileStatus;
 using qbal::units::deg_to_rad;
 using qbal::units::rad_to_deg;
 
-const qbal::Orbit worked_orbit{7100e3, 0.05, deg_to_rad(45.0), 0.7, 1.1};
-
-qbal::Environment paper_env() {
-  qbal::Environment env;
-  env.dipole = qbal::DipolePolarity::paper;
-  return env;
-}
+using qbal::testing::paper_env;
+using qbal::testing::worked_orbit;
 
 qbal::ChargeProfile at_worked_point(const HeldSet& held, ChargeFamily family = ChargeFamily::switched) {
   return qbal::solve_charge_profile(worked_orbit, paper_env(), held, family, 0.0);

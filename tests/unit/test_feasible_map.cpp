@@ -19,6 +19,7 @@ Problem leo_problem(LawSet law_set, DipolePolarity dipole) {
   Problem p;
   p.name = "test LEO";
   p.law_set = law_set;
+  p.objective = qbal::Objective::larger_single_element();  // the balance laws' peaks, which these tests check
   p.env.dipole = dipole;
   p.env.srp_accel_m_s2 = 9.2e-5;
   p.window = SunWindow::full_year();
@@ -61,17 +62,17 @@ TEST(PointFeasibility, AgreesWithEvaluateForEveryLawSetAndObjective) {
     rq.window = p.window;
     rq.q_max_C_kg = p.constraints.q_max_C_kg;
     const Evaluation ev = evaluate(rq);
-    for (const ObjectiveKind objective : {ObjectiveKind::peak_q, ObjectiveKind::peak_q_h, ObjectiveKind::peak_q_g}) {
+    for (const Objective& objective : {Objective::larger_single_element(), Objective::constant(Element::h), Objective::constant(Element::g)}) {
       p.objective = objective;
       const PointFeasibility point = point_feasibility(p, rq.orbit);
       EXPECT_EQ(point.peak_q_h_C_kg, ev.peak.q_h.q_C_kg);
       EXPECT_EQ(point.peak_q_g_C_kg, ev.peak.q_g.q_C_kg);
       EXPECT_EQ(point.peak_q_C_kg, ev.peak.q.q_C_kg);
-      const std::optional<double> peak = objective_peak_C_kg(point, objective);
+      const std::optional<double> peak = point.objective_peak_C_kg;
       ASSERT_TRUE(peak);
-      EXPECT_EQ(point.feasible, *peak <= 5e-3) << to_string(law) << " " << to_string(objective);
+      EXPECT_EQ(point.feasible, *peak <= 5e-3) << to_string(law) << " " << objective_key(objective);
     }
-    p.objective = ObjectiveKind::peak_q;
+    p.objective = Objective::larger_single_element();
     EXPECT_EQ(point_feasibility(p, rq.orbit).feasible, ev.feasible);
   }
 }
@@ -88,7 +89,7 @@ TEST(PointFeasibility, NamesSingularPlacesAndLowPerigees) {
   EXPECT_FALSE(c.peak_q_C_kg);
   EXPECT_EQ(c.margin, std::numeric_limits<double>::infinity());
   // Holding only the node, e = 0 is feasible: SRP's node rate vanishes with e.
-  p.objective = ObjectiveKind::peak_q_h;
+  p.objective = Objective::constant(Element::h);
   EXPECT_TRUE(point_feasibility(p, circular).feasible);
 
   Orbit equatorial = worked_orbit();

@@ -12,7 +12,7 @@ using units::deg_to_rad;
 using units::km_to_m;
 
 // The paper's LEO case at h = 0.7 rad, g = 1.1 rad (the physics notes' worked point), e free.
-Problem leo_problem(ObjectiveKind objective, double q_max) {
+Problem leo_problem(const Objective& objective, double q_max) {
   Problem p;
   p.law_set = LawSet::secular;
   p.env.dipole = DipolePolarity::paper;
@@ -35,7 +35,7 @@ PointFeasibility at(const Problem& p, const FeasibleRegion& region, double value
 }
 
 double objective_at(const Problem& p, const FeasibleRegion& region, double value) {
-  return *objective_peak_C_kg(at(p, region, value), p.objective);
+  return *at(p, region, value).objective_peak_C_kg;
 }
 
 // Every root-found boundary sits between the last feasible and the first infeasible point of a
@@ -60,7 +60,7 @@ void expect_matches_fine_scan(const Problem& p, const FeasibleRegion& region) {
 
 TEST(FeasibleRegion, ChargeLimitedBoundariesSolvePeakEqualsQMax) {
   // Holding g needs |q_g| ~ 1/e, so small e is infeasible; at 0.03 C/kg the region starts near e = 0.0126.
-  const auto p = leo_problem(ObjectiveKind::peak_q, 0.03);
+  const auto p = leo_problem(Objective::larger_single_element(), 0.03);
   const FeasibleRegion region = feasible_region(p, Element::e);
   ASSERT_EQ(region.intervals.size(), 1u);
   const auto& interval = region.intervals[0];
@@ -74,7 +74,7 @@ TEST(FeasibleRegion, ChargeLimitedBoundariesSolvePeakEqualsQMax) {
 
 TEST(FeasibleRegion, UpperBoundaryOfTheNodeCharge) {
   // |q_h| grows with e and vanishes at e = 0, where holding the node alone is well defined.
-  const auto p = leo_problem(ObjectiveKind::peak_q_h, 4e-5);
+  const auto p = leo_problem(Objective::constant(Element::h), 4e-5);
   const FeasibleRegion region = feasible_region(p, Element::e);
   ASSERT_EQ(region.intervals.size(), 1u);
   EXPECT_EQ(region.intervals[0].lo.kind, BoundaryKind::range_end);
@@ -86,7 +86,7 @@ TEST(FeasibleRegion, UpperBoundaryOfTheNodeCharge) {
 
 TEST(FeasibleRegion, BoundaryCloserToAnUndefinedEndThanTheScanSpacing) {
   // With a huge q_max the root lies between e = 0 (undefined) and the first scan point.
-  const auto p = leo_problem(ObjectiveKind::peak_q, 10.0);
+  const auto p = leo_problem(Objective::larger_single_element(), 10.0);
   const FeasibleRegion region = feasible_region(p, Element::e);
   ASSERT_EQ(region.intervals.size(), 1u);
   const auto& lo = region.intervals[0].lo;
@@ -98,7 +98,7 @@ TEST(FeasibleRegion, BoundaryCloserToAnUndefinedEndThanTheScanSpacing) {
 
 TEST(FeasibleRegion, IntervalReachingAnUndefinedPlace) {
   // So large a q_max that the charge stays under it down to e ~ 1e-17: the region reaches e = 0.
-  const auto p = leo_problem(ObjectiveKind::peak_q, 1e15);
+  const auto p = leo_problem(Objective::larger_single_element(), 1e15);
   const FeasibleRegion region = feasible_region(p, Element::e);
   ASSERT_EQ(region.intervals.size(), 1u);
   EXPECT_EQ(region.intervals[0].lo.kind, BoundaryKind::undefined);
@@ -107,7 +107,7 @@ TEST(FeasibleRegion, IntervalReachingAnUndefinedPlace) {
 }
 
 TEST(FeasibleRegion, PerigeeLimitedBoundary) {
-  auto p = leo_problem(ObjectiveKind::peak_q, 0.03);
+  auto p = leo_problem(Objective::larger_single_element(), 0.03);
   p.constraints.perigee_altitude_min_m = km_to_m(300.0);
   const FeasibleRegion region = feasible_region(p, Element::e);
   ASSERT_EQ(region.intervals.size(), 1u);
@@ -119,7 +119,7 @@ TEST(FeasibleRegion, PerigeeLimitedBoundary) {
 
 TEST(FeasibleRegion, SeveralIntervalsAlongThePerigee) {
   // Along g the node charge ~ |sin g| (S.W^ fixed): feasible around g = 0 and 180 deg only.
-  auto p = leo_problem(ObjectiveKind::peak_q_h, 2e-5);
+  auto p = leo_problem(Objective::constant(Element::h), 2e-5);
   p.range(Element::g) = {0.0, deg_to_rad(360.0)};
   const FeasibleRegion region = feasible_region(p, Element::g);
   ASSERT_GE(region.intervals.size(), 2u);
@@ -134,7 +134,7 @@ TEST(FeasibleRegion, SeveralIntervalsAlongThePerigee) {
 }
 
 TEST(FeasibleRegion, EquatorialInclinationIsInfeasible) {
-  auto p = leo_problem(ObjectiveKind::peak_q, 0.03);
+  auto p = leo_problem(Objective::larger_single_element(), 0.03);
   p.range(Element::e) = {0.05, 0.05};
   const ElementRange inclinations{0.0, deg_to_rad(90.0)};
   const FeasibleRegion region = feasible_region(p, Element::i, inclinations);
@@ -145,12 +145,12 @@ TEST(FeasibleRegion, EquatorialInclinationIsInfeasible) {
 }
 
 TEST(FeasibleRegion, NowhereFeasible) {
-  const auto p = leo_problem(ObjectiveKind::peak_q, 1e-9);
+  const auto p = leo_problem(Objective::larger_single_element(), 1e-9);
   EXPECT_TRUE(feasible_region(p, Element::e).intervals.empty());
 }
 
 TEST(FeasibleRegion, RefusesAFixedElementWithoutARangeAndBadOptions) {
-  const auto p = leo_problem(ObjectiveKind::peak_q, 0.03);
+  const auto p = leo_problem(Objective::larger_single_element(), 0.03);
   EXPECT_THROW(feasible_region(p, Element::a), InputError);
   EXPECT_NO_THROW(feasible_region(p, Element::a, ElementRange{km_to_m(7000.0), km_to_m(8000.0)}));
   EXPECT_THROW(feasible_region(p, Element::e, RegionOptions{1, 1e-12}), InputError);

@@ -28,7 +28,7 @@ std::vector<Problem> assorted_problems() {
   out.push_back(spring);
   Problem node_only = problem_file("inclination_free.toml");
   node_only.name = "LEO, node held over 200..230 deg of sun longitude";
-  node_only.objective = ObjectiveKind::peak_q_h;
+  node_only.objective = Objective::constant(Element::h);
   node_only.window = {deg_to_rad(200.0), deg_to_rad(230.0)};
   out.push_back(node_only);
   return out;

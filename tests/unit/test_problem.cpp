@@ -43,7 +43,7 @@ const std::vector<std::string> base_lines{
     R"(h_deg = [0, 360])",                 // 11
     R"(g_deg = [0, 360])",                 // 12
     R"([objective])",                      // 13
-    R"(minimize = "peak_q")",              // 14
+    R"(minimize = "larger_single_element_charge")",  // 14
     R"([constraints])",                    // 15
     R"(q_max_C_kg = 0.03)",                // 16
     R"(perigee_altitude_min_km = 300)",    // 17
@@ -102,14 +102,14 @@ TEST(ProblemFile, EveryShippedProblemLoads) {
     EXPECT_EQ(problem.source, file.path().string());
     found.insert(file.path().filename().string());
   }
-  for (const char* required : {"leo_paper.toml", "gso_paper.toml", "leo_least_peak.toml", "gso_infeasible.toml",
+  for (const char* required : {"leo_paper.toml", "gso_paper.toml", "leo_least_peak.toml", "leo_hold_node_perigee.toml", "gso_infeasible.toml",
                                "inclination_free.toml"})
     EXPECT_TRUE(found.count(required)) << required;
 }
 
 TEST(ProblemFile, LeoLeastPeakLandsInSi) {
   const Problem p = qbal::load_problem(problems_dir / "leo_least_peak.toml");
-  EXPECT_EQ(p.name, "LEO: least peak charge holding node and perigee");
+  EXPECT_EQ(p.name, "LEO: least larger single-element charge");
   EXPECT_EQ(p.law_set, qbal::LawSet::secular);
   EXPECT_EQ(p.env.dipole, qbal::DipolePolarity::earth);
   EXPECT_DOUBLE_EQ(p.env.srp_accel_m_s2, 9.2e-5);
@@ -123,7 +123,7 @@ TEST(ProblemFile, LeoLeastPeakLandsInSi) {
   EXPECT_DOUBLE_EQ(p.range(Element::i).lo, qbal::units::pi / 4.0);
   EXPECT_DOUBLE_EQ(p.range(Element::h).hi, 2.0 * qbal::units::pi);
   EXPECT_DOUBLE_EQ(p.range(Element::g).lo, 0.0);
-  EXPECT_EQ(p.objective, qbal::ObjectiveKind::peak_q);
+  EXPECT_EQ(p.objective, qbal::Objective::larger_single_element());
   EXPECT_DOUBLE_EQ(p.constraints.q_max_C_kg, 0.03);
   EXPECT_DOUBLE_EQ(p.constraints.perigee_altitude_min_m, 300e3);
   EXPECT_EQ(p.solver.pipeline.text, "auto");
@@ -158,7 +158,7 @@ TEST(ProblemFile, InclinationFreeRangesTheInclination) {
 // file's claim; the solver layer's tests show the optimum itself.
 TEST(ProblemFile, GsoInfeasibleHasNoFeasibleGridPoint) {
   const Problem p = qbal::load_problem(problems_dir / "gso_infeasible.toml");
-  ASSERT_EQ(p.objective, qbal::ObjectiveKind::peak_q);
+  ASSERT_EQ(p.objective, qbal::Objective::larger_single_element());
   constexpr int n = 25;
   const auto at = [&](Element el, int k) {
     const auto& r = p.range(el);
@@ -188,7 +188,8 @@ i_deg = 45
 h_deg = 90
 g_deg = 0
 [objective]
-minimize = "peak_q_h"
+hold = ["h"]
+charge = "constant"
 )");
   const qbal::Environment defaults;
   EXPECT_EQ(p.source, "<string>");
@@ -198,7 +199,7 @@ minimize = "peak_q_h"
   EXPECT_EQ(p.env.earth_radius_m, defaults.earth_radius_m);
   EXPECT_EQ(p.window.lo_rad, 0.0);
   EXPECT_EQ(p.window.hi_rad, 2.0 * qbal::units::pi);
-  EXPECT_EQ(p.objective, qbal::ObjectiveKind::peak_q_h);
+  EXPECT_EQ(p.objective, qbal::Objective::constant(qbal::Element::h));
   EXPECT_EQ(p.constraints.q_max_C_kg, 0.03);
   EXPECT_EQ(p.constraints.perigee_altitude_min_m, 0.0);
   EXPECT_EQ(p.solver.pipeline.text, "auto");
@@ -225,13 +226,13 @@ TEST(ProblemFile, SolverSettingsAndChoicesAreRead) {
   auto lines = base_lines;
   lines[1] = R"(model = "quadrature")";
   lines[2] = R"(dipole = "paper")";
-  lines[13] = R"(minimize = "peak_q_g")";
+  lines[13] = "hold = [\"g\"]\ncharge = \"constant\"";
   lines[18] = R"(pipeline = "GN_DIRECT_L+LD_SLSQP")";
   lines[19] = "seed = 0";
   const Problem p = qbal::parse_problem(document(lines));
   EXPECT_EQ(p.law_set, qbal::LawSet::quadrature);
   EXPECT_EQ(p.env.dipole, qbal::DipolePolarity::paper);
-  EXPECT_EQ(p.objective, qbal::ObjectiveKind::peak_q_g);
+  EXPECT_EQ(p.objective, qbal::Objective::constant(qbal::Element::g));
   EXPECT_EQ(p.solver.pipeline.text, "GN_DIRECT_L+LD_SLSQP");
   EXPECT_EQ(p.solver.pipeline.global, "GN_DIRECT_L");
   EXPECT_EQ(p.solver.pipeline.local, "LD_SLSQP");
@@ -249,7 +250,7 @@ TEST(ProblemFile, InlineTablesAndDottedKeysAreTheSameFile) {
 name = "inline"
 environment = { srp_accel_m_s2 = 9.2e-5 }
 orbit = { a_km = 7100, e = [0.01, 0.1], i_deg = 45, h_deg = 0, g_deg = 90 }
-objective.minimize = "peak_q"
+objective.minimize = "larger_single_element_charge"
 )");
   EXPECT_DOUBLE_EQ(p.range(Element::e).hi, 0.1);
   EXPECT_DOUBLE_EQ(p.range(Element::g).lo, qbal::units::pi / 2.0);
@@ -278,7 +279,7 @@ TEST(ProblemFileErrors, UnknownTable) {
 
 TEST(ProblemFileErrors, UnknownKeyInEnvironment) {
   expect_rejected(with_line(6, "sun_longitude = 0"), "environment.sun_longitude", 6,
-                  "a key of [environment]: sun_longitude_deg, srp_accel_m_s2, mu_km3_s2");
+                  "a key of [environment]: sun_longitude_deg, shadow, srp_accel_m_s2, mu_km3_s2");
 }
 
 TEST(ProblemFileErrors, StringWhereANumberIsWanted) {
@@ -352,8 +353,11 @@ TEST(ProblemFileErrors, MissingSrpAcceleration) {
 
 TEST(ProblemFileErrors, MissingTable) {
   auto lines = base_lines;
-  lines[12] = lines[13] = "";
-  expect_rejected(document(lines), "objective", 0, "a required key: a table [objective] of minimize");
+  lines[6] = "";  // [orbit]: its keys now sit in [environment]
+  expect_rejected(document(lines), "environment.a_km", 8, "a key of [environment]");
+  lines = base_lines;
+  lines.erase(lines.begin() + 6, lines.begin() + 12);  // [orbit] and its keys
+  expect_rejected(document(lines), "orbit", 0, "a required key: a table [orbit] of a_km");
 }
 
 TEST(ProblemFileErrors, NumberWhereATableIsWanted) {
@@ -384,11 +388,55 @@ TEST(ProblemFileErrors, BadDipoleName) {
 }
 
 TEST(ProblemFileErrors, BadObjective) {
-  expect_rejected(with_line(14, R"(minimize = "peak")"), "objective.minimize", 14, "\"peak_q_h\" (hold the node)");
+  expect_rejected(with_line(14, R"(minimize = "peak")"), "objective.minimize", 14, "\"least_peak\" (the default");
 }
 
-TEST(ProblemFileErrors, MissingObjectiveSaysWhatCanBeMinimized) {
-  expect_rejected(with_line(14, ""), "objective.minimize", 13, "a required key: \"peak_q\"");
+TEST(ProblemFile, WithoutAnObjectiveTheSwitchedHistoryHoldsTheNodeAndThePerigee) {
+  auto lines = base_lines;
+  lines.erase(lines.begin() + 12, lines.begin() + 14);  // [objective] and its key
+  const Problem p = qbal::parse_problem(document(lines));
+  EXPECT_EQ(p.objective, qbal::Objective::switched(qbal::HeldSet{Element::h, Element::g}));
+  EXPECT_EQ(qbal::objective_key(p.objective), "switched:h,g");
+  EXPECT_EQ(p.shadow, qbal::ShadowModel::none);
+}
+
+TEST(ProblemFile, HoldChargeAndShadowAreRead) {
+  auto lines = base_lines;
+  lines[5] += "\nshadow = \"conical\"";
+  lines[13] = "hold = [\"a\", \"h\", \"g\"]\ncharge = \"switched\"";
+  const Problem p = qbal::parse_problem(document(lines));
+  EXPECT_EQ(p.objective, qbal::Objective::switched(qbal::HeldSet{Element::a, Element::h, Element::g}));
+  EXPECT_EQ(p.shadow, qbal::ShadowModel::conical);
+}
+
+TEST(ProblemFileErrors, TheFormerObjectiveNamesSayWhatTheyBecame) {
+  expect_rejected(with_line(14, R"(minimize = "peak_q")"), "objective.minimize", 14,
+                  "\"larger_single_element_charge\", its new name: no single charge holds h and g at once");
+  expect_rejected(with_line(14, R"(minimize = "peak_q_h")"), "objective.minimize", 14,
+                  "hold = [\"h\"] with charge = \"constant\", its new form");
+}
+
+TEST(ProblemFileErrors, AConstantChargeHoldsOneElement) {
+  expect_rejected(with_line(14, "hold = [\"h\", \"g\"]\ncharge = \"constant\""), "objective.hold", 14,
+                  "exactly one element with charge = \"constant\"");
+  // Without hold, the default {h, g} is refused where the family was chosen.
+  expect_rejected(with_line(14, R"(charge = "constant")"), "objective.charge", 14, "exactly one element");
+}
+
+TEST(ProblemFileErrors, EnergyAndMomentumForbidHoldingAEAndI) {
+  expect_rejected(with_line(14, R"(hold = ["a", "e", "i"])"), "objective.hold", 14, "E - omega_E L_z");
+}
+
+TEST(ProblemFileErrors, HoldAndTheComparisonObjectiveExcludeEachOther) {
+  expect_rejected(with_line(14, "minimize = \"larger_single_element_charge\"\nhold = [\"h\"]"), "objective.hold",
+                  15, "no hold or charge with minimize");
+}
+
+TEST(ProblemFileErrors, ThePaperLawSetHasNoChargeProfiles) {
+  auto lines = base_lines;
+  lines[1] = R"(model = "paper")";
+  lines.erase(lines.begin() + 12, lines.begin() + 14);
+  expect_rejected(document(lines), "model", 2, "the paper law set prints the constant charges of h and g only");
 }
 
 TEST(ProblemFileErrors, NegativeSeed) {
@@ -603,10 +651,14 @@ TEST(OneValidation, TheCasesFileNamesTheColumnOfAPerigeeLimitNoOrbitMeets) {
   EXPECT_NE(refusal.allowed.find("the highest perigee altitude"), std::string::npos) << refusal.allowed;
 }
 
-TEST(ProblemObjective, NamesParseBack) {
-  for (const auto kind : {qbal::ObjectiveKind::peak_q, qbal::ObjectiveKind::peak_q_h, qbal::ObjectiveKind::peak_q_g})
-    EXPECT_EQ(qbal::parse_objective(qbal::to_string(kind), "minimize"), kind);
-  EXPECT_THROW(qbal::parse_objective("peak", "minimize"), qbal::InputError);
+TEST(ProblemObjective, KeysParseBack) {
+  for (const auto& objective :
+       {qbal::Objective::larger_single_element(), qbal::Objective::constant(Element::h),
+        qbal::Objective::constant(Element::a), qbal::Objective::switched(qbal::HeldSet{Element::h, Element::g}),
+        qbal::Objective::switched(qbal::HeldSet{Element::e, Element::i, Element::g})})
+    EXPECT_EQ(qbal::parse_objective(qbal::objective_key(objective), "objective"), objective);
+  for (const char* bad : {"peak", "peak_q", "switched:", "constant:x", "switched:h,h", ":h"})
+    EXPECT_THROW(qbal::parse_objective(bad, "objective"), qbal::InputError) << bad;
 }
 
 }  // namespace

@@ -58,7 +58,7 @@ struct BruteForce {
   bool singular(const qbal::Orbit& o) const { return o.e == 0.0 || std::abs(std::sin(o.i_rad)) < 1e-12; }
 
   std::vector<bool> balanced() const {
-    return {problem.objective != qbal::ObjectiveKind::peak_q_g, problem.objective != qbal::ObjectiveKind::peak_q_h};
+    return {problem.objective != qbal::Objective::constant(qbal::Element::g), problem.objective != qbal::Objective::constant(qbal::Element::h)};
   }
 
   // The objective's exact peak (C/kg); +inf where a charge is unbounded or undefined.
@@ -274,7 +274,12 @@ TEST(OptimizerBruteForce, EveryBundledProblem) {
     if (entry.path().extension() == ".toml") files.push_back(entry.path());
   std::sort(files.begin(), files.end());
   ASSERT_GE(files.size(), 1u) << "no problems/*.toml";
-  for (const auto& file : files) expect_agreement(qbal::load_problem(file), file.filename().string());
+  for (const auto& file : files) {
+    const qbal::Problem problem = qbal::load_problem(file);
+    // A charge profile's objective has its own brute force (test_profile_optimizer_brute_force_slow).
+    if (!qbal::objective_on_balance_laws(problem.objective, problem.shadow)) continue;
+    expect_agreement(problem, file.filename().string());
+  }
 }
 
 // Random boxes: fixed and free elements, full-year, partial and single-date windows, every
@@ -309,7 +314,7 @@ qbal::Problem random_problem(std::mt19937_64& rng) {
              : w < 0.8 ? qbal::SunWindow{theta, theta + qbal::units::deg_to_rad(10.0 + 160.0 * unit(rng))}
                        : qbal::SunWindow::at(theta);
   const double o = unit(rng);
-  p.objective = o < 0.5 ? qbal::ObjectiveKind::peak_q : o < 0.75 ? qbal::ObjectiveKind::peak_q_h : qbal::ObjectiveKind::peak_q_g;
+  p.objective = o < 0.5 ? qbal::Objective::larger_single_element() : o < 0.75 ? qbal::Objective::constant(qbal::Element::h) : qbal::Objective::constant(qbal::Element::g);
   // A perigee limit that cuts through the box about half of the time.
   const double highest_altitude_m = p.range(qbal::Element::a).hi * (1.0 - e_lo) - p.env.earth_radius_m;
   const double lowest_altitude_m =

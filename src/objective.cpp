@@ -1,0 +1,135 @@
+#include "qbal/objective.hpp"
+
+#include <fmt/format.h>
+
+#include "qbal/errors.hpp"
+
+namespace qbal {
+
+namespace {
+
+bool holds_energy_momentum_triple(const HeldSet& held) {
+  return held.contains(Element::a) && held.contains(Element::e) && held.contains(Element::i);
+}
+
+std::string held_words(const HeldSet& held) {
+  const std::vector<Element> elements = held.elements();
+  std::string out;
+  for (std::size_t k = 0; k < elements.size(); ++k) {
+    if (k > 0) out += k + 1 == elements.size() ? " and " : ", ";
+    out += element_info(elements[k]).symbol;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string objective_key(const Objective& objective) {
+  if (objective.larger_single_element_charge) return std::string(larger_single_element_charge_key);
+  return fmt::format("{}:{}", to_string(objective.charge), objective.hold.to_string());
+}
+
+std::string objective_keys_allowed() {
+  return fmt::format(
+      "\"switched:SET\" (the least-peak switched history holding SET, e.g. switched:h,g), \"constant:X\" (one "
+      "constant charge holding element X, e.g. constant:h) or \"{}\" (the larger of the constant q_h and q_g, for "
+      "comparison only: no single charge holds both)",
+      larger_single_element_charge_key);
+}
+
+Objective parse_objective(std::string_view text, std::string_view field) {
+  const std::string name(field);
+  if (text == larger_single_element_charge_key) return Objective::larger_single_element();
+  if (text == "peak_q")
+    throw InputError(name, std::string(text),
+                     fmt::format("\"{}\", the new name of what peak_q computed (no single charge holds h and g at "
+                                 "once), or \"switched:h,g\", the history that does",
+                                 larger_single_element_charge_key));
+  if (text == "peak_q_h" || text == "peak_q_g")
+    throw InputError(name, std::string(text),
+                     fmt::format("\"constant:{}\", its new name", text.back()));
+  const std::size_t colon = text.find(':');
+  if (colon == std::string_view::npos) throw InputError(name, std::string(text), objective_keys_allowed());
+  Objective out;
+  try {
+    out.charge = parse_charge_family(text.substr(0, colon), field);
+    out.hold = parse_held_set(text.substr(colon + 1), field);
+  } catch (const InputError&) {
+    throw InputError(name, std::string(text), objective_keys_allowed());
+  }
+  return out;
+}
+
+std::string describe(const Objective& objective) {
+  if (objective.larger_single_element_charge)
+    return "the larger of the constant charges q_h and q_g, each holding one element while the other drifts "
+           "(for comparison: no single charge holds both)";
+  return fmt::format("the peak of the {} charge holding {}", to_string(objective.charge),
+                     held_words(objective.hold));
+}
+
+std::string objective_charge_symbol(const Objective& objective) {
+  if (objective.larger_single_element_charge) return "max(q_h, q_g)";
+  if (objective.charge == ChargeFamily::constant) return fmt::format("q_{}", objective.hold.to_string());
+  return fmt::format("q (switched {})", objective.hold.to_string());
+}
+
+void validate(const Objective& objective, LawSet law_set, ShadowModel shadow) {
+  if (!objective.larger_single_element_charge) {
+    if (objective.hold.empty()) throw InputError("hold", "", "a non-empty set of the elements a, e, i, h, g");
+    if (objective.charge == ChargeFamily::constant && objective.hold.size() != 1)
+      throw InputError("hold", objective.hold.to_string(),
+                       "exactly one element with charge = \"constant\" (a constant charge holds one element; "
+                       "charge = \"switched\" holds several)");
+    if (holds_energy_momentum_triple(objective.hold))
+      throw InputError("hold", objective.hold.to_string(),
+                       "a set without all of a, e and i: the co-rotating field conserves E - omega_E L_z for any "
+                       "charge history, so their Lorentz rates are linearly dependent");
+  }
+  if (law_set == LawSet::paper && !objective_on_balance_laws(objective, shadow))
+    throw InputError("model", "paper",
+                     fmt::format("the secular or quadrature law set for {} with shadow {}: the paper law set prints "
+                                 "the constant charges of h and g only, without a shadow (with it, minimize "
+                                 "\"{}\", or hold one of h, g with a constant charge)",
+                                 objective_key(objective), to_string(shadow), larger_single_element_charge_key));
+}
+
+bool objective_on_balance_laws(const Objective& objective, ShadowModel shadow) {
+  if (shadow != ShadowModel::none) return false;
+  if (objective.larger_single_element_charge) return true;
+  return objective.charge == ChargeFamily::constant &&
+         (objective.hold == HeldSet{Element::h} || objective.hold == HeldSet{Element::g});
+}
+
+const Charge& objective_charge(const PeakBalancingCharges& peaks, const Objective& objective) {
+  if (objective.larger_single_element_charge) return peaks.q;
+  if (objective.charge == ChargeFamily::constant && objective.hold == HeldSet{Element::h}) return peaks.q_h;
+  if (objective.charge == ChargeFamily::constant && objective.hold == HeldSet{Element::g}) return peaks.q_g;
+  throw InternalError(fmt::format("objective {} is not one of the balance laws' charges", objective_key(objective)));
+}
+
+ChargeStatus charge_status(ProfileStatus status) {
+  switch (status) {
+    case ProfileStatus::ok: return ChargeStatus::ok;
+    case ProfileStatus::circular_orbit: return ChargeStatus::circular_orbit;
+    case ProfileStatus::equatorial_orbit: return ChargeStatus::equatorial_orbit;
+    case ProfileStatus::no_authority: return ChargeStatus::no_authority;
+    case ProfileStatus::dependent_rates: return ChargeStatus::dependent_rates;
+    case ProfileStatus::energy_momentum: break;  // validate(Objective) refuses such a set
+  }
+  throw InternalError(fmt::format("profile status {} for a validated objective", to_string(status)));
+}
+
+ObjectivePeak objective_peak(const Objective& objective, LawSet law_set, ShadowModel shadow, const Orbit& orbit,
+                             const Environment& env, const SunWindow& window) {
+  validate(objective, law_set, shadow);
+  if (objective_on_balance_laws(objective, shadow)) {
+    const AveragedRates rates = averaged_rates(law_set, orbit, env);
+    return {objective_charge(peak_balancing_charges(rates, orbit, env, window), objective), std::nullopt};
+  }
+  const ChargeProfile profile = peak_charge_profile(orbit, env, objective.hold, objective.charge, window, shadow);
+  if (profile.status != ProfileStatus::ok) return {{std::nullopt, charge_status(profile.status)}, std::nullopt};
+  return {{profile.peak_C_kg, ChargeStatus::ok}, profile.sun_longitude_rad};
+}
+
+}  // namespace qbal

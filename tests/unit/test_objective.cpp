@@ -1,0 +1,87 @@
+// The objective (objective.hpp): which path computes it, its peak at the worked point
+// (figures from an independent reference and an LP on 4096 samples), and what it refuses.
+#include "qbal/objective.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "qbal/errors.hpp"
+#include "qbal/units.hpp"
+#include "support/worked_point.hpp"
+
+namespace {
+
+using qbal::Element;
+using qbal::HeldSet;
+using qbal::LawSet;
+using qbal::Objective;
+using qbal::ShadowModel;
+
+using qbal::testing::worked_orbit;
+using qbal::testing::paper_env;
+
+double peak_at_th0(const Objective& objective, LawSet law_set = LawSet::secular) {
+  const qbal::ObjectivePeak peak = qbal::objective_peak(objective, law_set, ShadowModel::none, worked_orbit,
+                                                        paper_env(), qbal::SunWindow::at(0.0));
+  EXPECT_EQ(peak.charge.status, qbal::ChargeStatus::ok);
+  return peak.charge.q_C_kg.value_or(NAN);
+}
+
+TEST(Objective, WorkedPointPeaksAtOneSunLongitude) {
+  // The constant h and g come from the secular law set's closed forms, the reference from the
+  // Gauss rates of the actual force: they agree to 2.8e-6 here.
+  EXPECT_NEAR(peak_at_th0(Objective::constant(Element::h)) / 2.480077e-5, 1.0, 5e-6);
+  EXPECT_NEAR(peak_at_th0(Objective::constant(Element::g)) / 4.7077e-4, 1.0, 1e-4);  // printed to 5 digits
+  EXPECT_NEAR(peak_at_th0(Objective::switched(HeldSet{Element::g})) / 1.198696e-4, 1.0, 1e-6);
+  EXPECT_NEAR(peak_at_th0(Objective::switched(HeldSet{Element::h, Element::g})) / 1.221544e-4, 1.0, 1e-6);
+  EXPECT_NEAR(peak_at_th0(Objective::switched(HeldSet{Element::a, Element::h, Element::g})) / 1.333806e-4, 1.0, 1e-6);
+  // The comparison objective is the larger of the two constant charges.
+  EXPECT_NEAR(peak_at_th0(Objective::larger_single_element()) / 4.7077e-4, 1.0, 1e-4);
+}
+
+TEST(Objective, WorkedPointFullYearHoldingNodeAndPerigee) {
+  const qbal::ObjectivePeak peak =
+      qbal::objective_peak(Objective{}, LawSet::secular, ShadowModel::none, worked_orbit, paper_env(),
+                           qbal::SunWindow::full_year());
+  ASSERT_TRUE(peak.charge.q_C_kg);
+  EXPECT_NEAR(*peak.charge.q_C_kg / 1.970907e-3, 1.0, 1e-6);
+  EXPECT_TRUE(peak.sun_longitude_rad);
+}
+
+TEST(Objective, OnlyConstantNodeOrPerigeeChargesWithoutAShadowComeFromTheBalanceLaws) {
+  EXPECT_TRUE(qbal::objective_on_balance_laws(Objective::larger_single_element(), ShadowModel::none));
+  EXPECT_TRUE(qbal::objective_on_balance_laws(Objective::constant(Element::g), ShadowModel::none));
+  EXPECT_FALSE(qbal::objective_on_balance_laws(Objective::constant(Element::a), ShadowModel::none));
+  EXPECT_FALSE(qbal::objective_on_balance_laws(Objective::constant(Element::g), ShadowModel::cylindrical));
+  EXPECT_FALSE(qbal::objective_on_balance_laws(Objective{}, ShadowModel::none));
+}
+
+TEST(Objective, RefusalsNameTheFieldAndWhy) {
+  const auto field_of = [](const Objective& objective, LawSet law_set, ShadowModel shadow) -> std::string {
+    try {
+      qbal::validate(objective, law_set, shadow);
+    } catch (const qbal::InputError& e) {
+      return e.field();
+    }
+    return "accepted";
+  };
+  EXPECT_EQ(field_of(Objective{}, LawSet::secular, ShadowModel::conical), "accepted");
+  EXPECT_EQ(field_of(Objective{HeldSet{Element::h, Element::g}, qbal::ChargeFamily::constant, false}, LawSet::secular,
+                     ShadowModel::none),
+            "hold");
+  EXPECT_EQ(field_of(Objective::switched(HeldSet{Element::a, Element::e, Element::i}), LawSet::secular,
+                     ShadowModel::none),
+            "hold");
+  EXPECT_EQ(field_of(Objective{}, LawSet::paper, ShadowModel::none), "model");
+  EXPECT_EQ(field_of(Objective::constant(Element::h), LawSet::paper, ShadowModel::cylindrical), "model");
+  EXPECT_EQ(field_of(Objective::constant(Element::h), LawSet::paper, ShadowModel::none), "accepted");
+}
+
+TEST(Objective, DescriptionsNeverSayThatOneConstantChargeHoldsBoth) {
+  EXPECT_EQ(qbal::describe(Objective{}), "the peak of the switched charge holding h and g");
+  EXPECT_NE(qbal::describe(Objective::larger_single_element()).find("no single charge holds both"),
+            std::string::npos);
+}
+
+}  // namespace
