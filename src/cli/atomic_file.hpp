@@ -17,9 +17,16 @@ void write_file_atomically(const std::filesystem::path& path, std::string_view c
 // The first half of write_file_atomically, for outputs committed together: a fresh temporary
 // name beside `path` (its directory created), and the write of it, which removes it and rethrows
 // on any failure. The caller registers it with RemoveOnInterrupt first, and renames it over
-// `path` or removes it.
+// `path` (in a CommitSection) or removes it. The name, ".NAME.tmp-PID-RANDOM-HOST", says which
+// process on which host made it.
 std::filesystem::path temporary_beside(const std::filesystem::path& path);
 void write_temporary(const std::filesystem::path& tmp, const std::filesystem::path& path,
                      const std::function<void(std::ostream&)>& write);
+
+// Removes from `directory` the temporaries that qbal processes of this host left when they were
+// killed outright (SIGKILL, a crash: no handler runs) and are gone. Those of a live process (kill
+// with signal 0 succeeds or is refused), of this process, or of another host stay. Best effort:
+// what cannot be read or removed is left.
+void remove_stale_temporaries(const std::filesystem::path& directory);
 
 }  // namespace qbal::cli

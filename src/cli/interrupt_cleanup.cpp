@@ -5,8 +5,11 @@
 #include <climits>
 #include <csignal>
 #include <cstring>
+#include <pthread.h>
 #include <sys/wait.h>
 #include <unistd.h>
+
+#include "qbal/errors.hpp"
 
 namespace qbal::cli {
 namespace {
@@ -23,7 +26,28 @@ constexpr std::size_t slot_count = 256;
 std::array<Slot, slot_count> slots;
 std::atomic<pid_t> child{0};
 
+// Who owns the process's files: nobody special (idle), a CommitSection (committing, with the
+// number of a signal held back in the bits above `signal_shift`), or a handler removing them
+// (dying). One word, so that a handler on another thread and the committing thread agree.
+enum CommitState : int { idle = 0, committing = 1, dying = 2 };
+constexpr int signal_shift = 8;
+std::atomic<int> commit_state{idle};
+
+constexpr std::array<int, 3> interrupts{SIGINT, SIGTERM, SIGHUP};
+
+// Whether this handler is the one to clean up: false when a commit is under way (the signal is
+// then held back for CommitSection's end) or another handler already cleans up.
+bool take_over(int signal_number) {
+  int state = commit_state.load();
+  while (state != dying) {
+    const int next = state == idle ? dying : committing | (signal_number << signal_shift);
+    if (commit_state.compare_exchange_weak(state, next)) return next == dying;
+  }
+  return false;
+}
+
 extern "C" void remove_registered_and_reraise(int signal_number) {
+  if (!take_over(signal_number)) return;
   // The child first, so that it writes nothing more into what is removed next.
   if (const pid_t pid = child.load(); pid > 0) {
     ::kill(pid, signal_number);
@@ -37,25 +61,35 @@ extern "C" void remove_registered_and_reraise(int signal_number) {
   struct sigaction default_action {};
   default_action.sa_handler = SIG_DFL;
   ::sigaction(signal_number, &default_action, nullptr);
-  ::raise(signal_number);
+  ::raise(signal_number);  // pending until this handler returns, then it ends the process
 }
+
+// Caught rather than ignored: the write that crossed the limit then fails with EFBIG, which qbal
+// reports (exit 3) after removing its temporaries; and, unlike an ignored signal, a caught one is
+// reset by exec, so gnuplot dies of it rather than leaving a truncated picture that looks whole.
+extern "C" void fail_the_write(int) {}
 
 }  // namespace
 
 void install_interrupt_cleanup() {
   static_assert(std::atomic<int>::is_always_lock_free && std::atomic<pid_t>::is_always_lock_free,
                 "the handler needs lock-free state");
-  for (const int signal_number : {SIGINT, SIGTERM, SIGHUP}) {
+  for (std::size_t k = 0; k < interrupts.size(); ++k) {
     struct sigaction current {};
-    ::sigaction(signal_number, nullptr, &current);
+    ::sigaction(interrupts[k], nullptr, &current);
     // An ignored signal stays ignored: under nohup, or started in the background by a script, qbal
     // must go on as before rather than die of a SIGHUP or SIGINT it was meant not to see.
     if (current.sa_handler == SIG_IGN) continue;
     struct sigaction cleanup {};
     cleanup.sa_handler = remove_registered_and_reraise;
     sigemptyset(&cleanup.sa_mask);
-    ::sigaction(signal_number, &cleanup, nullptr);
+    ::sigaction(interrupts[k], &cleanup, nullptr);
   }
+  struct sigaction file_too_large {};
+  file_too_large.sa_handler = fail_the_write;
+  file_too_large.sa_flags = SA_RESTART;
+  sigemptyset(&file_too_large.sa_mask);
+  ::sigaction(SIGXFSZ, &file_too_large, nullptr);
 }
 
 RemoveOnInterrupt::RemoveOnInterrupt(const std::filesystem::path& path) {
@@ -77,5 +111,35 @@ RemoveOnInterrupt::~RemoveOnInterrupt() {
 
 InterruptForwarding::InterruptForwarding(pid_t pid) { child.store(pid); }
 InterruptForwarding::~InterruptForwarding() { child.store(0); }
+
+CommitSection::CommitSection() {
+  // Claimed before the mask is set: a signal in between finds the commit under way and is held.
+  int expected = idle;
+  if (!commit_state.compare_exchange_strong(expected, committing)) {
+    // A handler on another thread is removing the temporaries and ends the process: committing
+    // what is left of them would leave a partial set.
+    if (expected == dying)
+      for (;;) ::pause();
+    throw InternalError("CommitSection nested in another");
+  }
+  sigset_t set, before;
+  sigemptyset(&set);
+  for (std::size_t k = 0; k < interrupts.size(); ++k) sigaddset(&set, interrupts[k]);
+  ::pthread_sigmask(SIG_BLOCK, &set, &before);
+  for (std::size_t k = 0; k < interrupts.size(); ++k)
+    if (sigismember(&before, interrupts[k]) == 0) newly_blocked_ |= 1u << k;
+}
+
+CommitSection::~CommitSection() {
+  const int held_back = commit_state.exchange(idle) >> signal_shift;
+  // A signal sent to this thread meanwhile is delivered here, one held back by another thread's
+  // handler next; either way the handler now finds the commit done and its temporaries released.
+  sigset_t set;
+  sigemptyset(&set);
+  for (std::size_t k = 0; k < interrupts.size(); ++k)
+    if ((newly_blocked_ & (1u << k)) != 0) sigaddset(&set, interrupts[k]);
+  ::pthread_sigmask(SIG_UNBLOCK, &set, nullptr);
+  if (held_back != 0) ::raise(held_back);
+}
 
 }  // namespace qbal::cli

@@ -4,7 +4,9 @@
 // gnuplot's script and log, staged pictures and their scratch directory) are registered here for
 // as long as they exist, and the signal handler removes them with async-signal-safe calls only
 // (unlink, then rmdir) before the signal takes its default course. Outputs already committed are
-// whole files and stay; an interrupted atomic write leaves the previous file untouched.
+// whole files and stay; an interrupted atomic write leaves the previous file untouched. The
+// renames that commit a set of outputs run in a CommitSection, so that an interrupt comes before
+// the set is committed or after, never in between.
 //
 // Best effort by design: paths longer than PATH_MAX, or more than a few hundred at once, are not
 // registered (a warning is not worth a failed run).
@@ -14,8 +16,9 @@
 
 namespace qbal::cli {
 
-// Installs the handler for the signals that are not ignored (an ignored one, as under nohup,
-// stays ignored); main calls it once.
+// Installs the handler for the interrupts that are not ignored (an ignored one, as under nohup,
+// stays ignored), and turns SIGXFSZ (a write beyond the file-size limit) into a failed write that
+// qbal reports, instead of a death that would leave temporaries behind. main calls it once.
 void install_interrupt_cleanup();
 
 // Registers `path` (a file, or a directory whose files are registered too) for its lifetime.
@@ -38,6 +41,20 @@ class InterruptForwarding {
   ~InterruptForwarding();
   InterruptForwarding(const InterruptForwarding&) = delete;
   InterruptForwarding& operator=(const InterruptForwarding&) = delete;
+};
+
+// While it lives, SIGINT, SIGTERM and SIGHUP wait: blocked in the thread that made it, held back by
+// the handler in any other. When it ends, a signal that came meanwhile takes its course. The
+// caller releases the RemoveOnInterrupt of what it committed before the section ends. Not nested.
+class CommitSection {
+ public:
+  CommitSection();
+  ~CommitSection();
+  CommitSection(const CommitSection&) = delete;
+  CommitSection& operator=(const CommitSection&) = delete;
+
+ private:
+  unsigned newly_blocked_ = 0;  // bit k: interrupt k was not blocked before
 };
 
 }  // namespace qbal::cli

@@ -141,6 +141,7 @@ fs::path make_scratch_directory() {
 
 StagedOutputs::StagedOutputs(fs::path directory, std::string flag) : directory_(std::move(directory)) {
   check_output_directory(directory_, flag);
+  remove_stale_temporaries(directory_);
   scratch_ = make_scratch_directory();
   interrupt_guards_.push_back(std::make_unique<RemoveOnInterrupt>(scratch_));
 }
@@ -207,6 +208,8 @@ std::vector<fs::path> StagedOutputs::commit() {
   for (const Staged& s : staged_)
     if (fs::is_directory(s.target, ec))
       throw std::runtime_error(fmt::format("cannot replace {}: it is a directory", s.target.string()));
+  // An interrupt waits for the last rename, and then finds no temporary of this set registered.
+  const CommitSection section;
   std::vector<fs::path> written;
   for (Staged& s : staged_) {
     fs::rename(s.temporary, s.target);

@@ -56,8 +56,10 @@ ElementRange varied_range(const Problem& problem, Element element, const std::st
 // pictures are drawn by gnuplot into a private scratch directory, and a streamed output (too
 // large to hold) is written at once to a hidden temporary in the output directory. commit()
 // writes the rest to such temporaries too, and only once every one of them is whole renames them
-// all into place: a failure before that leaves every earlier file as it was. Nothing reaches an
-// output's name before commit(); the destructor removes temporaries never committed.
+// all into place: a failure before that leaves every earlier file as it was, and an interrupt
+// (SIGINT, SIGTERM, SIGHUP) comes before the first rename or after the last. Nothing reaches an
+// output's name before commit(); the destructor removes temporaries never committed. The
+// constructor removes the temporaries that killed qbal processes left in the directory.
 class StagedOutputs {
  public:
   // Throws InputError naming `flag` when `directory` is a file, or cannot be created or written.
