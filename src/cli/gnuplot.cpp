@@ -1,5 +1,6 @@
 #include "gnuplot.hpp"
 
+#include <algorithm>
 #include <cerrno>
 #include <cstdio>
 #include <cstdlib>
@@ -10,6 +11,7 @@
 #include <spawn.h>
 #include <sstream>
 #include <stdexcept>
+#include <string_view>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -21,7 +23,21 @@ namespace qbal::cli {
 
 namespace fs = std::filesystem;
 
-bool gnuplot_available() { return std::system("command -v gnuplot >/dev/null 2>&1") == 0; }
+// Looked up here, as posix_spawnp will, rather than with std::system("command -v gnuplot"): system()
+// ignores SIGINT while its shell runs, so a Ctrl-C then was lost, and the shell it killed read as
+// "no gnuplot", which a finished run then wrote into its report.
+bool gnuplot_available() {
+  const char* path = std::getenv("PATH");
+  const std::string_view dirs = path != nullptr ? path : "/bin:/usr/bin";
+  for (std::size_t begin = 0; begin <= dirs.size();) {
+    const std::size_t end = std::min(dirs.find(':', begin), dirs.size());
+    const fs::path dir = end == begin ? fs::path(".") : fs::path(dirs.substr(begin, end - begin));
+    std::error_code ec;
+    if (fs::is_regular_file(dir / "gnuplot", ec) && ::access((dir / "gnuplot").c_str(), X_OK) == 0) return true;
+    begin = end + 1;
+  }
+  return false;
+}
 
 void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs) {
   const fs::path dir = fs::temp_directory_path();
