@@ -55,7 +55,8 @@ pid_t temporary_owner(std::string_view name) {
   unsigned long long random = 0, pid = 0;
   if (!trailing_number(name, end, random) || end == 0 || name[--end] != '-') return 0;
   constexpr std::string_view marker = ".tmp-";
-  if (!trailing_number(name, end, pid) || end < marker.size() + 1 || name.substr(end - marker.size(), marker.size()) != marker)
+  if (!trailing_number(name, end, pid) || end < marker.size() + 1 ||
+      name.substr(end - marker.size(), marker.size()) != marker)
     return 0;
   // 0 and negative PIDs would make kill() address process groups; they are never a temporary's.
   return pid > 0 && pid <= static_cast<unsigned long long>(INT_MAX) ? static_cast<pid_t>(pid) : 0;
@@ -68,18 +69,17 @@ fs::path temporary_beside(const fs::path& path) {
   std::error_code ec;
   fs::create_directories(dir, ec);
   if (ec) throw std::runtime_error(fmt::format("cannot create directory {}: {}", dir.string(), ec.message()));
-  return dir / fmt::format(".{}.tmp-{}-{}-{}", path.filename().string(), ::getpid(), std::random_device{}(), host_tag());
+  return dir / fmt::format(".{}.tmp-{}-{}-{}", path.filename().string(), ::getpid(), std::random_device{}(),
+                           host_tag());
 }
 
 void remove_stale_temporaries(const fs::path& directory) {
   std::error_code ec;
   for (fs::directory_iterator it(directory, ec), end; !ec && it != end; it.increment(ec)) {
     const pid_t owner = temporary_owner(it->path().filename().native());
-    if (owner == 0 || owner == ::getpid() || !it->is_regular_file(ec)) continue;
-    if (::kill(owner, 0) != 0 && errno == ESRCH) {
-      std::error_code ignored;
-      fs::remove(it->path(), ignored);
-    }
+    std::error_code ignored;
+    if (owner == 0 || owner == ::getpid() || !it->is_regular_file(ignored)) continue;
+    if (::kill(owner, 0) != 0 && errno == ESRCH) fs::remove(it->path(), ignored);
   }
 }
 

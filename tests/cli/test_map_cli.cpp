@@ -5,9 +5,9 @@
 
 #include <cmath>
 #include <csignal>
-#include <string_view>
 #include <nlohmann/json.hpp>
 
+#include "cli/signal_cli.hpp"
 #include "cli/workflow_cli.hpp"
 
 namespace {
@@ -150,33 +150,10 @@ TEST_F(MapCli, AnInterruptedRunLeavesNothingBehind) {
   fs::create_directories(out);
   write(out / "earlier.csv", "an earlier result\n");
 
-  std::vector<std::string> args{QBAL_CLI, "map", (dir_ / "slow.toml").string(), "--x", "e", "--y", "g_deg", "--nx",
-                                "400", "--ny", "400", "--threads", "1", "--out", out.string()};
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  std::vector<std::string> env{"TMPDIR=" + tmp.string()};
-  for (char** e = environ; *e != nullptr; ++e)
-    if (std::string_view(*e).rfind("TMPDIR=", 0) != 0) env.emplace_back(*e);
-  std::vector<char*> envp;
-  for (std::string& e : env) envp.push_back(e.data());
-  envp.push_back(nullptr);
-  // SIGINT at its default in the child whatever this test inherited (an ignored SIGINT would stay
-  // ignored in qbal, by design).
-  posix_spawnattr_t attributes;
-  posix_spawnattr_init(&attributes);
-  sigset_t defaults;
-  sigemptyset(&defaults);
-  sigaddset(&defaults, SIGINT);
-  posix_spawnattr_setsigdefault(&attributes, &defaults);
-  posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGDEF);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, "/dev/null", O_WRONLY, 0);
-  pid_t pid = 0;
-  ASSERT_EQ(posix_spawn(&pid, QBAL_CLI, &actions, &attributes, argv.data(), envp.data()), 0);
-  posix_spawn_file_actions_destroy(&actions);
-  posix_spawnattr_destroy(&attributes);
+  const pid_t pid = signal_cli::spawn_qbal({"map", (dir_ / "slow.toml").string(), "--x", "e", "--y", "g_deg", "--nx",
+                                           "400", "--ny", "400", "--threads", "1", "--out", out.string()},
+                                          tmp, "/dev/null");
+  ASSERT_GT(pid, 0);
 
   bool staged = false;
   for (int k = 0; k < 3000 && !staged; ++k) {
