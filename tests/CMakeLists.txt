@@ -18,11 +18,16 @@ function(qbal_add_test_dir dir label)
       QBAL_CLI="$<TARGET_FILE:qbal_cli>"
       QBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
     add_dependencies(${target} qbal_cli)
-    set(labels ${label})
+    gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
+    # A second label cannot go through PROPERTIES (it spreads "unit;slow" into LABELS unit and a
+    # stray "slow"); a script run after the discovered tests are defined sets both on each of them.
     if(name MATCHES "_slow$")
-      list(APPEND labels slow)
+      set(script "${CMAKE_CURRENT_BINARY_DIR}/${target}_labels.cmake")
+      file(WRITE "${script}" "foreach(test IN LISTS ${target}_TESTS)\n"
+                             "  set_tests_properties(\"\${test}\" PROPERTIES LABELS \"${label};slow\")\n"
+                             "endforeach()\n")
+      set_property(DIRECTORY APPEND PROPERTY TEST_INCLUDE_FILES "${script}")
     endif()
-    gtest_discover_tests(${target} PROPERTIES LABELS "${labels}" DISCOVERY_TIMEOUT 60)
   endforeach()
 endfunction()
 
