@@ -61,6 +61,29 @@ find_package(CLI11 REQUIRED)
 find_package(tomlplusplus REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(Threads REQUIRED)
+# MPI (OpenMPI from Debian) spreads `qbal batch --optimize` over the ranks of `mpirun` (docs/scale.md);
+# without it qbal still uses every core of one machine through worker processes. The C API only
+# (FindMPI looks for the C component with the C compiler). AUTO, not a cached ON/OFF guess, so that
+# a build directory configured before libopenmpi-dev was installed turns MPI on at the next configure.
+enable_language(C)
+find_package(MPI COMPONENTS C QUIET)
+set(QBAL_MPI AUTO CACHE STRING "Build qbal with MPI (mpirun -np N qbal batch --optimize): ON, OFF, or AUTO (ON when found)")
+set_property(CACHE QBAL_MPI PROPERTY STRINGS AUTO ON OFF)
+if(QBAL_MPI STREQUAL "AUTO")
+  set(QBAL_MPI_ENABLED ${MPI_C_FOUND})
+elseif(QBAL_MPI)
+  if(NOT MPI_C_FOUND)
+    message(FATAL_ERROR "QBAL_MPI is ON but MPI was not found (Debian: libopenmpi-dev)")
+  endif()
+  set(QBAL_MPI_ENABLED ON)
+else()
+  set(QBAL_MPI_ENABLED OFF)
+endif()
+if(QBAL_MPI_ENABLED)
+  message(STATUS "qbal: MPI on (${MPI_C_LIBRARIES})")
+else()
+  message(STATUS "qbal: MPI off (QBAL_MPI=${QBAL_MPI}; Debian: apt-get install libopenmpi-dev openmpi-bin)")
+endif()
 
 add_subdirectory(src)
 

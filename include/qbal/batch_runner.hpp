@@ -1,8 +1,9 @@
 #pragma once
 // The batch runner: every row of a cases file (batch_cases.hpp) evaluated with qbal::evaluate on
-// worker threads, or, in optimize mode, solved by qbal::optimize; results in input order, with
-// their results.csv lines. A bad row never stops or spoils the others. The file is processed in
-// blocks, so memory stays bounded however many rows it has.
+// worker threads, or, in optimize mode, solved by qbal::optimize (in this process, or on a farm of
+// worker processes or MPI ranks); results in input order, with their results.csv lines. A bad row
+// never stops or spoils the others. The file is processed in blocks, so memory stays bounded
+// however many rows it has.
 #include <cstddef>
 #include <functional>
 #include <memory>
@@ -49,12 +50,21 @@ struct Margin {
 };
 std::optional<Margin> margin(const BatchRow& row);
 
+// Solves optimize-mode rows elsewhere (worker processes, MPI ranks: src/cli/): farm(first, rows,
+// progress) fills every rows[k] with what optimize_case gives for row first + k of the file, in
+// any order, and calls progress(1) (when not empty) as each arrives. A row's result depends on the
+// row alone (its seed included), never on where or when it ran, so any farm gives the same results.
+using RowFarm = std::function<void(std::size_t first, std::span<BatchRow> rows,
+                                   const std::function<void(std::size_t)>& progress)>;
+
 struct BatchOptions {
   EvaluationRequest defaults;   // law set, environment, window, q_max of rows without those columns
   OptimizeDefaults optimize;
-  // 0: one per hardware thread. Optimize mode always runs one row at a time: Ipopt 3.11's linear
-  // solver (MUMPS) is not thread-safe, and a solver's seeded random state must not be shared.
+  // 0: one per hardware thread. Optimize mode never runs rows on threads: Ipopt 3.11's linear
+  // solver (MUMPS) is not thread-safe, and NLopt's seeded random state is global; it runs them one
+  // at a time, or on `farm` when one is given.
   unsigned threads = 0;
+  RowFarm farm;
   std::size_t block_rows = 1u << 15;
 };
 
@@ -62,6 +72,13 @@ struct BatchOptions {
 // from qbal::optimize becomes the row's error; InternalError (a bug, not a bad row) propagates.
 BatchRow evaluate_case(const CaseLayout& layout, const CaseLine& row, const BatchOptions& options);
 BatchRow optimize_case(const CaseLayout& layout, const CaseLine& row, const BatchOptions& options);
+
+// An optimize-mode row as bytes, for a farm to carry between processes: every field of the row,
+// its problem and its summary, the doubles bit for bit, so that decode_row(encode_row(r)) writes
+// the same outputs as r. Only between builds of the same qbal (the layout is the in-memory one).
+std::string encode_row(const BatchRow& row);
+// Throws InternalError for bytes encode_row did not make.
+BatchRow decode_row(std::string_view bytes);
 
 // results.csv: one line per input row, in input order (docs/batch.md lists the columns of both
 // modes); the lines themselves come from run_batch.

@@ -4,3 +4,8 @@ set_target_properties(qbal_cli PROPERTIES OUTPUT_NAME qbal RUNTIME_OUTPUT_DIRECT
 target_compile_definitions(qbal_cli PRIVATE QBAL_VERSION="${PROJECT_VERSION}")
 target_link_libraries(qbal_cli PRIVATE qbal fmt::fmt CLI11::CLI11 nlohmann_json::nlohmann_json Threads::Threads qbal_warnings)
 install(TARGETS qbal_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+if(QBAL_MPI_ENABLED)
+  # OMPI_SKIP_MPICXX: the C API only; OpenMPI's deprecated C++ bindings are not wanted.
+  target_compile_definitions(qbal_cli PRIVATE QBAL_MPI=1 OMPI_SKIP_MPICXX=1)
+  target_link_libraries(qbal_cli PRIVATE MPI::MPI_C)
+endif()

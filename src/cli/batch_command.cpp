@@ -1,5 +1,6 @@
 // qbal batch: one orbit per row of a CSV file, evaluated as `qbal eval` would, on all cores (or,
-// with --optimize, one problem per row, solved as a problem file would be). Writes
+// with --optimize, one problem per row, solved as a problem file would be, on worker processes or
+// on the ranks of an MPI job: docs/scale.md). Writes
 // DIR/results.csv (every row), DIR/results.json (summary, plus every row up to a size limit) and
 // DIR/report.html (summary, plots, worst cases, bad rows), each atomically.
 #include <array>
@@ -12,15 +13,19 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <optional>
 #include <sstream>
+#include <thread>
 #include <tuple>
 #include <unistd.h>
 
 #include "commands.hpp"
 #include "interrupt_cleanup.hpp"
 #include "gnuplot.hpp"
+#include "mpi_world.hpp"
 #include "output.hpp"
 #include "workflow_outputs.hpp"
+#include "workers.hpp"
 #include "progress.hpp"
 #include "qbal/batch.hpp"
 #include "qbal/errors.hpp"
@@ -41,6 +46,7 @@ struct BatchCommandOptions {
   std::string theta = "0";
   double q_max = technology_limit_C_kg;
   unsigned threads = 0;
+  unsigned workers = 0;
   bool no_json = false;
   std::size_t json_max_rows = 10000;
   std::size_t worst = 20;
@@ -535,10 +541,63 @@ BatchOptions batch_options(const BatchCommandOptions& opt) {
   return options;
 }
 
+// Where the optimized rows are solved: on the other ranks of an MPI job, on worker processes, or
+// (one worker, or one row) in this process. Either way a row's bytes are the same, so the outputs
+// are too.
+class RowFarms {
+ public:
+  RowFarms(const CasesFile& cases, const BatchOptions& options, unsigned workers, MpiWorld& world)
+      : world_(world) {
+    solve_ = [&cases, options](std::size_t index) {
+      return encode_row(optimize_case(cases.layout, cases.rows[index], options));
+    };
+    describe_ = [&cases](std::size_t index) { return fmt::format("line {} of {}", cases.rows[index].line, cases.source); };
+    if (!world.active() && workers > 1 && cases.rows.size() > 1)
+      pool_.emplace(static_cast<unsigned>(std::min<std::size_t>(workers, cases.rows.size())), solve_, describe_);
+  }
+
+  // The farm for BatchOptions::farm; empty when the rows are solved in this process.
+  RowFarm farm() {
+    if (!world_.active() && !pool_) return {};
+    return [this](std::size_t first, std::span<BatchRow> rows, const std::function<void(std::size_t)>& progress) {
+      const DeliverRow deliver = [&](std::size_t index, std::string bytes) {
+        rows[index - first] = decode_row(bytes);
+        if (progress) progress(1);
+      };
+      if (pool_) pool_->run(first, rows.size(), deliver);
+      else world_.run(first, rows.size(), solve_, deliver, describe_);
+    };
+  }
+
+  // The other ranks' part: solve what rank 0 sends.
+  void serve() { world_.serve(solve_); }
+
+ private:
+  MpiWorld& world_;
+  SolveRow solve_;
+  DescribeRow describe_;
+  std::optional<WorkerPool> pool_;
+};
+
 void run_batch_command(const BatchCommandOptions& opt) {
-  const BatchOptions options = batch_options(opt);
+  BatchOptions options = batch_options(opt);
   const std::string text = read_cases_text(opt.cases);
   const CasesFile cases = read_cases(text, opt.cases, opt.optimize ? BatchMode::optimize : BatchMode::evaluate);
+  if (MpiWorld::launched() && opt.workers != 0)
+    throw InputError("--workers", std::to_string(opt.workers),
+                     "only without mpirun (under mpirun every rank is one worker: choose their number with -np)");
+  // Only once the input is read and checked: a bad input is refused by every rank alike, before
+  // any rank waits for another.
+  MpiWorld world;
+  const unsigned workers = opt.workers != 0 ? opt.workers : std::max(1u, std::thread::hardware_concurrency());
+  RowFarms farms(cases, options, opt.optimize ? workers : 1, world);
+  if (world.active() && world.rank() != 0) {
+    // Rank 0 alone writes and prints; in evaluate mode it runs every row on its own threads and
+    // sends the others nothing but the stop.
+    farms.serve();
+    return;
+  }
+  if (opt.optimize) options.farm = farms.farm();
   const fs::path dir = opt.out.empty() ? fs::path(fs::path(opt.cases).stem().string() + "-batch") : fs::path(opt.out);
   const bool with_name = cases.layout.has(CaseColumn::name);
   const bool json_rows = !opt.no_json && cases.rows.size() <= opt.json_max_rows;
@@ -611,16 +670,18 @@ void register_batch_command(CLI::App& app) {
   cmd->add_option("--srp-accel", opt->srp_accel, "R_c (m/s^2) for rows without srp_accel_m_s2; default 9.2e-5");
   cmd->add_option("--theta-deg", opt->theta, "sun longitude T or window LO:HI (deg) for rows without one; default 0");
   cmd->add_option("--q-max", opt->q_max, "limit on peak |q| (C/kg) for rows without q_max_C_kg; default 0.03");
-  cmd->add_option("--threads", opt->threads,
-                  "worker threads (default: one per hardware thread; --optimize runs one row at a time)");
+  cmd->add_option("--threads", opt->threads, "worker threads (default: one per hardware thread; not for --optimize)");
+  cmd->add_option("--workers", opt->workers,
+                  "with --optimize: worker processes (default: one per hardware thread; 1: in this process); under\n"
+                  "mpirun the ranks are the workers");
   cmd->add_flag("--no-json", opt->no_json, "do not write results.json");
   cmd->add_option("--json-max-rows", opt->json_max_rows,
                   "results.json lists every row only up to this many rows (default 10000); beyond, the summary only");
   cmd->add_option("--worst", opt->worst, "rows in the worst-cases table (default 20)");
   cmd->add_flag("--optimize", opt->optimize,
                 "each row is a problem: a_km..g_deg may be free ranges LO:HI, and qbal finds the orbit in that box\n"
-                "needing the least peak charge (one row at a time; optional columns objective,\n"
-                "perigee_altitude_min_km, pipeline, seed)");
+                "needing the least peak charge (on --workers processes, or the ranks of mpirun; optional columns\n"
+                "objective, perigee_altitude_min_km, pipeline, seed)");
   cmd->add_option("--objective", opt->objective, "with --optimize, for rows without one: peak_q (default) | peak_q_h | peak_q_g");
   cmd->add_option("--perigee-min-km", opt->perigee_min_km, "with --optimize: least perigee altitude (km), default 0");
   cmd->add_option("--pipeline", opt->pipeline, "with --optimize: solver pipeline (default auto; see docs/problems.md)");
@@ -628,7 +689,7 @@ void register_batch_command(CLI::App& app) {
   cmd->callback([cmd, opt] {
     // Settings that would silently do nothing are refused instead.
     if (!opt->optimize)
-      for (const char* flag : {"--objective", "--perigee-min-km", "--pipeline", "--seed"})
+      for (const char* flag : {"--objective", "--perigee-min-km", "--pipeline", "--seed", "--workers"})
         if (cmd->count(flag) != 0) throw InputError(flag, "given without --optimize", "only with --optimize");
     run_batch_command(*opt);
   });

@@ -1,0 +1,41 @@
+#pragma once
+// The MPI job this process is one rank of, when `mpirun -np N` (N > 1) started it (docs/scale.md).
+// MPI is initialized only then, as OpenMPI's OMPI_COMM_WORLD_SIZE says, so a plain `qbal` never
+// touches it. Rank 0 hands out rows by index, gathers their results and alone writes and prints;
+// the other ranks solve what it sends. Every rank reads the same input itself, so only indices
+// and results travel.
+#include <cstddef>
+
+#include "workers.hpp"
+
+namespace qbal::cli {
+
+class MpiWorld {
+ public:
+  // Initializes MPI when started by mpirun with more than one rank; throws InputError when qbal
+  // was built without MPI (QBAL_MPI off) and started so.
+  MpiWorld();
+  // Rank 0 tells the other ranks to stop; then MPI_Finalize.
+  ~MpiWorld();
+  MpiWorld(const MpiWorld&) = delete;
+  MpiWorld& operator=(const MpiWorld&) = delete;
+
+  // Whether mpirun started this process as one of several ranks (before or without a world).
+  static bool launched();
+  bool active() const { return size_ > 1; }
+  int rank() const { return rank_; }
+
+  // Rank 0: rows [first, first + count) go to the other ranks as they become free (two in flight
+  // each, so that none waits for the next), and rank 0 solves rows itself in between; `deliver`
+  // runs on rank 0. A rank's failure ends the run with std::runtime_error naming the rank and row.
+  void run(std::size_t first, std::size_t count, const SolveRow& solve, const DeliverRow& deliver,
+           const DescribeRow& describe);
+  // Ranks > 0: solves the rows rank 0 sends, until it says stop.
+  void serve(const SolveRow& solve);
+
+ private:
+  int rank_ = 0;
+  int size_ = 1;
+};
+
+}  // namespace qbal::cli

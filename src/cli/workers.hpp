@@ -1,0 +1,51 @@
+#pragma once
+// Worker processes on one machine: the rows of a job solved by index in forked copies of this
+// process (which hold the same input already), one row at a time per worker, the next row to
+// whichever worker is free first, so that rows of unequal cost keep every worker busy. Processes,
+// not threads: Ipopt 3.11's linear solver (MUMPS) is not thread-safe, and NLopt's random state is
+// global. The MPI ranks of mpi_world.hpp take the same SolveRow and DeliverRow.
+#include <cstddef>
+#include <functional>
+#include <optional>
+#include <string>
+#include <sys/types.h>
+#include <vector>
+
+namespace qbal::cli {
+
+// One row's result as bytes, computed where the row is solved. An exception is a failure of the
+// job (its message is reported); a row's own errors belong in the bytes.
+using SolveRow = std::function<std::string(std::size_t index)>;
+// What the coordinating process does with a row's bytes.
+using DeliverRow = std::function<void(std::size_t index, std::string bytes)>;
+// A row as messages name it, e.g. "line 17 of cases.csv".
+using DescribeRow = std::function<std::string(std::size_t index)>;
+
+class WorkerPool {
+ public:
+  // Forks `workers` processes; call it while this process runs a single thread.
+  WorkerPool(unsigned workers, SolveRow solve, DescribeRow describe);
+  // Ends the workers: idle ones leave on their own, those still solving (after a failure) are killed.
+  ~WorkerPool();
+  WorkerPool(const WorkerPool&) = delete;
+  WorkerPool& operator=(const WorkerPool&) = delete;
+
+  // Solves rows [first, first + count); `deliver` runs in this process, in the order rows finish.
+  // A worker that dies or fails ends the run with std::runtime_error naming the worker, its pid,
+  // the cause and the row it was solving.
+  void run(std::size_t first, std::size_t count, const DeliverRow& deliver);
+
+ private:
+  struct Worker {
+    pid_t pid = -1;   // -1 once reaped
+    int socket = -1;  // this process's end of the worker's socket pair
+    std::optional<std::size_t> solving;
+  };
+  void hand_out(std::size_t number, std::size_t index);
+  [[noreturn]] void died(std::size_t number);
+
+  std::vector<Worker> workers_;
+  DescribeRow describe_;
+};
+
+}  // namespace qbal::cli
