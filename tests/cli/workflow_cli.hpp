@@ -71,13 +71,10 @@ inline EnvChanges path_first(const fs::path& dir) {
   return {{"PATH", value}};
 }
 
-// Runs `argv` (argv[0] looked up on PATH when it has no '/'), stdout and stderr captured through
-// temporary files; exit_code is -1 when it could not start or did not exit normally.
-inline CliRun run(const std::vector<std::string>& argv, const EnvChanges& env = {}) {
-  static int counter = 0;
-  const fs::path dir = fs::temp_directory_path();
-  const std::string stem = "qbal_cli_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
-  const fs::path out_path = dir / (stem + ".out"), err_path = dir / (stem + ".err");
+// Starts `argv` (argv[0] looked up on PATH when it has no '/') with stdout and stderr into the
+// given files; the child's pid, or -1 when it could not start.
+inline pid_t spawn(const std::vector<std::string>& argv, const EnvChanges& env, const fs::path& out_path,
+                   const fs::path& err_path) {
   posix_spawn_file_actions_t actions;
   posix_spawn_file_actions_init(&actions);
   posix_spawn_file_actions_addopen(&actions, 1, out_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
@@ -96,13 +93,24 @@ inline CliRun run(const std::vector<std::string>& argv, const EnvChanges& env = 
   for (auto& s : env_storage) envp.push_back(s.data());
   envp.push_back(nullptr);
   pid_t pid = 0;
+  const int started = posix_spawnp(&pid, child_argv[0], &actions, nullptr, child_argv.data(), envp.data());
+  posix_spawn_file_actions_destroy(&actions);
+  return started == 0 ? pid : -1;
+}
+
+// Runs `argv` as spawn() starts it, stdout and stderr captured through temporary files; exit_code
+// is -1 when it could not start or did not exit normally.
+inline CliRun run(const std::vector<std::string>& argv, const EnvChanges& env = {}) {
+  static int counter = 0;
+  const fs::path dir = fs::temp_directory_path();
+  const std::string stem = "qbal_cli_test_" + std::to_string(::getpid()) + "_" + std::to_string(counter++);
+  const fs::path out_path = dir / (stem + ".out"), err_path = dir / (stem + ".err");
   CliRun result;
-  if (posix_spawnp(&pid, child_argv[0], &actions, nullptr, child_argv.data(), envp.data()) == 0) {
+  if (const pid_t pid = spawn(argv, env, out_path, err_path); pid > 0) {
     int status = 0;
     ::waitpid(pid, &status, 0);
     result.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   }
-  posix_spawn_file_actions_destroy(&actions);
   result.out = slurp(out_path);
   result.err = slurp(err_path);
   fs::remove(out_path);

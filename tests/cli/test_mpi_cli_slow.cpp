@@ -1,0 +1,85 @@
+// qbal batch --optimize under mpirun: three ranks on this machine write the files of one process,
+// byte for byte; a rank killed mid-run ends the job, mpirun names the rank and the signal, and no
+// output file is left. Skipped where mpirun is missing or qbal was built without MPI.
+#include <gtest/gtest.h>
+
+#include <signal.h>
+
+#include <chrono>
+#include <filesystem>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "cli/farm_cli.hpp"
+#include "cli/workflow_cli.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using workflow_cli::CliRun;
+
+// As root (CI containers) OpenMPI refuses to start without these. Leak checking is off in the
+// ranks: OpenMPI keeps allocations from MPI_Init to exit, which LeakSanitizer would report.
+const workflow_cli::EnvChanges mpi_env{{"OMPI_ALLOW_RUN_AS_ROOT", "1"},
+                                       {"OMPI_ALLOW_RUN_AS_ROOT_CONFIRM", "1"},
+                                       {"ASAN_OPTIONS", "detect_leaks=0"}};
+
+std::vector<std::string> mpirun(int ranks, const std::vector<std::string>& args) {
+  std::vector<std::string> argv{"mpirun", "--oversubscribe", "-np", std::to_string(ranks), QBAL_CLI};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return argv;
+}
+
+class MpiCli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    if (!workflow_cli::on_path("mpirun")) GTEST_SKIP() << "mpirun is not installed (apt-get install openmpi-bin)";
+    workflow_cli::write(dir_ / "one.csv", farm_cli::cases_text(1, 1));
+    const CliRun probe = workflow_cli::run(
+        mpirun(2, {"batch", (dir_ / "one.csv").string(), "--optimize", "--out", (dir_ / "probe").string()}), mpi_env);
+    if (probe.err.find("this one was built without it") != std::string::npos)
+      GTEST_SKIP() << "qbal was built without MPI (QBAL_MPI)";
+    ASSERT_EQ(probe.exit_code, 0) << probe.err;
+  }
+
+  workflow_cli::ScratchDir dir_;
+};
+
+TEST_F(MpiCli, ThreeRanksWriteTheFilesOfOneProcess) {
+  workflow_cli::write(dir_ / "cases.csv", farm_cli::cases_text(200, 12));
+  const std::string cases = (dir_ / "cases.csv").string();
+  const CliRun one = workflow_cli::qbal({"batch", cases, "--optimize", "--out", (dir_ / "one").string(), "--workers", "1"});
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const CliRun ranks = workflow_cli::run(mpirun(3, {"batch", cases, "--optimize", "--out", (dir_ / "mpi").string()}), mpi_env);
+  ASSERT_EQ(ranks.exit_code, 0) << ranks.err;
+  // Rank 0 alone prints: one summary, not three.
+  EXPECT_EQ(workflow_cli::count_of(ranks.out, "qbal batch: "), 1u) << ranks.out;
+  EXPECT_NE(ranks.out.find("200 rows: 194 good, 6 bad"), std::string::npos) << ranks.out;
+  farm_cli::expect_same_outputs(farm_cli::outputs(dir_ / "one"), dir_ / "mpi", "mpirun -np 3");
+}
+
+TEST_F(MpiCli, AKilledRankEndsTheJobAndLeavesNoOutput) {
+  workflow_cli::write(dir_ / "cases.csv", farm_cli::cases_text(20000, 3));
+  const fs::path out = dir_ / "out";
+  farm_cli::Started job(mpirun(3, {"batch", (dir_ / "cases.csv").string(), "--optimize", "--out", out.string()}),
+                        mpi_env, dir_.path());
+  ASSERT_GT(job.pid(), 0);
+  ASSERT_TRUE(farm_cli::wait_for_streaming(out));
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  pid_t rank_1 = -1;
+  for (const pid_t rank : farm_cli::children_of(job.pid())) {
+    const std::string env = workflow_cli::slurp(fs::path("/proc") / std::to_string(rank) / "environ");
+    if (env.find(std::string("OMPI_COMM_WORLD_RANK=1") + '\0') != std::string::npos) rank_1 = rank;
+  }
+  ASSERT_GT(rank_1, 0) << "rank 1 among mpirun's children";
+  ASSERT_EQ(::kill(rank_1, SIGKILL), 0);
+  const CliRun r = job.wait();
+  EXPECT_NE(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.err.find("process rank 1 with PID"), std::string::npos) << r.err;
+  EXPECT_NE(r.err.find("exited on signal 9 (Killed)"), std::string::npos) << r.err;
+  // mpirun ends rank 0 with SIGTERM, whose handler removes the temporary results.csv.
+  EXPECT_TRUE(workflow_cli::files_in(out).empty()) << "no output and no temporary file is left";
+}
+
+}  // namespace
