@@ -1,12 +1,13 @@
 // qbal batch --optimize under mpirun: three ranks on this machine write the files of one process,
 // byte for byte; a rank killed mid-run ends the job, mpirun names the rank and the signal, and no
-// output file is left. Skipped where mpirun is missing or qbal was built without MPI.
+// output file is left; nor after SIGTERM to mpirun. Skipped where mpirun is missing or qbal was built without MPI.
 #include <gtest/gtest.h>
 
 #include <signal.h>
 
 #include <chrono>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <thread>
 #include <vector>
@@ -43,7 +44,20 @@ class MpiCli : public ::testing::Test {
     ASSERT_EQ(probe.exit_code, 0) << probe.err;
   }
 
+  // Starts mpirun -np 3 on 20000 rows (tens of seconds) and returns once it is solving rows.
+  farm_cli::Started& solving_job() {
+    workflow_cli::write(dir_ / "cases.csv", farm_cli::cases_text(20000, 3));
+    job_.emplace(mpirun(3, {"batch", (dir_ / "cases.csv").string(), "--optimize", "--out", out_.string()}), mpi_env,
+                 dir_.path());
+    EXPECT_GT(job_->pid(), 0);
+    EXPECT_TRUE(farm_cli::wait_for_streaming(out_));
+    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    return *job_;
+  }
+
   workflow_cli::ScratchDir dir_;
+  fs::path out_ = dir_ / "out";
+  std::optional<farm_cli::Started> job_;
 };
 
 TEST_F(MpiCli, ThreeRanksWriteTheFilesOfOneProcess) {
@@ -60,13 +74,7 @@ TEST_F(MpiCli, ThreeRanksWriteTheFilesOfOneProcess) {
 }
 
 TEST_F(MpiCli, AKilledRankEndsTheJobAndLeavesNoOutput) {
-  workflow_cli::write(dir_ / "cases.csv", farm_cli::cases_text(20000, 3));
-  const fs::path out = dir_ / "out";
-  farm_cli::Started job(mpirun(3, {"batch", (dir_ / "cases.csv").string(), "--optimize", "--out", out.string()}),
-                        mpi_env, dir_.path());
-  ASSERT_GT(job.pid(), 0);
-  ASSERT_TRUE(farm_cli::wait_for_streaming(out));
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));
+  farm_cli::Started& job = solving_job();
   pid_t rank_1 = -1;
   for (const pid_t rank : farm_cli::children_of(job.pid())) {
     const std::string env = workflow_cli::slurp(fs::path("/proc") / std::to_string(rank) / "environ");
@@ -79,7 +87,15 @@ TEST_F(MpiCli, AKilledRankEndsTheJobAndLeavesNoOutput) {
   EXPECT_NE(r.err.find("process rank 1 with PID"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("exited on signal 9 (Killed)"), std::string::npos) << r.err;
   // mpirun ends rank 0 with SIGTERM, whose handler removes the temporary results.csv.
-  EXPECT_TRUE(workflow_cli::files_in(out).empty()) << "no output and no temporary file is left";
+  EXPECT_TRUE(workflow_cli::files_in(out_).empty()) << "no output and no temporary file is left";
+}
+
+TEST_F(MpiCli, SigtermToMpirunLeavesNoOutput) {
+  farm_cli::Started& job = solving_job();
+  ASSERT_EQ(::kill(job.pid(), SIGTERM), 0);
+  const CliRun r = job.wait();
+  EXPECT_NE(r.exit_code, 0) << r.err;
+  EXPECT_TRUE(workflow_cli::files_in(out_).empty()) << "no output and no temporary file is left";
 }
 
 }  // namespace
