@@ -1,0 +1,66 @@
+#!/usr/bin/env bash
+# Times `qbal batch --optimize` end to end on a generated cases file with 1 worker process and
+# with 2 (and, with --mpi, under `mpirun -np 2`), checks that every run wrote the same files byte
+# for byte, and prints the wall times and the speedup (docs/scale.md).
+#   bash scripts/time_workers.sh [--mpi] [ROWS] [QBAL]
+# ROWS defaults to 2000, QBAL to build/release/qbal. The boxes are pseudo-random but seeded (awk
+# srand(7)), so every run times the same file: a in 100 km, e in 0.05 and h in 30 deg boxes, the
+# sun window 0:90 deg and a 200 km perigee limit, as a designer's sweep would have them.
+set -euo pipefail
+
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+mpi=0
+if [ "${1:-}" = "--mpi" ]; then
+  mpi=1
+  shift
+fi
+rows=${1:-2000}
+qbal=${2:-$here/build/release/qbal}
+[ -x "$qbal" ] || { echo "time_workers: no qbal binary at $qbal (build it, or pass its path)" >&2; exit 2; }
+
+work=$(mktemp -d)
+trap 'rm -rf "$work"' EXIT
+cases=$work/cases.csv
+awk -v n="$rows" 'BEGIN {
+  srand(7)
+  print "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,perigee_altitude_min_km"
+  for (k = 0; k < n; k++) {
+    a = 7000 + rand() * 3000; e = 0.001 + rand() * 0.05; i = 10 + rand() * 150; h = rand() * 300
+    printf "r%d,%.1f:%.1f,%.4f:%.4f,%.2f,%.2f:%.2f,%.2f,0:90,200\n", k, a, a + 100, e, e + 0.05, i, h, h + 30, rand() * 360
+  }
+}' > "$cases"
+echo "time_workers: $rows optimize rows, $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
+
+# timed NAME COMMAND...: runs the command (which writes into $work/NAME) and prints its wall time.
+timed() {
+  local name=$1
+  shift
+  local start end
+  start=$(date +%s.%N)
+  "$@" > "$work/$name.stdout" 2> "$work/$name.stderr" || { cat "$work/$name.stderr" >&2; exit 3; }
+  end=$(date +%s.%N)
+  awk -v s="$start" -v e="$end" 'BEGIN { printf "%.3f\n", e - s }' > "$work/$name.seconds"
+  printf 'time_workers: %-14s %7.2f s wall\n' "$name" "$(cat "$work/$name.seconds")"
+}
+runs=(workers-1 workers-2)
+timed workers-1 "$qbal" batch "$cases" --optimize --out "$work/workers-1" --workers 1
+timed workers-2 "$qbal" batch "$cases" --optimize --out "$work/workers-2" --workers 2
+if [ "$mpi" = 1 ]; then
+  # OpenMPI refuses root without these (containers).
+  [ "$(id -u)" -eq 0 ] && export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
+  runs+=(mpirun-np-2)
+  timed mpirun-np-2 mpirun -np 2 "$qbal" batch "$cases" --optimize --out "$work/mpirun-np-2"
+fi
+
+for run in "${runs[@]:1}"; do
+  for f in results.csv results.json report.html; do
+    cmp -s "$work/workers-1/$f" "$work/$run/$f" || { echo "time_workers: $run wrote a different $f" >&2; exit 1; }
+  done
+  awk -v one="$(cat "$work/workers-1.seconds")" -v t="$(cat "$work/$run.seconds")" -v run="$run" \
+    'BEGIN { printf "time_workers: %s: speedup %.2fx over 1 worker; results.csv, results.json, report.html identical\n", run, one / t }'
+done
+echo "time_workers: load average after $(cut -d' ' -f1-3 /proc/loadavg)"
+# Other work on the machine takes cores from the workers: say so when it was busy.
+awk -v load="$(cut -d' ' -f1 /proc/loadavg)" -v cores="$(nproc)" 'BEGIN {
+  if (load > 0.5 * cores) printf "time_workers: note: load average %s on %d cores; the speedup is not representative\n", load, cores
+}'
