@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Times `qbal batch --optimize` end to end on a generated cases file with 1 worker process and
-# with 2 (and, with --mpi, under `mpirun -np 2`), checks that every run wrote the same files byte
+# with 2 (and, with --mpi, under `mpirun --oversubscribe -np 3`: rank 0 hands out the rows, two
+# ranks solve them), checks that every run wrote the same files byte
 # for byte, and prints the wall times and the speedup (docs/scale.md).
 #   bash scripts/time_workers.sh [--mpi] [ROWS] [QBAL]
 # ROWS defaults to 2000, QBAL to build/release/qbal. The boxes are pseudo-random but seeded (awk
@@ -48,8 +49,8 @@ timed workers-2 "$qbal" batch "$cases" --optimize --out "$work/workers-2" --work
 if [ "$mpi" = 1 ]; then
   # OpenMPI refuses root without these (containers).
   [ "$(id -u)" -eq 0 ] && export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-  runs+=(mpirun-np-2)
-  timed mpirun-np-2 mpirun -np 2 "$qbal" batch "$cases" --optimize --out "$work/mpirun-np-2"
+  runs+=(mpirun-np-3)
+  timed mpirun-np-3 mpirun --oversubscribe -np 3 "$qbal" batch "$cases" --optimize --out "$work/mpirun-np-3"
 fi
 
 for run in "${runs[@]:1}"; do

@@ -565,7 +565,7 @@ class RowFarms {
         if (progress) progress(1);
       };
       if (pool_) pool_->run(first, rows.size(), deliver);
-      else world_.run(first, rows.size(), solve_, deliver, describe_);
+      else world_.run(first, rows.size(), deliver, describe_);
     };
   }
 

@@ -1,6 +1,7 @@
 #include "mpi_world.hpp"
 
 #include <charconv>
+#include <chrono>
 #include <cstdint>
 #include <cstdlib>
 #include <deque>
@@ -9,6 +10,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "qbal/errors.hpp"
@@ -73,8 +75,7 @@ MpiWorld::~MpiWorld() {
   PMPI_Finalize();
 }
 
-void MpiWorld::run(std::size_t first, std::size_t count, const SolveRow& solve, const DeliverRow& deliver,
-                   const DescribeRow& describe) {
+void MpiWorld::run(std::size_t first, std::size_t count, const DeliverRow& deliver, const DescribeRow& describe) {
   const std::size_t end = first + count;
   std::size_t next = first;
   // Per rank, the rows sent and not yet answered, oldest first: MPI keeps messages from one rank
@@ -91,18 +92,16 @@ void MpiWorld::run(std::size_t first, std::size_t count, const SolveRow& solve, 
   for (int k = 0; k < rows_in_flight; ++k)
     for (int r = 1; r < size_; ++r) send_next(r);
   std::string bytes;
-  while (waiting > 0 || next < end) {
+  while (waiting > 0) {
     MPI_Status status;
     int arrived = 0;
-    if (waiting > 0) PMPI_Iprobe(MPI_ANY_SOURCE, tag_result, MPI_COMM_WORLD, &arrived, &status);
-    if (arrived == 0 && next < end) {
-      const std::size_t index = next++;
-      bytes = reply(solve, index);
-      if (bytes[0] == '\0') throw std::runtime_error(fmt::format("{} (rank 0, solving {})", bytes.substr(1), describe(index)));
-      deliver(index, bytes.substr(1));
+    PMPI_Iprobe(MPI_ANY_SOURCE, tag_result, MPI_COMM_WORLD, &arrived, &status);
+    if (arrived == 0) {
+      // Rows take milliseconds: a short sleep costs no rank a row, where MPI's own blocking wait
+      // would spin and take a core from the ranks that solve.
+      std::this_thread::sleep_for(std::chrono::microseconds(100));
       continue;
     }
-    if (arrived == 0) PMPI_Probe(MPI_ANY_SOURCE, tag_result, MPI_COMM_WORLD, &status);
     int size = 0;
     PMPI_Get_count(&status, MPI_BYTE, &size);
     bytes.resize(static_cast<std::size_t>(size));
@@ -142,7 +141,7 @@ MpiWorld::MpiWorld() {
 MpiWorld::~MpiWorld() = default;
 
 // Unreachable: without MPI no world is active, and the callers ask active() first.
-void MpiWorld::run(std::size_t, std::size_t, const SolveRow&, const DeliverRow&, const DescribeRow&) {
+void MpiWorld::run(std::size_t, std::size_t, const DeliverRow&, const DescribeRow&) {
   throw InternalError("MpiWorld::run in a build without MPI");
 }
 void MpiWorld::serve(const SolveRow&) { throw InternalError("MpiWorld::serve in a build without MPI"); }

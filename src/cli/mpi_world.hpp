@@ -2,7 +2,7 @@
 // The MPI job this process is one rank of, when `mpirun -np N` (N > 1) started it (docs/scale.md).
 // MPI is initialized only then, as OpenMPI's OMPI_COMM_WORLD_SIZE says, so a plain `qbal` never
 // touches it. Rank 0 hands out rows by index, gathers their results and alone writes and prints;
-// the other ranks solve what it sends. Every rank reads the same input itself, so only indices
+// the other ranks solve what it sends (so -np N gives N - 1 solving ranks). Every rank reads the same input itself, so only indices
 // and results travel.
 #include <cstddef>
 
@@ -25,11 +25,12 @@ class MpiWorld {
   bool active() const { return size_ > 1; }
   int rank() const { return rank_; }
 
-  // Rank 0: rows [first, first + count) go to the other ranks as they become free (two in flight
-  // each, so that none waits for the next), and rank 0 solves rows itself in between; `deliver`
-  // runs on rank 0. A rank's failure ends the run with std::runtime_error naming the rank and row.
-  void run(std::size_t first, std::size_t count, const SolveRow& solve, const DeliverRow& deliver,
-           const DescribeRow& describe);
+  // Rank 0: rows [first, first + count) go to the other ranks as they become free, two in flight
+  // each so that none waits for its next row; `deliver` runs on rank 0. Rank 0 solves none itself:
+  // MPI moves a large result only while both ranks are inside MPI, so a rank 0 busy solving would
+  // hold up every rank that has a result to send. A rank's failure ends the run with
+  // std::runtime_error naming the rank and the row.
+  void run(std::size_t first, std::size_t count, const DeliverRow& deliver, const DescribeRow& describe);
   // Ranks > 0: solves the rows rank 0 sends, until it says stop.
   void serve(const SolveRow& solve);
 
