@@ -12,8 +12,8 @@
 #include <fstream>
 #include <memory>
 #include <nlohmann/json.hpp>
-#include <random>
 #include <optional>
+#include <random>
 #include <sstream>
 #include <thread>
 #include <tuple>
