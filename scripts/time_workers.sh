@@ -32,16 +32,19 @@ awk -v n="$rows" 'BEGIN {
 }' > "$cases"
 echo "time_workers: $rows optimize rows, $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
 
-# timed NAME COMMAND...: runs the command (which writes into $work/NAME) and prints its wall time.
+# timed NAME COMMAND...: runs the command (which writes into $work/NAME) and prints its wall time
+# and the CPU time it and its workers or ranks used: CPU / wall is how many cores it kept busy, which
+# tells a share of the machine taken by other work from a row held up.
 timed() {
   local name=$1
   shift
-  local start end
-  start=$(date +%s.%N)
-  "$@" > "$work/$name.stdout" 2> "$work/$name.stderr" || { cat "$work/$name.stderr" >&2; exit 3; }
-  end=$(date +%s.%N)
-  awk -v s="$start" -v e="$end" 'BEGIN { printf "%.3f\n", e - s }' > "$work/$name.seconds"
-  printf 'time_workers: %-14s %7.2f s wall\n' "$name" "$(cat "$work/$name.seconds")"
+  /usr/bin/time -o "$work/$name.time" -f "%e %U %S" "$@" > "$work/$name.stdout" 2> "$work/$name.stderr" ||
+    { cat "$work/$name.stderr" >&2; exit 3; }
+  read -r wall user sys < "$work/$name.time"
+  echo "$wall" > "$work/$name.seconds"
+  awk -v name="$name" -v wall="$wall" -v cpu="$(awk -v u="$user" -v s="$sys" 'BEGIN { print u + s }')" 'BEGIN {
+    printf "time_workers: %-14s %7.2f s wall, %7.2f s CPU (%.2f cores busy)\n", name, wall, cpu, cpu / wall
+  }'
 }
 runs=(workers-1 workers-2)
 timed workers-1 "$qbal" batch "$cases" --optimize --out "$work/workers-1" --workers 1
