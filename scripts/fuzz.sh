@@ -2,9 +2,11 @@
 # Runs qbal's libFuzzer targets (fuzz/) under ASan + UBSan, built by the `fuzz` preset (clang-16).
 #   bash scripts/fuzz.sh --seconds 60     each target for 60 s (what the test command runs in CI)
 #   bash scripts/fuzz.sh --runs 10000000  each target for 10 million executions (the long run)
-# Corpora are seeded from problems/ and the TOML examples in docs/, and kept in build/fuzz/corpus
-# between runs; a crash, a sanitizer report or an input slower than 1 s stops the run, leaves the
-# input in build/fuzz/artifacts/ and makes this script fail.
+# Targets: the problem-file reader, the number and range parser, the cases-CSV reader and the
+# command-line parser. Corpora are seeded from problems/ and the TOML, CSV and command-line examples
+# of README.md and docs/, and kept in build/fuzz/corpus between runs. Every target runs, each
+# within the same limit; a crash, a sanitizer report or an input slower than 1 s stops that target,
+# leaves the input in build/fuzz/artifacts/ and makes this script fail.
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -22,23 +24,40 @@ esac
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake --preset fuzz "${launcher[@]}" >/dev/null
-targets=(problem_file number_text)
+targets=(problem_file number_text cases_csv cli_args)
 cmake --build --preset fuzz --target "${targets[@]/#/fuzz_}"
 
 build=build/fuzz
-seed_corpora() {
-  mkdir -p "$build/corpus/problem_file" "$build/corpus/number_text" "$build/artifacts"
-  cp problems/*.toml "$build/corpus/problem_file/"
-  # Each ```toml block of the docs is a seed of its own.
-  awk -v dir="$build/corpus/problem_file" '
-    /^```toml/ { n++; file = sprintf("%s/doc_example_%d.toml", dir, n); inside = 1; next }
+# Each ```LANG block of the docs becomes a seed of its own in DIR.
+doc_blocks() {
+  awk -v lang="$1" -v dir="$2" '
+    $0 == "```" lang { n++; file = sprintf("%s/doc_%s_%d", dir, lang, n); inside = 1; next }
     /^```/ { inside = 0; next }
-    inside { print > file }' docs/*.md
+    inside { print > file }' README.md docs/*.md
+}
+seed_corpora() {
+  local target
+  for target in "${targets[@]}"; do mkdir -p "$build/corpus/$target"; done
+  mkdir -p "$build/artifacts"
+  cp problems/*.toml "$build/corpus/problem_file/"
+  doc_blocks toml "$build/corpus/problem_file"
+  cp problems/*.csv "$build/corpus/cases_csv/"
+  doc_blocks csv "$build/corpus/cases_csv"
   local k=0
   for text in 7100 0.05 -1e-3 "+3" 1e308 4.9e-324 "0:360" " 1.5 : 2 " "-90:90" "1e3:1e4" "0.1:" ":2"; do
     printf '%s' "$text" > "$build/corpus/number_text/seed_$k"
     k=$((k + 1))
   done
+  # Every qbal command line of the README and the docs (continuation lines joined), its words
+  # separated by NUL bytes as fuzz_cli_args splits them.
+  k=0
+  while IFS= read -r line; do
+    printf '%s' "$line" | tr -s ' ' '\0' > "$build/corpus/cli_args/doc_$k"
+    k=$((k + 1))
+  done < <(awk '/\\$/ { sub(/\\$/, ""); held = held $0; next }
+                { line = held $0; held = "" }
+                match(line, /(^|[ `\/])qbal [a-z]+/) { print substr(line, RSTART + (RSTART > 1) + 5) }' README.md docs/*.md |
+           sed 's/`.*$//; s/ *#.*$//; s/ *$//' | grep -E '^(eval|batch|map|region|figures|limits|optimize)( |$)' | sort -u)
 }
 seed_corpora
 

@@ -13,4 +13,8 @@ void register_figures_command(CLI::App& app);
 void register_limits_command(CLI::App& app);
 void register_optimize_command(CLI::App& app);
 
+// All of the above, in the order `qbal --help` lists them: the executable's options, and the ones
+// the CLI fuzz target parses with.
+void register_commands(CLI::App& app);
+
 }  // namespace qbal::cli

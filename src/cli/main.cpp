@@ -21,13 +21,7 @@ int main(int argc, char** argv) {
       "qbal"};
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("qbal ") + QBAL_VERSION);
-  qbal::cli::register_eval_command(app);
-  qbal::cli::register_batch_command(app);
-  qbal::cli::register_map_command(app);
-  qbal::cli::register_region_command(app);
-  qbal::cli::register_figures_command(app);
-  qbal::cli::register_limits_command(app);
-  qbal::cli::register_optimize_command(app);
+  qbal::cli::register_commands(app);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,15 @@
+#include "commands.hpp"
+
+namespace qbal::cli {
+
+void register_commands(CLI::App& app) {
+  register_eval_command(app);
+  register_batch_command(app);
+  register_map_command(app);
+  register_region_command(app);
+  register_figures_command(app);
+  register_limits_command(app);
+  register_optimize_command(app);
+}
+
+}  // namespace qbal::cli
