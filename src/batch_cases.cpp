@@ -1,7 +1,7 @@
 #include "qbal/batch_cases.hpp"
 
 #include <algorithm>
-#include <charconv>
+#include <limits>
 #include <fmt/format.h>
 #include <span>
 #include <tuple>
@@ -28,7 +28,7 @@ constexpr std::array<ColumnSpec, case_column_count> column_specs{{
     {CaseColumn::i_deg, element_key(Element::i), element_info(Element::i).allowed},
     {CaseColumn::h_deg, element_key(Element::h), element_info(Element::h).allowed},
     {CaseColumn::g_deg, element_key(Element::g), element_info(Element::g).allowed},
-    {CaseColumn::srp_accel_m_s2, "srp_accel_m_s2", "a finite number >= 0 (m/s^2)"},
+    {CaseColumn::srp_accel_m_s2, "srp_accel_m_s2", srp_accel_allowed},
     {CaseColumn::theta_lo_deg, "theta_lo_deg", "a finite angle (deg)"},
     {CaseColumn::theta_hi_deg, "theta_hi_deg", "a finite angle (deg)"},
     {CaseColumn::sun_longitude_deg, "sun_longitude_deg",
@@ -91,12 +91,10 @@ std::pair<double, double> parse_span(std::string_view field, CaseColumn column, 
   throw field_error(column, field, allowed);
 }
 
+// Problem files hold the seed as a TOML integer (int64): the same range here.
 std::uint64_t parse_seed(std::string_view field) {
-  std::uint64_t value = 0;
-  const char* end = field.data() + field.size();
-  const auto [ptr, ec] = std::from_chars(field.data(), end, value);
-  if (field.empty() || ec != std::errc() || ptr != end) throw field_error(CaseColumn::seed, field, spec(CaseColumn::seed).allowed);
-  return value;
+  if (const auto value = parse_unsigned(field, std::numeric_limits<std::int64_t>::max())) return *value;
+  throw field_error(CaseColumn::seed, field, spec(CaseColumn::seed).allowed);
 }
 
 // A row's settings, parsed; the orbit elements are in CaseRead::values.
@@ -134,7 +132,7 @@ void parse_fields(const CaseLayout& layout, BatchMode mode, std::span<const std:
         std::tie(v.theta_lo_deg, v.theta_hi_deg) = parse_span(f, column, spec(column).allowed);
         break;
       case CaseColumn::srp_accel_m_s2:
-        parsed.request.env.srp_accel_m_s2 = parse_number(f, column, [](double x) { return x >= 0.0; });
+        parsed.request.env.srp_accel_m_s2 = parse_number(f, column, [](double x) { return x >= 0.0 && x <= max_srp_accel_m_s2; });
         break;
       case CaseColumn::q_max_C_kg: parsed.request.q_max_C_kg = parse_number(f, column); break;
       case CaseColumn::model: parsed.request.law_set = parse_law_set(f, "model"); break;

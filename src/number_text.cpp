@@ -21,6 +21,17 @@ std::optional<double> parse_finite_number(std::string_view text) {
   return value;
 }
 
+std::optional<std::uint64_t> parse_unsigned(std::string_view text, std::uint64_t max) {
+  std::string_view digits = trim(text);
+  if (digits.size() > 1 && digits[0] == '+') digits.remove_prefix(1);
+  std::uint64_t value = 0;
+  const char* end = digits.data() + digits.size();
+  // from_chars takes no sign for unsigned types: "-1" and "+-1" stop at their first character.
+  const auto [ptr, ec] = std::from_chars(digits.data(), end, value);
+  if (digits.empty() || ec != std::errc() || ptr != end || value > max) return std::nullopt;
+  return value;
+}
+
 std::optional<std::pair<double, double>> parse_number_range(std::string_view text) {
   const auto colon = text.find(':');
   if (colon == std::string_view::npos || text.find(':', colon + 1) != std::string_view::npos) return std::nullopt;

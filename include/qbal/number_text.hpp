@@ -2,6 +2,7 @@
 // Numbers as users type them, on the command line and in CSV fields: one parser, so that every
 // front accepts the same spellings. Callers turn a nullopt into an InputError that names their
 // field and what it allows.
+#include <cstdint>
 #include <optional>
 #include <string_view>
 #include <utility>
@@ -15,6 +16,11 @@ std::string_view trim(std::string_view text);
 // or '-', spaces and tabs around it ignored. nullopt for anything else, including an empty text,
 // trailing characters, inf, nan and values beyond the double range.
 std::optional<double> parse_finite_number(std::string_view text);
+
+// The whole of `text` as a whole number from 0 to `max` (a count, a seed): decimal digits, an
+// optional leading '+', spaces and tabs around it ignored. nullopt for anything else, including a
+// '-' (also "-0"), a fraction, an exponent, trailing characters and values above `max`.
+std::optional<std::uint64_t> parse_unsigned(std::string_view text, std::uint64_t max);
 
 // "LO:HI" as two finite numbers (each as parse_finite_number takes it); nullopt without exactly
 // one colon or when either side is not a number. The order of LO and HI is the caller's to check.

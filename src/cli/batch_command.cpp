@@ -17,6 +17,7 @@
 #include <unistd.h>
 
 #include "commands.hpp"
+#include "typed_option.hpp"
 #include "interrupt_cleanup.hpp"
 #include "gnuplot.hpp"
 #include "output.hpp"
@@ -62,6 +63,10 @@ Words words(BatchMode mode) {
     return {"least objective peak at the optimum", "no usable optimum (solver failure, or objective undefined)"};
   return {"peak |q| over the window", "peak undefined (e = 0, i = 0 or 180 deg, no authority)"};
 }
+
+// Ceilings of --json-max-rows and --worst: beyond them a results.json or an HTML table is unreadable.
+constexpr std::uint64_t max_json_rows = 100'000'000;
+constexpr std::uint64_t max_worst_rows = 100'000;
 
 // The report lists this many bad rows; results.json keeps up to first_errors_kept of them.
 constexpr std::size_t report_error_rows = 50;
@@ -611,12 +616,14 @@ void register_batch_command(CLI::App& app) {
   cmd->add_option("--srp-accel", opt->srp_accel, "R_c (m/s^2) for rows without srp_accel_m_s2; default 9.2e-5");
   cmd->add_option("--theta-deg", opt->theta, "sun longitude T or window LO:HI (deg) for rows without one; default 0");
   cmd->add_option("--q-max", opt->q_max, "limit on peak |q| (C/kg) for rows without q_max_C_kg; default 0.03");
-  cmd->add_option("--threads", opt->threads,
-                  "worker threads (default: one per hardware thread; --optimize runs one row at a time)");
+  add_integer_option(*cmd, "--threads", opt->threads,
+                     "worker threads (default: one per hardware thread; --optimize runs one row at a time)", 0,
+                     max_threads, " (0: one per hardware thread)");
   cmd->add_flag("--no-json", opt->no_json, "do not write results.json");
-  cmd->add_option("--json-max-rows", opt->json_max_rows,
-                  "results.json lists every row only up to this many rows (default 10000); beyond, the summary only");
-  cmd->add_option("--worst", opt->worst, "rows in the worst-cases table (default 20)");
+  add_integer_option(*cmd, "--json-max-rows", opt->json_max_rows,
+                     "results.json lists every row only up to this many rows (default 10000); beyond, the summary only",
+                     0, max_json_rows);
+  add_integer_option(*cmd, "--worst", opt->worst, "rows in the worst-cases table (default 20)", 0, max_worst_rows);
   cmd->add_flag("--optimize", opt->optimize,
                 "each row is a problem: a_km..g_deg may be free ranges LO:HI, and qbal finds the orbit in that box\n"
                 "needing the least peak charge (one row at a time; optional columns objective,\n"
@@ -624,7 +631,8 @@ void register_batch_command(CLI::App& app) {
   cmd->add_option("--objective", opt->objective, "with --optimize, for rows without one: peak_q (default) | peak_q_h | peak_q_g");
   cmd->add_option("--perigee-min-km", opt->perigee_min_km, "with --optimize: least perigee altitude (km), default 0");
   cmd->add_option("--pipeline", opt->pipeline, "with --optimize: solver pipeline (default auto; see docs/problems.md)");
-  cmd->add_option("--seed", opt->seed, "with --optimize: seed of the pipeline's random start points (default 1)");
+  add_integer_option(*cmd, "--seed", opt->seed, "with --optimize: seed of the pipeline's random start points (default 1)",
+                     0, max_seed);
   cmd->callback([cmd, opt] {
     // Settings that would silently do nothing are refused instead.
     if (!opt->optimize)

@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "typed_option.hpp"
 #include "output.hpp"
 #include "progress.hpp"
 #include "qbal/errors.hpp"
@@ -25,8 +26,8 @@ namespace qbal::cli {
 namespace {
 
 // Guards against a mistyped size: every sampled orbit stays in memory (about 60 bytes each).
-constexpr long long max_samples = 5'000'000;
-constexpr int max_steps = 100'000;
+constexpr std::uint64_t max_samples = 5'000'000;
+constexpr std::uint64_t max_steps = 100'000;
 // The q_max picture has two panels and their keys to the right of them (gnuplot does not draw an
 // opaque key in multiplot mode, so a key inside a panel would be crossed by its curves).
 constexpr int limits_picture_width = 1350;
@@ -56,11 +57,6 @@ std::pair<double, double> flag_range(std::string_view text, std::string_view fla
   throw InputError(std::string(flag), std::string(text), fmt::format("a range LO:HI of two numbers, e.g. {}", example));
 }
 
-std::size_t checked_steps(int steps) {
-  if (steps < 2 || steps > max_steps)
-    throw InputError("--steps", std::to_string(steps), fmt::format("from 2 to {} values (both ends included)", max_steps));
-  return static_cast<std::size_t>(steps);
-}
 
 OptimizeOptions optimize_options(const LimitsCommandOptions& opt) {
   OptimizeOptions o;
@@ -399,11 +395,9 @@ void warn_if_sample_beats_optimum(const LimitsStudy& study) {
 
 void run_q_max_study(const LimitsCommandOptions& opt, const Problem& problem) {
   const auto [lo, hi] = flag_range(opt.q_max, "--q-max", "1e-5:0.1");
-  const ValueSweep sweep{lo, hi, checked_steps(opt.steps), opt.log};
+  const ValueSweep sweep{lo, hi, static_cast<std::size_t>(opt.steps), opt.log};
   validate(sweep, "--q-max");
   if (!(lo > 0.0)) throw InputError("--q-max", opt.q_max, "a range LO:HI of charges with 0 < LO < HI (C/kg)");
-  if (opt.samples < 1 || opt.samples > max_samples)
-    throw InputError("--samples", std::to_string(opt.samples), fmt::format("from 1 to {} points of the box", max_samples));
   StagedOutputs outputs(opt.out, "--out");
 
   LimitsStudyOptions options;
@@ -462,7 +456,7 @@ struct ResolvedSweep {
 ResolvedSweep resolve_sweep(const LimitsCommandOptions& opt, const Problem& problem) {
   const Element element = parse_element(opt.sweep, "--sweep");
   const ElementRange range = varied_range(problem, element, opt.sweep, "--sweep", opt.range, "--range");
-  const std::size_t steps = checked_steps(opt.steps);
+  const std::size_t steps = static_cast<std::size_t>(opt.steps);
   const std::string_view field = opt.range.empty() ? "--sweep" : "--range";
   // Checked in the units the user typed, so that messages show km and degrees.
   validate(ValueSweep{to_edge_units(element, range.lo), to_edge_units(element, range.hi), steps, opt.log}, field);
@@ -682,10 +676,13 @@ void register_limits_command(CLI::App& app) {
   auto* range = cmd->add_option("--range", opt->range,
                                 "LO:HI for --sweep in the element's units (km, deg); default: its range in the problem\n"
                                 "(write --range=-10:10 for a negative LO)");
-  cmd->add_option("--steps", opt->steps, "values of the sweep, both ends included (default 40, at least 2)");
+  add_integer_option(*cmd, "--steps", opt->steps, "values of the sweep, both ends included (default 40, at least 2)", 2,
+                     max_steps);
   cmd->add_flag("--log", opt->log, "space the values geometrically and draw a log x axis");
-  auto* samples = cmd->add_option("--samples", opt->samples, "points of the box for the feasible fraction (default 20000)");
-  cmd->add_option("--seed", opt->seed, "seed of the optimizer and of the sample (default: the problem's solver.seed)");
+  auto* samples = add_integer_option(*cmd, "--samples", opt->samples,
+                                     "points of the box for the feasible fraction (default 20000)", 1, max_samples);
+  add_integer_option(*cmd, "--seed", opt->seed, "seed of the optimizer and of the sample (default: the problem's solver.seed)",
+                     0, max_seed);
   cmd->add_option("--pipeline", opt->pipeline, "optimizer pipeline (default: the problem's solver.pipeline)");
   cmd->add_option("--out", opt->out, "directory for the outputs (default: the current directory)");
   cmd->add_flag("--json", opt->json, "print the JSON record on stdout instead of the table");

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "typed_option.hpp"
 #include "progress.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/feasible_map.hpp"
@@ -86,9 +87,8 @@ MapOptions::CellEvaluator optimizing_evaluator(const Problem& problem, const Map
 }
 
 MapAxis make_axis(const Problem& problem, const std::string& key, int count, const std::string& range,
-                  const char* key_flag, const char* count_flag, const char* range_flag) {
+                  const char* key_flag, const char* range_flag) {
   const Element element = parse_element(key, key_flag);
-  if (count < 2) throw InputError(count_flag, std::to_string(count), "at least 2 points per axis");
   const MapAxis axis{element, varied_range(problem, element, key, key_flag, range, range_flag),
                      static_cast<std::size_t>(count)};
   validate(axis, range.empty() ? key_flag : range_flag);
@@ -397,13 +397,12 @@ unset output
 
 void run_map(const MapCommandOptions& opt) {
   const Problem problem = load_problem(opt.file);
-  const MapAxis x = make_axis(problem, opt.x, opt.nx, opt.x_range, "--x", "--nx", "--x-range");
-  const MapAxis y = make_axis(problem, opt.y, opt.ny, opt.y_range, "--y", "--ny", "--y-range");
+  const MapAxis x = make_axis(problem, opt.x, opt.nx, opt.x_range, "--x", "--x-range");
+  const MapAxis y = make_axis(problem, opt.y, opt.ny, opt.y_range, "--y", "--y-range");
   if (x.element == y.element) throw InputError("--y", opt.y, "an element other than --x");
   if (x.count * y.count > max_cells)
     throw InputError("--nx, --ny", fmt::format("{} x {}", x.count, y.count),
                      fmt::format("at most {} cells in all", max_cells));
-  if (opt.threads < 0) throw InputError("--threads", std::to_string(opt.threads), "0 (all cores) or a positive count");
   MapResult result;
   if (opt.optimize_rest) {
     result.optimized = rest_elements(problem, x, y);
@@ -492,14 +491,16 @@ void register_map_command(CLI::App& app) {
   cmd->add_option("file", opt->file, "problem file (TOML, see docs/problems.md)")->required();
   cmd->add_option("--x", opt->x, "element on the horizontal axis: a_km | e | i_deg | h_deg | g_deg")->required();
   cmd->add_option("--y", opt->y, "element on the vertical axis (another one)")->required();
-  cmd->add_option("--nx", opt->nx, "grid points along x, ends included (default 400, at least 2)");
-  cmd->add_option("--ny", opt->ny, "grid points along y (default 400)");
+  // Each axis alone up to the whole grid's cap, the other at its least (2).
+  add_integer_option(*cmd, "--nx", opt->nx, "grid points along x, ends included (default 400, at least 2)", 2, max_cells / 2);
+  add_integer_option(*cmd, "--ny", opt->ny, "grid points along y (default 400)", 2, max_cells / 2);
   cmd->add_option("--x-range", opt->x_range,
                   "LO:HI in the element's units (km, deg): overrides the problem's range; needed when the\n"
                   "element is fixed in the problem (write --x-range=-10:10 for a negative LO)");
   cmd->add_option("--y-range", opt->y_range, "LO:HI for the y element");
   cmd->add_option("--out", opt->out, "directory for the outputs (default: the current directory)");
-  cmd->add_option("--threads", opt->threads, "worker threads (default 0: one per core)");
+  add_integer_option(*cmd, "--threads", opt->threads, "worker threads (default 0: one per core)", 0, max_threads,
+                     " (0: one per core)");
   cmd->add_flag("--optimize-rest", opt->optimize_rest,
                "minimize the objective over the free elements that are not axes, in every cell (the seeded\n"
                "LD_SLSQP multi-start of qbal optimize, about a millisecond a cell: use a coarser grid); their\n"

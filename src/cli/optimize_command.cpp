@@ -7,6 +7,7 @@
 #include <stdexcept>
 
 #include "commands.hpp"
+#include "typed_option.hpp"
 #include "output.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/nlopt_driver.hpp"
@@ -130,7 +131,8 @@ void register_optimize_command(CLI::App& app) {
   cmd->add_option("--pipeline", opt->pipeline,
                   fmt::format("override the file's [solver] pipeline: {} or GLOBAL+LOCAL",
                               fmt::join(pipeline_names(), " | ")));
-  cmd->add_option("--seed", opt->seed, "override the file's [solver] seed (the multi-start and stochastic solvers)");
+  add_integer_option(*cmd, "--seed", opt->seed, "override the file's [solver] seed (the multi-start and stochastic solvers)",
+                     0, max_seed);
   cmd->add_flag("--json", opt->json, "print one JSON object instead of the table");
   cmd->callback([cmd, opt] { run_optimize(*cmd, *opt); });
 }

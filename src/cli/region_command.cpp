@@ -5,6 +5,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "typed_option.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/feasible_region.hpp"
 #include "output.hpp"
@@ -13,6 +14,9 @@
 namespace qbal::cli {
 
 namespace {
+
+// One law evaluation a point; past this the scan is a typo, and its allocation one too.
+constexpr std::uint64_t max_scan_points = 10'000'000;
 
 struct RegionCommandOptions {
   std::string file;
@@ -116,7 +120,8 @@ void register_region_command(CLI::App& app) {
   cmd->add_option("--range", opt->range,
                   "LO:HI in the element's units: overrides the problem's range; needed when the element is\n"
                   "fixed in the problem (write --range=-10:10 for a negative LO)");
-  cmd->add_option("--scan", opt->scan, fmt::format("scan points, ends included (default {})", opt->scan));
+  add_integer_option(*cmd, "--scan", opt->scan, fmt::format("scan points, ends included (default {})", opt->scan), 2,
+                     max_scan_points);
   cmd->add_flag("--json", opt->json, "print one JSON object instead of the text");
   cmd->callback([opt] { run_region(*opt); });
 }
