@@ -21,7 +21,8 @@ std::string describe(ChargeStatus status, std::string_view element) {
   switch (status) {
     case ChargeStatus::ok: return "defined";
     case ChargeStatus::circular_orbit:
-      return fmt::format("unbounded: e = 0, the argument of perigee is undefined and q_{} grows as 1/e", element);
+      return fmt::format("unbounded: e < {} (circular), the argument of perigee is undefined and q_{} grows as 1/e",
+                         circular_eccentricity, element);
     case ChargeStatus::equatorial_orbit:
       return fmt::format("undefined: i = 0 or 180 deg, the node is undefined and SRP drives {} as 1/sin i",
                          element);
@@ -32,7 +33,9 @@ std::string describe(ChargeStatus status, std::string_view element) {
 }
 
 // sin i below 1e-15 is i = 0 or 180 deg up to the rounding of a degree-to-radian conversion.
-SingularPlaces singular_places(const Orbit& o) { return {o.e == 0.0, std::abs(std::sin(o.i_rad)) < 1e-15}; }
+SingularPlaces singular_places(const Orbit& o) {
+  return {o.e < circular_eccentricity, std::abs(std::sin(o.i_rad)) < 1e-15};
+}
 
 namespace {
 

@@ -22,9 +22,13 @@ Element parse_element(std::string_view key, std::string_view field) {
 
 void validate_element(Element element, double lo_si, double hi_si) {
   const ElementInfo& info = element_info(element);
-  const double lo = info.to_user(lo_si), hi = info.to_user(hi_si);
+  validate_element_edge(element, info.to_user(lo_si), info.to_user(hi_si));
+}
+
+void validate_element_edge(Element element, double lo, double hi) {
+  const ElementInfo& info = element_info(element);
   // A fixed element (lo == hi, NaN included) is shown as one value, as it was typed.
-  const bool fixed = lo_si == hi_si || (std::isnan(lo_si) && std::isnan(hi_si));
+  const bool fixed = lo == hi || (std::isnan(lo) && std::isnan(hi));
   const std::string shown = fixed ? format_number(lo) : fmt::format("{}:{}", lo, hi);
   const auto refuse = [&](std::string_view allowed) {
     throw InputError(std::string(info.key), shown, std::string(allowed));

@@ -30,8 +30,9 @@ void validate(const Environment& env) {
   require_positive(env.dipole_T_m3, "dipole strength B0", "(T m^3)");
   require_positive(env.earth_rotation_rad_s, "earth rotation rate", "(rad/s)");
   require_positive(env.earth_radius_m, "earth radius", "(m)");
-  if (!std::isfinite(env.srp_accel_m_s2) || env.srp_accel_m_s2 < 0.0)
-    throw InputError("srp acceleration R_c", env.srp_accel_m_s2, "a finite number >= 0 (m/s^2)");
+  // A solar sail reaches about 1e-3 m/s^2; the cap keeps R_c / (Lorentz rate per q) finite.
+  if (!std::isfinite(env.srp_accel_m_s2) || env.srp_accel_m_s2 < 0.0 || env.srp_accel_m_s2 > max_srp_accel_m_s2)
+    throw InputError("srp acceleration R_c", env.srp_accel_m_s2, std::string(srp_accel_allowed));
   if (!std::isfinite(env.obliquity_rad) || env.obliquity_rad < 0.0 ||
       env.obliquity_rad > units::pi / 2)
     throw InputError("obliquity (deg)", units::rad_to_deg(env.obliquity_rad),

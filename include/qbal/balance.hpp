@@ -14,7 +14,7 @@ namespace qbal {
 
 enum class ChargeStatus {
   ok,
-  circular_orbit,    // e = 0: the argument of perigee is undefined and q_g is unbounded (~1/e)
+  circular_orbit,    // e < circular_eccentricity (e = 0 included): the argument of perigee is undefined and q_g is unbounded (~1/e)
   equatorial_orbit,  // i = 0 or 180 deg: the node is undefined and SRP's h and g rates are unbounded (~1/sin i)
   no_authority,      // the Lorentz rate per unit q vanishes: no charge can balance this element
 };
@@ -30,7 +30,12 @@ struct Charge {
   ChargeStatus status = ChargeStatus::ok;
 };
 
-// Where an orbit sits on a singular place of the balance (exact zeros: e = 0, sin i = 0).
+// Below this eccentricity an orbit counts as circular: g is undefined and q_g (~1/e) unbounded.
+// It is a perigee 7 micrometres off a 7000 km circle; below it, down to the subnormal 5e-324, the
+// laws' 1/e terms overflow (q_g would be inf or nan).
+inline constexpr double circular_eccentricity = 1e-12;
+
+// Where an orbit sits on a singular place of the balance (e < circular_eccentricity, sin i = 0).
 struct SingularPlaces {
   bool circular = false;
   bool equatorial = false;

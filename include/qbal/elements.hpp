@@ -50,7 +50,8 @@ constexpr double same(double value) { return value; }
 
 inline constexpr std::array<ElementInfo, element_count> element_table{{
     {Element::a, "a_km", "a", "semi-major axis", "km", units::m_to_km, units::km_to_m,
-     {.min = 0.0, .min_open = true}, "a finite number > 0 (km)"},
+     // 1e9 km is 600 times the Earth's Hill sphere: above it n a^3 overflows the laws' arithmetic.
+     {.min = 0.0, .min_open = true, .max = 1e9}, "a number in (0, 1e9] (km)"},
     {Element::e, "e", "e", "eccentricity", "", element_units::same, element_units::same,
      {.min = 0.0, .max = 1.0, .max_open = true}, "a number in [0, 1): qbal treats closed orbits only"},
     {Element::i, "i_deg", "i", "inclination", "deg", units::rad_to_deg, units::deg_to_rad,
@@ -76,6 +77,9 @@ Element parse_element(std::string_view key, std::string_view field);
 // user units, allowed: ElementInfo::allowed) unless [lo_si, hi_si] lies in the domain, with
 // lo <= hi and at most max_span wide. A fixed element has lo == hi.
 void validate_element(Element element, double lo_si, double hi_si);
+// The same check of [lo, hi] in user units (km, deg), for a front to call before converting: a
+// value the conversion would overflow (1e308 km) is shown as given, not as inf.
+void validate_element_edge(Element element, double lo, double hi);
 
 // A rate of each element, SI: da/dt in m/s, de/dt in 1/s, di/dt, dh/dt and dg/dt in rad/s.
 struct ElementRates {

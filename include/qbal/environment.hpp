@@ -30,8 +30,12 @@ struct Environment {
   double dipole_sign() const { return dipole == DipolePolarity::paper ? 1.0 : -1.0; }
 };
 
-// Throws InputError for a non-finite or non-positive mu, B0, omega_E, Earth radius, a negative
-// or non-finite R_c, or an obliquity outside [0, 90] deg.
+// R_c's domain, and what every front says of it.
+inline constexpr double max_srp_accel_m_s2 = 1.0;
+inline constexpr std::string_view srp_accel_allowed = "a number in [0, 1] (m/s^2)";
+
+// Throws InputError for a non-finite or non-positive mu, B0, omega_E, Earth radius, an R_c
+// outside [0, max_srp_accel_m_s2], or an obliquity outside [0, 90] deg.
 void validate(const Environment& env);
 
 }  // namespace qbal

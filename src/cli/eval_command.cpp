@@ -1,18 +1,22 @@
 // qbal eval: one orbit, one law set, the balancing charges and their exact seasonal peaks.
 #include <fmt/format.h>
 #include <algorithm>
+#include <array>
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string_view>
 
 #include "commands.hpp"
+#include "typed_option.hpp"
 #include "hold_output.hpp"
 #include "output.hpp"
 #include "paper_cases.hpp"
 #include "shadow_output.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/evaluation.hpp"
+#include "qbal/problem.hpp"
 
 namespace qbal::cli {
 
@@ -107,12 +111,13 @@ void print_table(const Evaluation& ev, const std::optional<ShadowEvaluation>& sh
 }
 
 // The library names fields as problem files do (a_km, sun_longitude_deg); here the user typed flags.
-Evaluation evaluate_naming_flags(const EvaluationRequest& rq) {
+template <class Step>
+auto naming_flags(const Step& step) {
   static const std::map<std::string, std::string> flag_of{
       {"a_km", "--a-km"}, {"e", "--e"}, {"i_deg", "--i-deg"}, {"h_deg", "--h-deg"}, {"g_deg", "--g-deg"},
       {"sun_longitude_deg", "--theta-deg"}, {"srp acceleration R_c", "--srp-accel"}, {"q_max_C_kg", "--q-max"}};
   try {
-    return evaluate(rq);
+    return step();
   } catch (const InputError& e) {
     const auto it = flag_of.find(e.field());
     if (it == flag_of.end()) throw;
@@ -143,12 +148,16 @@ void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
   const double e = required(cmd, "--e", opt.e, false, "eccentricity, 0 <= e < 1");
   const double h_deg = required(cmd, "--h-deg", opt.h_deg, false, "longitude of the ascending node in deg");
   const double g_deg = required(cmd, "--g-deg", opt.g_deg, false, "argument of perigee in deg");
+  const std::array<double, element_count> edge{a_km, e, i_deg, h_deg, g_deg};
+  naming_flags([&] {
+    for (const Element el : all_elements) validate_element_edge(el, edge[index(el)], edge[index(el)]);
+  });
   rq.orbit = orbit_from_km_deg(a_km, e, i_deg, h_deg, g_deg);
   rq.window = parse_sun_window_deg(cmd.count("--theta-deg") || !p ? opt.theta : fmt::format("{}", preset->sun_longitude_deg),
                                    "--theta-deg");
   rq.q_max_C_kg = opt.q_max;
   const ShadowModel shadow_model = parse_shadow_model(opt.shadow, "--shadow");
-  const Evaluation ev = evaluate_naming_flags(rq);
+  const Evaluation ev = naming_flags([&] { return evaluate(rq); });
   // Solved before anything is printed: a refused --hold leaves no half-written output.
   std::optional<ShadowEvaluation> shadow;
   if (shadow_model != ShadowModel::none) shadow = evaluate_shadow(rq, shadow_model);
@@ -182,14 +191,21 @@ void register_eval_command(CLI::App& app) {
   cmd->add_option("--dipole", opt->dipole, "earth (m = -z, default) | paper (m = +z, the paper's signs)");
   cmd->add_option("--quadrature-average", opt->quadrature_average,
                   "with --model quadrature: mean (time average, default) | true (uniform in true anomaly)");
-  cmd->add_option("--a-km", opt->a_km, "semi-major axis (km)");
-  cmd->add_option("--e", opt->e, "eccentricity, 0 <= e < 1 (e = 0: q_g is reported unbounded)");
-  cmd->add_option("--i-deg", opt->i_deg, "inclination (deg, 0..180; 0 and 180: the node is undefined)");
-  cmd->add_option("--h-deg", opt->h_deg, "longitude of the ascending node (deg)");
-  cmd->add_option("--g-deg", opt->g_deg, "argument of perigee (deg)");
-  cmd->add_option("--srp-accel", opt->srp_accel, "SRP acceleration R_c (m/s^2), e.g. 9.2e-5");
+  add_number_option(*cmd, "--a-km", opt->a_km, "semi-major axis (km)",
+                    element_info(Element::a).allowed);
+  add_number_option(*cmd, "--e", opt->e, "eccentricity, 0 <= e < 1 (below 1e-12: circular, q_g is reported unbounded)",
+                    element_info(Element::e).allowed);
+  add_number_option(*cmd, "--i-deg", opt->i_deg, "inclination (deg, 0..180; 0 and 180: the node is undefined)",
+                    element_info(Element::i).allowed);
+  add_number_option(*cmd, "--h-deg", opt->h_deg, "longitude of the ascending node (deg)",
+                    element_info(Element::h).allowed);
+  add_number_option(*cmd, "--g-deg", opt->g_deg, "argument of perigee (deg)",
+                    element_info(Element::g).allowed);
+  add_number_option(*cmd, "--srp-accel", opt->srp_accel, "SRP acceleration R_c (m/s^2), e.g. 9.2e-5",
+                    srp_accel_allowed);
   cmd->add_option("--theta-deg", opt->theta, "sun true longitude T, or a window LO:HI (deg); default 0");
-  cmd->add_option("--q-max", opt->q_max, "technology limit on |q| (C/kg), default 0.03");
+  add_number_option(*cmd, "--q-max", opt->q_max, "technology limit on |q| (C/kg), default 0.03",
+                    q_max_allowed);
   cmd->add_flag("--json", opt->json, "print one JSON object instead of the table");
   cmd->add_option("--hold", opt->hold,
                   "elements to hold, e.g. h,g: prints the least-peak charge profile (at the window's peak)");

@@ -220,7 +220,7 @@ TEST(EvalCli, BadInputNamesFieldValueAndWhatIsAllowed) {
   expect_bad_input({{"--a-km", "6000"}}, {"--a-km", "6000", "Earth's radius"});
   expect_bad_input({{"--e", "0.2"}}, {"--a-km", "7100", "Earth's radius", "5680"});  // perigee 5680 km
   expect_bad_input({{"--q-max", "0"}}, {"--q-max", "0", "> 0"});
-  expect_bad_input({{"--srp-accel", "-1"}}, {"--srp-accel", "-1", ">= 0"});
+  expect_bad_input({{"--srp-accel", "-1"}}, {"--srp-accel", "-1", "[0, 1]"});
   expect_bad_input({{"--model", "quadrature"}, {"--quadrature-average", "median"}},
                    {"--quadrature-average", "median", "\"mean\""});
 }

@@ -120,7 +120,7 @@ std::vector<BadCase> bad_cases() {
        "a_km = 6500 is not allowed: a perigee radius a(1 - e) of at least the Earth's radius 6378.137 km; "
        "with e = 0.1 it is 5850 km"},
       {"NaN", "nan,7100,0.05,nan,40,63,secular", "i_deg = nan is not allowed: a number in [0, 180] deg"},
-      {"infinity", "inf,inf,0.05,45,40,63,secular", "a_km = inf is not allowed: a finite number > 0 (km)"},
+      {"infinity", "inf,inf,0.05,45,40,63,secular", "a_km = inf is not allowed: a number in (0, 1e9] (km)"},
       {"empty field", "empty,7100,0.05,45,,63,secular", "h_deg = (empty) is not allowed: a finite angle (deg)"},
       {"unknown model", "model,7100,0.05,45,40,63,keplerian",
        "model = keplerian is not allowed: \"secular\" (time averages, the default), \"paper\" (the printed "
@@ -236,7 +236,7 @@ TEST(RunBatch, OptionalColumnsOverrideTheDefaultsRowByRow) {
   ASSERT_TRUE(rows[1].good()) << rows[1].error;
   EXPECT_EQ(rows[1].evaluation->request.window.lo_rad, qbal::units::deg_to_rad(30.0));
   EXPECT_EQ(rows[1].evaluation->request.window.hi_rad, qbal::units::deg_to_rad(30.0));
-  EXPECT_EQ(rows[2].error, "srp_accel_m_s2 = -1e-5 is not allowed: a finite number >= 0 (m/s^2)");
+  EXPECT_EQ(rows[2].error, "srp_accel_m_s2 = -1e-5 is not allowed: a number in [0, 1] (m/s^2)");
   EXPECT_EQ(rows[3].error, "sun_longitude_deg = [0, 400] is not allowed: a window of at most 360 deg");
   EXPECT_EQ(rows[4].error,
             "sun_longitude_deg = 0:x is not allowed: a sun longitude T or a window LO:HI in degrees, e.g. 0 or 0:360");
@@ -454,7 +454,7 @@ TEST(OptimizeMode, BadProblemsGetTheReasonUnderTheColumnName) {
             "perigee_altitude_min_km = -5 is not allowed: a finite altitude >= 0 (km)");
   EXPECT_EQ(error("7100,0.1,45,0,0,peak_q,0,-1"), "seed = -1 is not allowed: an integer in [0, 2^63)");
   EXPECT_EQ(error("7100:x,0.1,45,0,0,peak_q,0,1"),
-            "a_km = 7100:x is not allowed: a finite number > 0 (km), or a free range LO:HI");
+            "a_km = 7100:x is not allowed: a number in (0, 1e9] (km), or a free range LO:HI");
   EXPECT_NE(error("6400:6500,0:0.01,45,0,0,peak_q,300,1").find("perigee_altitude_min_km = 300 is not allowed"),
             std::string::npos);
 }
@@ -462,7 +462,7 @@ TEST(OptimizeMode, BadProblemsGetTheReasonUnderTheColumnName) {
 TEST(OptimizeMode, RangesAndOptimizeColumnsAreRefusedWhenEvaluating) {
   const BatchRow row = only_row("a_km,e,i_deg,h_deg,g_deg\n6878:7378,0.01,45,0,0\n", qbal::BatchMode::evaluate,
                                 full_year_options(1));
-  EXPECT_EQ(row.error, "a_km = 6878:7378 is not allowed: a finite number > 0 (km)");
+  EXPECT_EQ(row.error, "a_km = 6878:7378 is not allowed: a number in (0, 1e9] (km)");
   EXPECT_NE(input_error_message("a_km,e,i_deg,h_deg,g_deg,objective,seed\n")
                 .find("objective,seed only with --optimize (each row a problem to solve)"),
             std::string::npos);

@@ -82,8 +82,8 @@ std::vector<FieldCase> field_cases() {
       {"earth rotation rate", [](Environment& e, double v) { e.earth_rotation_rad_s = v; }, {0.0, -7e-5, nan, inf},
        {1e-9}, "> 0"},
       {"earth radius", [](Environment& e, double v) { e.earth_radius_m = v; }, {0.0, -1.0, nan, inf}, {1.0}, "> 0"},
-      {"srp acceleration R_c", [](Environment& e, double v) { e.srp_accel_m_s2 = v; }, {-1e-9, nan, inf, -inf},
-       {0.0, 1.0}, ">= 0 (m/s^2)"},
+      {"srp acceleration R_c", [](Environment& e, double v) { e.srp_accel_m_s2 = v; }, {-1e-9, 1.0000000000000002, 1e308, nan, inf, -inf},
+       {0.0, 1.0}, "in [0, 1] (m/s^2)"},
   };
 }
 

@@ -313,7 +313,7 @@ TEST(ProblemFileErrors, InclinationAbove180) {
 }
 
 TEST(ProblemFileErrors, NonPositiveSemiMajorAxis) {
-  expect_rejected(with_line(8, "a_km = 0"), "orbit.a_km", 8, "a finite number > 0 (km)");
+  expect_rejected(with_line(8, "a_km = 0"), "orbit.a_km", 8, "a number in (0, 1e9] (km)");
 }
 
 TEST(ProblemFileErrors, SunWindowLongerThan360) {
