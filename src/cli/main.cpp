@@ -36,12 +36,13 @@ int main(int argc, char** argv) {
     constexpr std::string_view prefix = "Could not convert: ";
     if (what.starts_with(prefix)) what.remove_prefix(prefix.size());
     fmt::print(stderr, "qbal: error: {} is not allowed: a number (an integer where --help says INT; a flag takes no value)\n",
-               what);
+               qbal::shown_as_typed(what));
     return qbal::cli::exit_bad_input;
   } catch (const CLI::ParseError& e) {
     // Point to the help of the subcommand the user was typing, which lists its options.
     const auto chosen = app.get_subcommands();
-    fmt::print(stderr, "qbal: error: {} (see qbal {}--help)\n", e.what(),
+    // CLI11's message quotes the arguments it could not place: shown as every other error shows input.
+    fmt::print(stderr, "qbal: error: {} (see qbal {}--help)\n", qbal::shown_as_typed(e.what()),
                chosen.empty() ? std::string() : chosen.front()->get_name() + " ");
     return qbal::cli::exit_bad_input;
   } catch (const qbal::InputError& e) {
