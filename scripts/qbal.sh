@@ -15,7 +15,7 @@ packages=(
   build-essential cmake ninja-build pkg-config ccache
   libnlopt-cxx-dev coinor-libipopt-dev libeigen3-dev libfmt-dev libcli11-dev libtomlplusplus-dev
   nlohmann-json3-dev libboost-dev libgtest-dev libbenchmark-dev gnuplot-nox chromium
-  coinor-libclp-dev clang-16 libclang-rt-16-dev libopenmpi-dev openmpi-bin
+  coinor-libclp-dev clang-16 libclang-rt-16-dev libopenmpi-dev openmpi-bin strace
   pybind11-dev python3-pybind11 python3-dev python3-numpy python3-pytest python3-matplotlib
   python3-setuptools python3-wheel python3-build python3-venv jupyter-nbconvert python3-ipykernel
 )
