@@ -14,6 +14,7 @@ std::string_view to_string(ChargeStatus status) {
     case ChargeStatus::equatorial_orbit: return "equatorial_orbit";
     case ChargeStatus::no_authority: return "no_authority";
     case ChargeStatus::dependent_rates: return "dependent_rates";
+    case ChargeStatus::uncertified: return "uncertified";
   }
   throw InternalError("unknown ChargeStatus value");
 }
@@ -31,6 +32,10 @@ std::string describe(ChargeStatus status, std::string_view element) {
       return fmt::format("unbalanceable: the Lorentz rate of {} per unit charge vanishes on this orbit", element);
     case ChargeStatus::dependent_rates:
       return fmt::format("unholdable: the Lorentz rates per unit charge of {} are linearly dependent on this orbit",
+                         element);
+    case ChargeStatus::uncertified:
+      return fmt::format("uncertified: the history holding {} failed its certificate on this orbit (nearly dependent "
+                         "rates)",
                          element);
   }
   throw InternalError("unknown ChargeStatus value");

@@ -36,7 +36,7 @@ constexpr std::array<ColumnSpec, case_column_count> column_specs{{
     {CaseColumn::q_max_C_kg, problem_keys::q_max, q_max_allowed},
     {CaseColumn::model, "model", "\"secular\", \"paper\" or \"quadrature\""},
     {CaseColumn::dipole, "dipole", "\"earth\" or \"paper\""},
-    {CaseColumn::objective, "objective", "an objective key: switched:h,g, constant:h, larger_single_element_charge, ...", true},
+    {CaseColumn::objective, "objective", "an objective key: switched:h+g, constant:h, larger_single_element_charge, ...", true},
     {CaseColumn::perigee_altitude_min_km, problem_keys::perigee_altitude_min, perigee_altitude_min_allowed, true},
     {CaseColumn::pipeline, problem_keys::pipeline, "\"auto\", \"ipopt\", an NLopt algorithm or GLOBAL+LOCAL", true},
     {CaseColumn::seed, "seed", "an integer in [0, 2^63)", true},

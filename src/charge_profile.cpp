@@ -97,6 +97,7 @@ std::string_view to_string(ProfileStatus status) {
     case ProfileStatus::no_authority: return "no_authority";
     case ProfileStatus::energy_momentum: return "energy_momentum";
     case ProfileStatus::dependent_rates: return "dependent_rates";
+    case ProfileStatus::uncertified: return "uncertified";
   }
   throw InternalError("unknown ProfileStatus value");
 }
@@ -636,10 +637,19 @@ class ProfileSolver {
       warm = solved.v;
       const PhiEvaluation& at = solved.at_v;
       out.certificate = {residual, std::abs(t_primal - t_dual) / t_dual, solved.iterations, series_.samples};
-      if (!(residual <= max_equation_residual && out.certificate.duality_gap <= refused_duality_gap))
-        throw InternalError("the least-peak charge history of " + held_.to_string() + " failed its certificate (" +
-                            "equation residual " + format_number(residual) + ", duality gap " +
-                            format_number(out.certificate.duality_gap) + "); please report this orbit");
+      // Seen where the held rates are nearly dependent (e and i held on a face g = 0, 90, 180 deg:
+      // phi ~ 0 and a gap of 1e31) and, marginally, with a shadow: a status that names the orbit,
+      // never a number that is not proved.
+      if (!(residual <= max_equation_residual && out.certificate.duality_gap <= refused_duality_gap)) {
+        out.status = ProfileStatus::uncertified;
+        out.reason = "the least-peak history of " + held_.to_string() + " failed its certificate at a = " +
+                     format_number(orbit_.a_m) + " m, e = " + format_number(orbit_.e) + ", i = " +
+                     format_number(orbit_.i_rad) + " rad, h = " + format_number(orbit_.h_rad) + " rad, g = " +
+                     format_number(orbit_.g_rad) + " rad, th = " + format_number(sun_longitude_rad) +
+                     " rad (equation residual " + format_number(residual) + ", duality gap " +
+                     format_number(out.certificate.duality_gap) + "): the held rates are nearly dependent here";
+        return out;
+      }
       out.peak_C_kg = t_dual;
       out.sign_at_perigee = at.sign_at_perigee;
       out.fraction_positive = at.fraction_positive;
@@ -825,6 +835,7 @@ ChargeProfile window_peak(const ProfileSolver& solver, const SunWindow& window, 
   for (std::size_t j = 0; j < theta.size(); ++j) {
     theta[j] = window.lo_rad + span * static_cast<double>(j) / intervals;
     const ChargeProfile p = j == 0 ? best : solver.solve(theta[j], warm);
+    if (p.status != ProfileStatus::ok) return p;  // an unproved point could hide the peak
     peak[j] = p.peak_C_kg;
     if (p.peak_C_kg > best.peak_C_kg) best = p;
   }
@@ -838,6 +849,7 @@ ChargeProfile window_peak(const ProfileSolver& solver, const SunWindow& window, 
     std::uintmax_t iterations = 100;
     const auto found = boost::math::tools::brent_find_minima(negative_peak, lo, hi_j, 40, iterations);
     const ChargeProfile p = solver.solve(found.first, local);
+    if (p.status != ProfileStatus::ok) return p;
     if (p.peak_C_kg > best.peak_C_kg) best = p;
   }
   return best;

@@ -23,6 +23,7 @@ std::string_view to_string(PointStatus status) {
     case PointStatus::equatorial_orbit: return "equatorial_orbit";
     case PointStatus::no_authority: return "no_authority";
     case PointStatus::dependent_rates: return "dependent_rates";
+    case PointStatus::uncertified: return "uncertified";
     case PointStatus::perigee_too_low: return "perigee_too_low";
   }
   throw InternalError("unknown PointStatus value");
@@ -37,6 +38,7 @@ PointStatus point_status(ChargeStatus status) {
     case ChargeStatus::equatorial_orbit: return PointStatus::equatorial_orbit;
     case ChargeStatus::no_authority: return PointStatus::no_authority;
     case ChargeStatus::dependent_rates: return PointStatus::dependent_rates;
+    case ChargeStatus::uncertified: return PointStatus::uncertified;
   }
   throw InternalError("unknown ChargeStatus value");
 }

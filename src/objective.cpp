@@ -1,5 +1,6 @@
 #include "qbal/objective.hpp"
 
+#include <algorithm>
 #include <fmt/format.h>
 
 #include "qbal/errors.hpp"
@@ -26,12 +27,15 @@ std::string held_words(const HeldSet& held) {
 
 std::string objective_key(const Objective& objective) {
   if (objective.larger_single_element_charge) return std::string(larger_single_element_charge_key);
-  return fmt::format("{}:{}", to_string(objective.charge), objective.hold.to_string());
+  // '+' between the elements: the key is a field of comma-separated files (batch cases and results).
+  std::string held = objective.hold.to_string();
+  std::replace(held.begin(), held.end(), ',', '+');
+  return fmt::format("{}:{}", to_string(objective.charge), held);
 }
 
 std::string objective_keys_allowed() {
   return fmt::format(
-      "\"switched:SET\" (the least-peak switched history holding SET, e.g. switched:h,g), \"constant:X\" (one "
+      "\"switched:SET\" (the least-peak switched history holding SET, e.g. switched:h+g), \"constant:X\" (one "
       "constant charge holding element X, e.g. constant:h) or \"{}\" (the larger of the constant q_h and q_g, for "
       "comparison only: no single charge holds both)",
       larger_single_element_charge_key);
@@ -43,7 +47,7 @@ Objective parse_objective(std::string_view text, std::string_view field) {
   if (text == "peak_q")
     throw InputError(name, std::string(text),
                      fmt::format("\"{}\", the new name of what peak_q computed (no single charge holds h and g at "
-                                 "once), or \"switched:h,g\", the history that does",
+                                 "once), or \"switched:h+g\", the history that does",
                                  larger_single_element_charge_key));
   if (text == "peak_q_h" || text == "peak_q_g")
     throw InputError(name, std::string(text),
@@ -53,7 +57,9 @@ Objective parse_objective(std::string_view text, std::string_view field) {
   Objective out;
   try {
     out.charge = parse_charge_family(text.substr(0, colon), field);
-    out.hold = parse_held_set(text.substr(colon + 1), field);
+    std::string held(text.substr(colon + 1));
+    std::replace(held.begin(), held.end(), '+', ',');
+    out.hold = parse_held_set(held, field);
   } catch (const InputError&) {
     throw InputError(name, std::string(text), objective_keys_allowed());
   }
@@ -75,6 +81,11 @@ std::string objective_charge_symbol(const Objective& objective) {
 }
 
 void validate(const Objective& objective, LawSet law_set, ShadowModel shadow) {
+  if (objective.larger_single_element_charge && shadow != ShadowModel::none)
+    throw InputError("shadow", std::string(to_string(shadow)),
+                     fmt::format("\"none\" with minimize \"{}\", the balance laws' comparison (with a shadow, "
+                                 "compare hold = [\"h\"] and [\"g\"] with charge = \"constant\")",
+                                 larger_single_element_charge_key));
   if (!objective.larger_single_element_charge) {
     if (objective.hold.empty()) throw InputError("hold", "", "a non-empty set of the elements a, e, i, h, g");
     if (objective.charge == ChargeFamily::constant && objective.hold.size() != 1)
@@ -115,6 +126,7 @@ ChargeStatus charge_status(ProfileStatus status) {
     case ProfileStatus::equatorial_orbit: return ChargeStatus::equatorial_orbit;
     case ProfileStatus::no_authority: return ChargeStatus::no_authority;
     case ProfileStatus::dependent_rates: return ChargeStatus::dependent_rates;
+    case ProfileStatus::uncertified: return ChargeStatus::uncertified;
     case ProfileStatus::energy_momentum: break;  // validate(Objective) refuses such a set
   }
   throw InternalError(fmt::format("profile status {} for a validated objective", to_string(status)));

@@ -82,10 +82,9 @@ DriverResult run_polish(const Formulation& f, std::span<const double> u, const s
   settings.ftol_rel = 0.0;
   if (f.on_charge_profile()) {
     // A profile's peak comes from a search over the sun longitude and a convex solve, smooth only
-    // to about 1e-9 relative, and kinked where two local maxima in th trade places: xtol_rel alone
-    // would let SLSQP zig-zag to its time limit. It stops when the peak stalls, and within an
-    // evaluation budget that keeps the result independent of the machine's speed.
-    settings.ftol_rel = 1e-12;
+    // to about 1e-9 relative: xtol_rel alone would let SLSQP wander to its time limit. An
+    // evaluation budget stops it instead, which keeps the result independent of the machine's
+    // speed (ftol_rel stays off, as above: on a single date it stopped polishes after 4 steps).
     settings.max_evaluations = 120;
   }
   return run_nlopt(epigraph, x0, settings);

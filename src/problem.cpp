@@ -316,7 +316,7 @@ struct EnvironmentKey {
 
 // R_c depends on the spacecraft, so a problem must state it; the rest default to the paper's values.
 constexpr std::array<EnvironmentKey, 6> environment_keys{{
-    {"srp_accel_m_s2", true, {{.min = 0.0}, "m/s^2"}, 1.0, &Environment::srp_accel_m_s2},
+    {"srp_accel_m_s2", true, {{.min = 0.0, .max = max_srp_accel_m_s2}, "m/s^2"}, 1.0, &Environment::srp_accel_m_s2},
     {"mu_km3_s2", false, positive("km^3/s^2"), km3_to_m3, &Environment::mu_m3_s2},
     {"dipole_T_km3", false, positive("T km^3"), km3_to_m3, &Environment::dipole_T_m3},
     {"earth_rotation_rad_s", false, positive("rad/s"), 1.0, &Environment::earth_rotation_rad_s},

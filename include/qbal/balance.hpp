@@ -18,6 +18,7 @@ enum class ChargeStatus {
   equatorial_orbit,  // i = 0 or 180 deg: the node is undefined and SRP's h and g rates are unbounded (~1/sin i)
   no_authority,      // the Lorentz rate per unit q vanishes: no charge can balance this element
   dependent_rates,   // a held set's rates per unit charge are linearly dependent here (charge_profile.hpp)
+  uncertified,       // a charge profile's solve did not meet its certificate here (nearly dependent rates)
 };
 
 // A short token for machines ("ok", "circular_orbit", "equatorial_orbit", "no_authority", "dependent_rates").

@@ -38,7 +38,7 @@ enum class CaseColumn {
   model,              // secular | paper | quadrature
   dipole,             // earth | paper
   // Optimize mode only:
-  objective,                // an objective key (objective.hpp): switched:h,g | constant:h | ...
+  objective,                // an objective key (objective.hpp): switched:h+g | constant:h | ...
   perigee_altitude_min_km,
   pipeline,                 // as Problem::solver.pipeline
   seed,

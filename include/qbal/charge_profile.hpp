@@ -63,6 +63,7 @@ enum class ProfileStatus {
   no_authority,      // constant family: the held element's Lorentz rate per unit charge averages to zero
   energy_momentum,   // a, e and i held together: E - omega_E L_z is conserved by any charge history
   dependent_rates,   // the held elements' rates per unit charge are linearly dependent at this orbit
+  uncertified,       // the solve did not meet its certificate here (nearly dependent rates): no value is claimed
 };
 std::string_view to_string(ProfileStatus status);
 
@@ -105,7 +106,7 @@ struct ChargeProfile {
 // The profile at one sun longitude th. b comes from secular_srp_element_rates(orbit, env, th,
 // shadow). Throws InputError for an invalid orbit or environment (validate), a non-finite th, an
 // empty held set, or the constant family with other than one held element. Unholdable sets and
-// singular places are statuses, never NaN. Throws InternalError if a certificate fails (a bug).
+// singular places are statuses, never NaN; so is a solve that fails its certificate (uncertified).
 ChargeProfile solve_charge_profile(const Orbit& orbit, const Environment& env, const HeldSet& held,
                                    ChargeFamily family, double sun_longitude_rad, ShadowModel shadow = ShadowModel::none);
 

@@ -21,6 +21,7 @@ enum class PointStatus {
   equatorial_orbit,  // i = 0 or 180 deg: the node, and with it the objective's charge, is undefined
   no_authority,      // the Lorentz rate per unit charge of the objective's element vanishes
   dependent_rates,   // the held elements' rates per unit charge are linearly dependent here
+  uncertified,       // the charge profile's solve failed its certificate here
   perigee_too_low,   // a (1 - e) - earth radius is below the problem's minimum perigee altitude
 };
 // "ok", "circular_orbit", "equatorial_orbit", "no_authority", "dependent_rates", "perigee_too_low".

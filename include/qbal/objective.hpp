@@ -39,7 +39,7 @@ struct Objective {
 
 inline constexpr std::string_view larger_single_element_charge_key = "larger_single_element_charge";
 
-// A token for machines and the batch column: "switched:h,g", "constant:h" or
+// A token for machines and the batch column: "switched:h+g", "constant:h" or
 // "larger_single_element_charge"; parse_objective reads it back. The inverse of each other.
 std::string objective_key(const Objective& objective);
 // Throws InputError naming `field` for anything else, and for the names of the release before

@@ -145,7 +145,7 @@ class Summary:
 
     status: how the run that gave the orbit ended ('converged', 'roundoff_limited', ...);
     usable: the orbit meets the perigee limit and its objective is defined; feasible: usable and the
-    objective's peak <= q_max; orbit: {a_km, e, i_deg, h_deg, g_deg}; objective ('switched:h,g', ...) and
+    objective's peak <= q_max; orbit: {a_km, e, i_deg, h_deg, g_deg}; objective ('switched:h+g', ...) and
     objective_C_kg (C/kg, None where undefined, objective_status says why); peak_q_C_kg,
     peak_q_h_C_kg, peak_q_g_C_kg: the exact peaks over the sun window (C/kg); constraints: one dict
     per constraint (name, units, value, limit, active, satisfied); pipeline, seed, evaluations,

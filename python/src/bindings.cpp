@@ -189,7 +189,7 @@ const std::array<Field, 20> fields{{
      set_element<Element::h>},
     {"g_deg", "argument of perigee (deg): a number or a pair (lo, hi); required", false, set_element<Element::g>},
     {"minimize",
-     "objective: 'switched:h,g' (default; the least-peak switched history holding h and g), 'switched:SET', "
+     "objective: 'switched:h+g' (default; the least-peak switched history holding h and g), 'switched:SET', "
      "'constant:X' (one constant charge holding X) or 'larger_single_element_charge' (the larger of the constant "
      "q_h and q_g, for comparison)",
      false,
@@ -750,10 +750,10 @@ PYBIND11_MODULE(_core, m) {
 
   m.attr("charge_status_names") = enum_names(std::array{ChargeStatus::ok, ChargeStatus::circular_orbit,
                                                         ChargeStatus::equatorial_orbit, ChargeStatus::no_authority,
-                                                        ChargeStatus::dependent_rates});
+                                                        ChargeStatus::dependent_rates, ChargeStatus::uncertified});
   m.attr("point_status_names") =
       enum_names(std::array{PointStatus::ok, PointStatus::circular_orbit, PointStatus::equatorial_orbit,
-                            PointStatus::no_authority, PointStatus::dependent_rates,
+                            PointStatus::no_authority, PointStatus::dependent_rates, PointStatus::uncertified,
                             PointStatus::perigee_too_low});
   m.attr("technology_limit_C_kg") = technology_limit_C_kg;
   py::list table;

@@ -52,7 +52,7 @@ struct BatchCommandOptions {
   std::size_t json_max_rows = 10000;
   std::size_t worst = 20;
   bool optimize = false;
-  std::string objective = "switched:h,g";
+  std::string objective = "switched:h+g";
   double perigee_min_km = 0.0;
   std::string pipeline = "auto";
   std::uint64_t seed = 1;
@@ -692,7 +692,7 @@ void register_batch_command(CLI::App& app) {
                 "needing the least peak charge (on --workers processes, or the ranks of mpirun; optional columns\n"
                 "objective, perigee_altitude_min_km, pipeline, seed)");
   cmd->add_option("--objective", opt->objective,
-                  "with --optimize, for rows without one: switched:h,g (default) | switched:SET | constant:X |\n"
+                  "with --optimize, for rows without one: switched:h+g (default) | switched:SET | constant:X |\n"
                   "larger_single_element_charge (the larger of the constant q_h and q_g, for comparison)");
   cmd->add_option("--perigee-min-km", opt->perigee_min_km, "with --optimize: least perigee altitude (km), default 0");
   cmd->add_option("--pipeline", opt->pipeline, "with --optimize: solver pipeline (default auto; see docs/problems.md)");

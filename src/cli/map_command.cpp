@@ -448,13 +448,15 @@ void run_map(const MapCommandOptions& opt) {
   record["columns"] = {
       {element_key(x.element), element_label(x.element)},
       {element_key(y.element), element_label(y.element)},
-      {"peak_q_h_C_kg", "max over the sun window of |q_h| (C/kg); empty where undefined"},
-      {"peak_q_g_C_kg", "max over the sun window of |q_g| (C/kg); empty where undefined"},
+      {"peak_q_h_C_kg", "max over the sun window of the constant |q_h| (C/kg), always lit (the balance laws); empty "
+                        "where undefined"},
+      {"peak_q_g_C_kg", "max over the sun window of the constant |q_g| (C/kg), always lit (the balance laws); empty "
+                        "where undefined"},
       {"larger_single_element_charge_C_kg",
        "the larger of the two (C/kg), for comparison: no constant charge holds both; empty where either is undefined"},
       {"objective_peak_C_kg", "the objective's peak over the sun window (C/kg); empty where undefined"},
       {"feasible", "true when status is ok and the objective's peak is <= q_max, else false"},
-      {"status", "ok | circular_orbit | equatorial_orbit | no_authority | dependent_rates | perigee_too_low (of the objective's "
+      {"status", "ok | circular_orbit | equatorial_orbit | no_authority | dependent_rates | uncertified | perigee_too_low (of the objective's "
                  "charge)"},
       {"<element>_opt", "with --optimize-rest: the cell's minimizing value of that element (km, deg)"}};
   outputs.add(stem + ".csv", map_csv(problem, result, stem + ".json", threads));

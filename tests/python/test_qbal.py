@@ -119,7 +119,7 @@ def test_evaluate_names_every_singular_place_and_never_gives_nan_without_a_statu
     assert r["q_status"][1, 1] == S.ok and r["feasible"][1, 1]
     for key in ("q_h", "q_g", "q"):
         assert np.array_equal(np.isnan(r[f"peak_{key}_C_kg"]), r[f"{key}_status"] != S.ok)
-    assert [s.name for s in S] == ["ok", "circular_orbit", "equatorial_orbit", "no_authority", "dependent_rates"]
+    assert [s.name for s in S] == ["ok", "circular_orbit", "equatorial_orbit", "no_authority", "dependent_rates", "uncertified"]
 
 
 def test_evaluate_reports_no_authority_where_the_lorentz_rate_vanishes():

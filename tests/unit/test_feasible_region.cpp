@@ -97,12 +97,13 @@ TEST(FeasibleRegion, BoundaryCloserToAnUndefinedEndThanTheScanSpacing) {
 }
 
 TEST(FeasibleRegion, IntervalReachingAnUndefinedPlace) {
-  // So large a q_max that the charge stays under it down to e ~ 1e-17: the region reaches e = 0.
+  // So large a q_max that the charge stays under it down to e ~ 1e-17: the region reaches the
+  // circular place, e < circular_eccentricity, where q_g is undefined.
   const auto p = leo_problem(Objective::larger_single_element(), 1e15);
   const FeasibleRegion region = feasible_region(p, Element::e);
   ASSERT_EQ(region.intervals.size(), 1u);
   EXPECT_EQ(region.intervals[0].lo.kind, BoundaryKind::undefined);
-  EXPECT_LE(region.intervals[0].lo.value, 1e-12 * 0.1);
+  EXPECT_LE(region.intervals[0].lo.value, 1.1 * qbal::circular_eccentricity);
   EXPECT_TRUE(at(p, region, region.intervals[0].lo.value).feasible);
 }
 

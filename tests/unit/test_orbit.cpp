@@ -84,8 +84,8 @@ TEST(OrbitValidation, RejectsPerigeeBelowTheSurface) {
 }
 
 TEST(OrbitValidation, RejectsNonPositiveSemiMajorAxis) {
-  expect_error(orbit_from_km_deg(0.0, 0.1, 45.0, 0.0, 0.0), "a_km", "0", "> 0");
-  expect_error(orbit_from_km_deg(-7100.0, 0.1, 45.0, 0.0, 0.0), "a_km", "-7100", "> 0");
+  expect_error(orbit_from_km_deg(0.0, 0.1, 45.0, 0.0, 0.0), "a_km", "0", "(0, 1e9] (km)");
+  expect_error(orbit_from_km_deg(-7100.0, 0.1, 45.0, 0.0, 0.0), "a_km", "-7100", "(0, 1e9] (km)");
 }
 
 TEST(OrbitValidation, RejectsOpenAndNegativeEccentricities) {
@@ -104,7 +104,7 @@ TEST(OrbitValidation, RejectsNonFiniteValuesOfEachField) {
   for (const double bad : {nan, inf, -inf}) {
     SCOPED_TRACE(bad);
     const std::string shown = qbal::format_number(bad);
-    expect_error(orbit_from_km_deg(bad, 0.1, 45.0, 0.0, 0.0), "a_km", shown, "finite");
+    expect_error(orbit_from_km_deg(bad, 0.1, 45.0, 0.0, 0.0), "a_km", shown, "(0, 1e9] (km)");
     expect_error(orbit_from_km_deg(7100.0, bad, 45.0, 0.0, 0.0), "e", shown, "[0, 1)");
     expect_error(orbit_from_km_deg(7100.0, 0.1, bad, 0.0, 0.0), "i_deg", shown, "[0, 180] deg");
     expect_error(orbit_from_km_deg(7100.0, 0.1, 45.0, bad, 0.0), "h_deg", shown, "finite");

@@ -294,7 +294,7 @@ TEST(ProblemFileErrors, BooleanWhereANumberIsWanted) {
 }
 
 TEST(ProblemFileErrors, NotANumber) {
-  expect_rejected(with_line(5, "srp_accel_m_s2 = nan"), "environment.srp_accel_m_s2", 5, "a number >= 0 (m/s^2)");
+  expect_rejected(with_line(5, "srp_accel_m_s2 = nan"), "environment.srp_accel_m_s2", 5, "a number in [0, 1] (m/s^2)");
 }
 
 TEST(ProblemFileErrors, LoAboveHi) {
@@ -348,7 +348,7 @@ TEST(ProblemFileErrors, MissingOrbitElementPointsAtItsTable) {
 }
 
 TEST(ProblemFileErrors, MissingSrpAcceleration) {
-  expect_rejected(with_line(5, ""), "environment.srp_accel_m_s2", 4, "a required key: a number >= 0 (m/s^2)");
+  expect_rejected(with_line(5, ""), "environment.srp_accel_m_s2", 4, "a required key: a number in [0, 1] (m/s^2)");
 }
 
 TEST(ProblemFileErrors, MissingTable) {
@@ -368,7 +368,7 @@ TEST(ProblemFileErrors, NumberWhereATableIsWanted) {
 }
 
 TEST(ProblemFileErrors, NegativeSrpAcceleration) {
-  expect_rejected(with_line(5, "srp_accel_m_s2 = -1e-5"), "environment.srp_accel_m_s2", 5, "a number >= 0 (m/s^2)");
+  expect_rejected(with_line(5, "srp_accel_m_s2 = -1e-5"), "environment.srp_accel_m_s2", 5, "a number in [0, 1] (m/s^2)");
 }
 
 TEST(ProblemFileErrors, ObliquityOutsideItsRange) {
@@ -396,7 +396,7 @@ TEST(ProblemFile, WithoutAnObjectiveTheSwitchedHistoryHoldsTheNodeAndThePerigee)
   lines.erase(lines.begin() + 12, lines.begin() + 14);  // [objective] and its key
   const Problem p = qbal::parse_problem(document(lines));
   EXPECT_EQ(p.objective, qbal::Objective::switched(qbal::HeldSet{Element::h, Element::g}));
-  EXPECT_EQ(qbal::objective_key(p.objective), "switched:h,g");
+  EXPECT_EQ(qbal::objective_key(p.objective), "switched:h+g");
   EXPECT_EQ(p.shadow, qbal::ShadowModel::none);
 }
 
@@ -657,7 +657,7 @@ TEST(ProblemObjective, KeysParseBack) {
         qbal::Objective::constant(Element::a), qbal::Objective::switched(qbal::HeldSet{Element::h, Element::g}),
         qbal::Objective::switched(qbal::HeldSet{Element::e, Element::i, Element::g})})
     EXPECT_EQ(qbal::parse_objective(qbal::objective_key(objective), "objective"), objective);
-  for (const char* bad : {"peak", "peak_q", "switched:", "constant:x", "switched:h,h", ":h"})
+  for (const char* bad : {"peak", "peak_q", "switched:", "constant:x", "switched:h+h", ":h"})
     EXPECT_THROW(qbal::parse_objective(bad, "objective"), qbal::InputError) << bad;
 }
 
