@@ -24,10 +24,12 @@ trap 'rm -rf "$work"' EXIT
 cases=$work/cases.csv
 awk -v n="$rows" 'BEGIN {
   srand(7)
-  print "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,perigee_altitude_min_km"
+  # The balance laws objective, as when the figures in docs/scale.md were measured (the switched
+  # default costs about a second a row).
+  print "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,perigee_altitude_min_km,objective"
   for (k = 0; k < n; k++) {
     a = 7000 + rand() * 3000; e = 0.001 + rand() * 0.05; i = 10 + rand() * 150; h = rand() * 300
-    printf "r%d,%.1f:%.1f,%.4f:%.4f,%.2f,%.2f:%.2f,%.2f,0:90,200\n", k, a, a + 100, e, e + 0.05, i, h, h + 30, rand() * 360
+    printf "r%d,%.1f:%.1f,%.4f:%.4f,%.2f,%.2f:%.2f,%.2f,0:90,200,larger_single_element_charge\n", k, a, a + 100, e, e + 0.05, i, h, h + 30, rand() * 360
   }
 }' > "$cases"
 echo "time_workers: $rows optimize rows, $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"

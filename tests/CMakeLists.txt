@@ -16,7 +16,8 @@ function(qbal_add_test_dir dir label)
     target_include_directories(${target} PRIVATE ${CMAKE_CURRENT_SOURCE_DIR})
     target_compile_definitions(${target} PRIVATE
       QBAL_CLI="$<TARGET_FILE:qbal_cli>"
-      QBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+      QBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+      QBAL_BUILT_WITH_MPI=$<BOOL:${QBAL_MPI_ENABLED}>)
     add_dependencies(${target} qbal_cli)
     gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
     # A second label cannot go through PROPERTIES (it spreads "unit;slow" into LABELS unit and a

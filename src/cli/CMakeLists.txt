@@ -12,7 +12,8 @@ set_target_properties(qbal_cli PROPERTIES OUTPUT_NAME qbal RUNTIME_OUTPUT_DIRECT
 target_link_libraries(qbal_cli PRIVATE qbal_cli_commands qbal_warnings)
 install(TARGETS qbal_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 if(QBAL_MPI_ENABLED)
+  # On the verbs' library, where mpi_world.cpp is compiled, not on main.cpp's executable alone.
   # OMPI_SKIP_MPICXX: the C API only; OpenMPI's deprecated C++ bindings are not wanted.
-  target_compile_definitions(qbal_cli PRIVATE QBAL_MPI=1 OMPI_SKIP_MPICXX=1)
-  target_link_libraries(qbal_cli PRIVATE MPI::MPI_C)
+  target_compile_definitions(qbal_cli_commands PRIVATE QBAL_MPI=1 OMPI_SKIP_MPICXX=1)
+  target_link_libraries(qbal_cli_commands PUBLIC MPI::MPI_C)
 endif()

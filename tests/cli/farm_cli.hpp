@@ -23,17 +23,22 @@ namespace farm_cli {
 
 namespace fs = std::filesystem;
 
-// `rows` optimize-mode rows: boxes of 100 km in a, 0.05 in e and 30 deg in h (milliseconds each);
-// every 37th row has a reversed range in e, a bad row whose error the farm must carry.
+// `rows` optimize-mode rows: boxes of 100 km in a, 0.05 in e and 30 deg in h, minimizing the
+// balance laws' larger single-element charge (milliseconds each), except every 50th, which holds
+// h and g with the switched history (about a second each, and an Objective with a held set to
+// carry); every 37th row has a reversed range in e, a bad row whose error the farm must carry.
 inline std::string cases_text(int rows, std::uint64_t seed) {
   std::mt19937_64 rng(seed);
   std::uniform_real_distribution<double> u(0.0, 1.0);
-  std::string text = "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,perigee_altitude_min_km\n";
+  std::string text = "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,perigee_altitude_min_km,objective\n";
   for (int k = 0; k < rows; ++k) {
     const double a = 7000 + 3000 * u(rng), e = 0.001 + 0.05 * u(rng), i = 10 + 150 * u(rng), h = 300 * u(rng);
     const double g = 360 * u(rng);
-    if (k % 37 == 5) text += fmt::format("bad{},{},0.3:0.1,{},{},{},0,0\n", k, a, i, h, g);
-    else text += fmt::format("r{},{}:{},{}:{},{},{}:{},{},0:90,200\n", k, a, a + 100, e, e + 0.05, i, h, h + 30, g);
+    const char* objective = k % 50 == 7 ? "switched:h+g" : "larger_single_element_charge";
+    if (k % 37 == 5) text += fmt::format("bad{},{},0.3:0.1,{},{},{},0,0,{}\n", k, a, i, h, g, objective);
+    else
+      text += fmt::format("r{},{}:{},{}:{},{},{}:{},{},0:90,200,{}\n", k, a, a + 100, e, e + 0.05, i, h, h + 30, g,
+                          objective);
   }
   return text;
 }

@@ -39,8 +39,12 @@ class MpiCli : public ::testing::Test {
     workflow_cli::write(dir_ / "one.csv", farm_cli::cases_text(1, 1));
     const CliRun probe = workflow_cli::run(
         mpirun(2, {"batch", (dir_ / "one.csv").string(), "--optimize", "--out", (dir_ / "probe").string()}), mpi_env);
-    if (probe.err.find("this one was built without it") != std::string::npos)
+    // Skipped only where the build chose no MPI: a build configured with MPI whose qbal says it
+    // has none (as after the CLI became a library, with the MPI flags left on main.cpp) fails.
+    if (probe.err.find("this one was built without it") != std::string::npos) {
+      if (QBAL_BUILT_WITH_MPI) FAIL() << "the build found MPI, but qbal says it was built without it: " << probe.err;
       GTEST_SKIP() << "qbal was built without MPI (QBAL_MPI)";
+    }
     ASSERT_EQ(probe.exit_code, 0) << probe.err;
   }
 

@@ -16,13 +16,15 @@ namespace {
 using qbal::BatchOptions;
 using qbal::BatchRow;
 
-// Two boxes, a row validate() refuses, and a row with an explicit seed and pipeline.
+// Two boxes, a row validate() refuses, a row with an explicit seed and pipeline (on the balance
+// laws' objective, milliseconds each), and a small switched row whose Objective carries a held set.
 const std::string cases_text =
-    "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,perigee_altitude_min_km,seed,pipeline\n"
-    "leo,6878:7378,0.001:0.1,45,0:360,0:360,0:360,300,1,auto\n"
-    "gso,42160,0.01:0.5,45,0:360,0:360,0:90,300,7,auto\n"
-    "reversed,7100,0.3:0.1,45,0,0,0,0,1,auto\n"
-    "mma,7000:7200,0.01:0.05,60,10:40,20,45,200,3,LD_MMA\n";
+    "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,perigee_altitude_min_km,seed,pipeline,objective\n"
+    "leo,6878:7378,0.001:0.1,45,0:360,0:360,0:360,300,1,auto,larger_single_element_charge\n"
+    "gso,42160,0.01:0.5,45,0:360,0:360,0:90,300,7,auto,constant:g\n"
+    "reversed,7100,0.3:0.1,45,0,0,0,0,1,auto,larger_single_element_charge\n"
+    "mma,7000:7200,0.01:0.05,60,10:40,20,45,200,3,LD_MMA,constant:h\n"
+    "switched,7100,0.05,45,40,20:60,30,0,5,auto,switched:h+g\n";
 
 struct Finished {
   std::vector<BatchRow> rows;
@@ -44,9 +46,9 @@ Finished run(const qbal::CasesFile& cases, const BatchOptions& options, const st
 TEST(BatchFarm, RowsCarriedAsBytesInAnyOrderGiveTheResultsOfThisProcess) {
   const qbal::CasesFile cases = qbal::read_cases(cases_text, "c.csv", qbal::BatchMode::optimize);
   BatchOptions options;
-  options.block_rows = 3;  // two blocks: the farm sees rows [0, 3) and [3, 4)
+  options.block_rows = 3;  // two blocks: the farm sees rows [0, 3) and [3, 5)
   const Finished here = run(cases, options);
-  ASSERT_EQ(here.rows.size(), 4u);
+  ASSERT_EQ(here.rows.size(), 5u);
   EXPECT_EQ(here.rows[2].error, "e = 0.3:0.1 is not allowed: a range [lo, hi] with lo <= hi");
 
   std::vector<std::size_t> asked;
@@ -59,8 +61,11 @@ TEST(BatchFarm, RowsCarriedAsBytesInAnyOrderGiveTheResultsOfThisProcess) {
   };
   std::size_t progressed = 0;
   const Finished farmed = run(cases, options, [&](std::size_t n) { progressed += n; });
-  EXPECT_EQ(asked, (std::vector<std::size_t>{2, 1, 0, 3}));
-  EXPECT_EQ(progressed, 4u);
+  EXPECT_EQ(asked, (std::vector<std::size_t>{2, 1, 0, 4, 3}));
+  EXPECT_EQ(progressed, 5u);
+  ASSERT_TRUE(farmed.rows[4].optimum);
+  EXPECT_EQ(farmed.rows[4].optimum->problem.objective, qbal::Objective::switched(qbal::HeldSet{qbal::Element::h,
+                                                                                               qbal::Element::g}));
   EXPECT_EQ(farmed.csv, here.csv);
 
   // Beyond what results.csv shows: the optimizer's runs and constraint reports come back whole.
