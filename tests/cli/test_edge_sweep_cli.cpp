@@ -6,10 +6,11 @@
 #include <gtest/gtest.h>
 #include <fmt/format.h>
 
+#include <cctype>
 #include <cmath>
 #include <limits>
-#include <regex>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "cli/workflow_cli.hpp"
@@ -48,6 +49,22 @@ std::vector<std::string> eval_args(const std::string& flag, const std::string& v
   return args;
 }
 
+
+// "nan", "inf" or "-inf" as a word of its own, in any case: a non-finite number printed. (Not
+// std::regex: GCC 12 under the sanitizers warns falsely inside <regex>, and the build uses -Werror.)
+bool names_a_non_finite(std::string_view text) {
+  std::string lower(text);
+  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  const auto word_char = [](char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0 || c == '_'; };
+  for (const std::string_view token : {std::string_view("nan"), std::string_view("inf")})
+    for (std::size_t at = lower.find(token); at != std::string::npos; at = lower.find(token, at + 1)) {
+      const bool starts = at == 0 || !word_char(lower[at - 1]);
+      const bool ends = at + token.size() == lower.size() || !word_char(lower[at + token.size()]);
+      if (starts && ends) return true;
+    }
+  return false;
+}
+
 TEST(EdgeSweepCli, EveryEvalFlagAtEveryEdgeEndsInAResultOrANamedRefusal) {
   constexpr double earth_radius_km = 6378.137;
   const std::vector<Field> fields{
@@ -65,7 +82,6 @@ TEST(EdgeSweepCli, EveryEvalFlagAtEveryEdgeEndsInAResultOrANamedRefusal) {
   const std::vector<std::vector<std::string>> settings{
       {"--model", "secular"}, {"--model", "paper"}, {"--model", "quadrature"},
       {"--shadow", "conical"}, {"--dipole", "paper"}};
-  const std::regex non_finite(R"((^|[^A-Za-z_])(nan|-?inf)([^A-Za-z_]|$))", std::regex::icase);
   std::size_t results = 0, refusals = 0;
   for (const Field& field : fields)
     for (const std::string& value : edge_values(field))
@@ -75,7 +91,7 @@ TEST(EdgeSweepCli, EveryEvalFlagAtEveryEdgeEndsInAResultOrANamedRefusal) {
         const std::string what = fmt::format("{}={} {}", field.flag, value, setting[0] + " " + setting[1]);
         if (run.exit_code == 0) {
           ++results;
-          EXPECT_FALSE(std::regex_search(run.out, non_finite)) << what << "\n" << run.out;
+          EXPECT_FALSE(names_a_non_finite(run.out)) << what << "\n" << run.out;
         } else {
           ++refusals;
           ASSERT_EQ(run.exit_code, 2) << what << "\n" << run.err;
@@ -83,7 +99,7 @@ TEST(EdgeSweepCli, EveryEvalFlagAtEveryEdgeEndsInAResultOrANamedRefusal) {
           const bool named = run.err.starts_with("qbal: error: " + field.flag + " = ") ||
                              run.err.starts_with("qbal: error: --a-km = 7100 is not allowed: a perigee radius");
           EXPECT_TRUE(named) << what << "\n" << run.err;
-          EXPECT_FALSE(std::regex_search(run.err, non_finite)) << what << "\n" << run.err;
+          EXPECT_FALSE(names_a_non_finite(run.err)) << what << "\n" << run.err;
         }
       }
   // Both ends of the contract are exercised.
