@@ -1,6 +1,7 @@
 # One executable per test file. tests/unit: fast, per header. tests/verification: checks against
 # independent references (quadrature, propagation, brute force); files named *_slow.cpp get the
-# label "slow" and still run in CI. tests/cli: drive the qbal binary (QBAL_CLI points at it).
+# label "slow": CI runs them in the ci build, not again under the sanitizers (a 40-minute CI budget).
+# tests/cli: drive the qbal binary (QBAL_CLI points at it).
 find_package(GTest REQUIRED)
 include(GoogleTest)
 

@@ -1,10 +1,12 @@
 // qbal batch --optimize under mpirun: three ranks on this machine write the files of one process,
 // byte for byte; a rank killed mid-run ends the job, mpirun names the rank and the signal, and no
-// output file is left; nor after SIGTERM to mpirun. Skipped where mpirun is missing or qbal was built without MPI.
+// output file is left; nor after SIGTERM to mpirun, once the next run has removed what a rank killed
+// before its handler ran had staged. Skipped where mpirun is missing or qbal was built without MPI.
 #include <gtest/gtest.h>
 
 #include <signal.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <optional>
@@ -59,6 +61,23 @@ class MpiCli : public ::testing::Test {
     return *job_;
   }
 
+  // mpirun follows its SIGTERM to the ranks with SIGKILL a few milliseconds later (OpenMPI 4.1, seen
+  // with strace). On a loaded machine rank 0's handler may not run in that time (CI saw it once), so
+  // its staged temporary can outlive it. What must hold regardless: no output under its final name,
+  // and the next run in the directory removes the temporary of the dead rank.
+  void expect_only_a_staged_temporary_that_the_next_run_removes() {
+    for (const fs::path& left : workflow_cli::files_in(out_))
+      EXPECT_TRUE(left.filename().string().starts_with(".results.csv.tmp-")) << "left by the killed job: " << left;
+    workflow_cli::write(dir_ / "one_row.csv", farm_cli::cases_text(1, 1));
+    const CliRun next =
+        workflow_cli::qbal({"batch", (dir_ / "one_row.csv").string(), "--optimize", "--out", out_.string()});
+    ASSERT_EQ(next.exit_code, 0) << next.err;
+    std::vector<std::string> names;
+    for (const fs::path& left : workflow_cli::files_in(out_)) names.push_back(left.filename().string());
+    std::sort(names.begin(), names.end());
+    EXPECT_EQ(names, (std::vector<std::string>{"report.html", "results.csv", "results.json"}));
+  }
+
   workflow_cli::ScratchDir dir_;
   fs::path out_ = dir_ / "out";
   std::optional<farm_cli::Started> job_;
@@ -77,7 +96,7 @@ TEST_F(MpiCli, ThreeRanksWriteTheFilesOfOneProcess) {
   farm_cli::expect_same_outputs(farm_cli::outputs(dir_ / "one"), dir_ / "mpi", "mpirun -np 3");
 }
 
-TEST_F(MpiCli, AKilledRankEndsTheJobAndLeavesNoOutput) {
+TEST_F(MpiCli, AKilledRankEndsTheJobAndLeavesNoOutputOnceTheNextRunHasCleanedUp) {
   farm_cli::Started& job = solving_job();
   pid_t rank_1 = -1;
   for (const pid_t rank : farm_cli::children_of(job.pid())) {
@@ -90,16 +109,17 @@ TEST_F(MpiCli, AKilledRankEndsTheJobAndLeavesNoOutput) {
   EXPECT_NE(r.exit_code, 0) << r.err;
   EXPECT_NE(r.err.find("process rank 1 with PID"), std::string::npos) << r.err;
   EXPECT_NE(r.err.find("exited on signal 9 (Killed)"), std::string::npos) << r.err;
-  // mpirun ends rank 0 with SIGTERM, whose handler removes the temporary results.csv.
-  EXPECT_TRUE(workflow_cli::files_in(out_).empty()) << "no output and no temporary file is left";
+  // mpirun ends rank 0 with SIGTERM, whose handler removes the temporary results.csv if it runs in time.
+  expect_only_a_staged_temporary_that_the_next_run_removes();
 }
 
-TEST_F(MpiCli, SigtermToMpirunLeavesNoOutput) {
+// mpirun sends its ranks SIGCONT, a second later SIGTERM, then SIGKILL.
+TEST_F(MpiCli, SigtermToMpirunLeavesNoOutputOnceTheNextRunHasCleanedUp) {
   farm_cli::Started& job = solving_job();
   ASSERT_EQ(::kill(job.pid(), SIGTERM), 0);
   const CliRun r = job.wait();
   EXPECT_NE(r.exit_code, 0) << r.err;
-  EXPECT_TRUE(workflow_cli::files_in(out_).empty()) << "no output and no temporary file is left";
+  expect_only_a_staged_temporary_that_the_next_run_removes();
 }
 
 }  // namespace
