@@ -50,8 +50,8 @@ inline double amplitude(const SunLinear<double>& x) {
   // As hypot: infinite when either coefficient is, even if the other is NaN (at i = 0, where the
   // node's SRP coefficients are 0/0 and 1/0).
   constexpr double inf = std::numeric_limits<double>::infinity();
-  const bool infinite = (std::abs(x.cos_coeff) == inf) | (std::abs(x.sin_coeff) == inf);
-  return infinite ? inf : std::sqrt(c * c + s * s) * unscale;
+  const bool cos_infinite = std::abs(x.cos_coeff) == inf, sin_infinite = std::abs(x.sin_coeff) == inf;
+  return cos_infinite || sin_infinite ? inf : std::sqrt(c * c + s * s) * unscale;
 }
 
 // Whether x^2 strictly rises (or strictly falls) at a point where x = value and dx/dth = slope;
