@@ -6,6 +6,7 @@
 #include <span>
 #include <tuple>
 
+#include "qbal/elements.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/number_text.hpp"
 
@@ -123,6 +124,13 @@ void parse_fields(const CaseLayout& layout, BatchMode mode, std::span<const std:
         } else {
           const std::string allowed = fmt::format("{}, or a free range LO:HI", spec(column).allowed);
           std::tie(v.lo[el], v.hi[el]) = parse_span(f, column, allowed);
+        }
+        // Checked in the column's unit, before the conversion to SI: 1e308 km would overflow to
+        // inf, and the message would show inf instead of what was typed.
+        try {
+          validate_element_edge(static_cast<Element>(el), v.lo[el], v.hi[el]);
+        } catch (const InputError& refused) {
+          throw field_error(column, f, refused.allowed());
         }
         break;
       }

@@ -245,6 +245,20 @@ TEST(RunBatch, OptionalColumnsOverrideTheDefaultsRowByRow) {
             "dipole = south is not allowed: \"earth\" (m = -z, the real Earth) or \"paper\" (m = +z, the paper's signs)");
 }
 
+// An element beyond its domain by more than the conversion to SI can hold (1e308 km is inf in
+// metres) is shown as typed, in the evaluate and the optimize modes alike.
+TEST(RunBatch, AnElementThatWouldOverflowInSiIsShownAsTyped) {
+  const std::string allowed = "is not allowed: a number in (0, 1e9] (km)";
+  const std::vector<BatchRow> evaluated =
+      qbal::run_batch(qbal::read_cases("a_km,e,i_deg,h_deg,g_deg\n1e308,0.05,45,40,63\n", "c.csv"), full_year_options(1));
+  EXPECT_EQ(evaluated.at(0).error, "a_km = 1e308 " + allowed);
+  const qbal::CasesFile optimize_mode =
+      qbal::read_cases("a_km,e,i_deg,h_deg,g_deg\n7000:1e308,0.05,45,40,63\n", "c.csv", qbal::BatchMode::optimize);
+  const qbal::CaseRead range = qbal::read_case(optimize_mode.layout, qbal::BatchMode::optimize, optimize_mode.rows.at(0),
+                                               qbal::EvaluationRequest{}, qbal::OptimizeDefaults{});
+  EXPECT_EQ(range.error, "a_km = 7000:1e308 " + allowed);
+}
+
 TEST(RunBatch, ThetaColumnsAndASunLongitudeRangeDescribeTheSameWindow) {
   const auto one = [](const std::string& text) {
     const std::vector<BatchRow> rows = qbal::run_batch(qbal::read_cases(text, "c.csv"), full_year_options(1));
