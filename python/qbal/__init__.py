@@ -39,10 +39,11 @@ ChargeStatus = enum.IntEnum("ChargeStatus", [(name, code) for code, name in enum
 ChargeStatus.__doc__ = """Why a charge is undefined, as the status arrays of evaluate() hold it (uint8 codes).
 
 ok: defined; circular_orbit: e = 0, q_g unbounded (~1/e); equatorial_orbit: i = 0 or 180 deg, the node
-undefined; no_authority: the Lorentz rate per unit charge vanishes, no charge can balance the element."""
+undefined; no_authority: the Lorentz rate per unit charge vanishes, no charge can balance the element;
+dependent_rates, uncertified: a held set's charge profile cannot hold it here (the objective's statuses)."""
 PointStatus = enum.IntEnum("PointStatus", [(name, code) for code, name in enumerate(_core.point_status_names)])
 PointStatus.__doc__ = """Why a map cell is infeasible other than by its charge (feasible_map()'s `status`):
-ok, circular_orbit, equatorial_orbit, no_authority, perigee_too_low."""
+ok, circular_orbit, equatorial_orbit, no_authority, dependent_rates, uncertified, perigee_too_low."""
 
 
 def _fields_doc(evaluate_only: bool) -> str:

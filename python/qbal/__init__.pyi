@@ -28,13 +28,17 @@ class ChargeStatus(enum.IntEnum):
     circular_orbit = 1
     equatorial_orbit = 2
     no_authority = 3
+    dependent_rates = 4
+    uncertified = 5
 
 class PointStatus(enum.IntEnum):
     ok = 0
     circular_orbit = 1
     equatorial_orbit = 2
     no_authority = 3
-    perigee_too_low = 4
+    dependent_rates = 4
+    uncertified = 5
+    perigee_too_low = 6
 
 class Problem:
     def __init__(
