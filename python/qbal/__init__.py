@@ -65,8 +65,9 @@ def _from_toml_text(text: str, source: str = "<string>") -> Problem:
 def _problem_repr(problem: Problem) -> str:
     elements = ", ".join(f"{key}={_range_text(problem.range(key))}" for key in _ELEMENT_KEYS)
     return (f"Problem(name={problem.name!r}, model={problem.model!r}, dipole={problem.dipole!r}, "
-            f"srp_accel_m_s2={problem.srp_accel_m_s2!r}, sun_longitude_deg={problem.sun_longitude_deg!r}, "
-            f"{elements}, minimize={problem.minimize!r}, q_max_C_kg={problem.q_max_C_kg!r}, "
+            f"shadow={problem.shadow!r}, srp_accel_m_s2={problem.srp_accel_m_s2!r}, "
+            f"sun_longitude_deg={problem.sun_longitude_deg!r}, {elements}, objective={problem.objective!r}, "
+            f"q_max_C_kg={problem.q_max_C_kg!r}, "
             f"perigee_altitude_min_km={problem.perigee_altitude_min_km!r}, pipeline={problem.pipeline!r}, "
             f"seed={problem.seed!r})")
 
@@ -87,8 +88,9 @@ pair (lo, hi), free) and checks the whole problem with the library's one validat
 file is checked; InputError names the field:
 {_fields_doc(False)}
 Problem.from_toml(path) reads a problem file instead (docs/problems.md).
-Read back: name, model, dipole, srp_accel_m_s2, sun_longitude_deg (lo, hi), range(key) -> (lo, hi),
-minimize, q_max_C_kg, perigee_altitude_min_km, pipeline, seed."""
+Read back: name, model, dipole, shadow, srp_accel_m_s2, sun_longitude_deg (lo, hi), range(key) -> (lo, hi),
+objective (its key, as in every output), q_max_C_kg, perigee_altitude_min_km, pipeline, seed.
+The keyword minimize of earlier releases is refused with an InputError naming objective."""
 
 
 def _as_float64(name: str, value: Any) -> np.ndarray:
@@ -126,11 +128,16 @@ Returns a dict of arrays of the broadcast shape:
     peak_q_C_kg: the larger of the two;
     q_h_status, q_g_status, q_status: ChargeStatus codes (uint8); where one is not ok the charge is
         NaN and the status says why (e = 0, i = 0 or 180 deg, no Lorentz authority);
-    feasible: peak_q_C_kg <= q_max_C_kg.
+    feasible: peak_q_C_kg <= q_max_C_kg;
+    shadow_fraction (only with shadow='cylindrical' or 'conical'): the fraction of the period with
+        SRP off at the window's first date (time-weighted, 0..1).
+With a shadow the peaks are those of `qbal eval --shadow`: the constant charges balancing the secular
+SRP drift over the lit arcs (secular Lorentz law), maximized over the window numerically
+(shadow_peak.hpp); model must then be 'secular'.
 out: a dict returned by an earlier call of the same shape; its arrays are written in place and
     returned, as NumPy's out= does (in a loop this spares the first touch of fresh pages).
 The secular law set runs on the vectorized batch path on all cores with the GIL released; the other
-law sets call the library's evaluate() orbit by orbit, on all cores too. Raises InputError naming the element, e.g. field 'e[2, 3]' for a
+law sets and a shadow run orbit by orbit, on all cores too. Raises InputError naming the element, e.g. field 'e[2, 3]' for a
 NaN or an e >= 1 at index (2, 3), or the setting.
 
 Example (the paper's LEO case over a whole year):
@@ -230,9 +237,11 @@ def feasible_map(problem: Problem, x: str = "e", y: str = "g_deg", nx: int = 101
     x, y: element keys ('a_km', 'e', 'i_deg', 'h_deg', 'g_deg'); nx, ny: grid points (>= 2), ends
     included; x_range, y_range: (lo, hi) in the element's unit (default: its range in the problem,
     which must then be free). Returns a dict: 'x', 'y' (the keys), the axis values under their keys
-    (e.g. 'e', 'g_deg'), and arrays of shape (ny, nx): peak_q_C_kg, peak_q_h_C_kg, peak_q_g_C_kg
-    (C/kg, NaN where undefined, `status` says why: PointStatus codes), feasible (bool), margin
-    (<= 0 exactly where feasible); 'reference' the non-axis elements.
+    (e.g. 'e', 'g_deg'), and arrays of shape (ny, nx): objective_peak_C_kg, the peak of the problem's
+    objective with its shadow (C/kg), by which feasible (bool) and margin (<= 0 exactly where feasible)
+    judge the cell; peak_q_h_C_kg, peak_q_g_C_kg, peak_q_C_kg, the constant charges' peaks, always lit
+    (C/kg; every charge NaN where undefined, `status` says why: PointStatus codes); 'reference' the
+    non-axis elements.
     """
     x_lo, x_hi = _axis_range(problem, x, x_range, "x_range")
     y_lo, y_hi = _axis_range(problem, y, y_range, "y_range")

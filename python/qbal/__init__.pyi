@@ -52,6 +52,7 @@ class Problem:
         name: str = ...,
         model: str = ...,
         dipole: str = ...,
+        shadow: str = ...,
         srp_accel_m_s2: _Number = ...,
         sun_longitude_deg: _Element = ...,
         mu_km3_s2: _Number = ...,
@@ -60,7 +61,7 @@ class Problem:
         obliquity_deg: _Number = ...,
         earth_radius_km: _Number = ...,
         q_max_C_kg: _Number = ...,
-        minimize: str = ...,
+        objective: str = ...,
         perigee_altitude_min_km: _Number = ...,
         pipeline: str = ...,
         seed: int = ...,
@@ -73,9 +74,10 @@ class Problem:
     source: str
     model: str
     dipole: str
+    shadow: str
     srp_accel_m_s2: float
     sun_longitude_deg: Tuple[float, float]
-    minimize: str
+    objective: str
     q_max_C_kg: float
     perigee_altitude_min_km: float
     pipeline: str
@@ -119,6 +121,7 @@ def evaluate(
     srp_accel_m_s2: _Number = ...,
     model: str = ...,
     dipole: str = ...,
+    shadow: str = ...,
     q_max_C_kg: _Number = ...,
     mu_km3_s2: _Number = ...,
     dipole_T_km3: _Number = ...,

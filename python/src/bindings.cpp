@@ -29,6 +29,8 @@
 #include "qbal/limits_study.hpp"
 #include "qbal/optimizer.hpp"
 #include "qbal/problem.hpp"
+#include "qbal/shadow_peak.hpp"
+#include "qbal/srp_rates.hpp"
 
 namespace py = pybind11;
 
@@ -148,7 +150,7 @@ void set_element(Problem& p, py::handle v) {
   p.range(el) = as_range(v, el);
 }
 
-const std::array<Field, 20> fields{{
+const std::array<Field, 21> fields{{
     {"name", "a name for reports (text)", false,
      [](Problem& p, py::handle v) { p.name = as_text(v, "name", "a text"); }},
     {"model",
@@ -179,6 +181,14 @@ const std::array<Field, 20> fields{{
      [](Problem& p, py::handle v) { p.env.obliquity_rad = units::deg_to_rad(as_number(v, "obliquity_deg")); }},
     {"earth_radius_km", "Earth's radius (km), for the perigee altitude; default 6378.137", true,
      [](Problem& p, py::handle v) { p.env.earth_radius_m = units::km_to_m(as_number(v, "earth_radius_km")); }},
+    {"shadow",
+     "the Earth's shadow: 'none' (always lit, the paper's model; default), 'cylindrical' (SRP off in the umbra) or "
+     "'conical' (umbra and penumbra, SRP scaled by the visible part of the sun's disk); in qbal.evaluate the "
+     "peaks are then the secular laws' over the lit arcs",
+     true,
+     [](Problem& p, py::handle v) {
+       p.shadow = parse_shadow_model(as_text(v, "shadow", "'none', 'cylindrical' or 'conical'"), "shadow");
+     }},
     {"q_max_C_kg", "technology limit on the peak charge (C/kg); default 0.03", true,
      [](Problem& p, py::handle v) { p.constraints.q_max_C_kg = as_number(v, "q_max_C_kg"); }},
     {"a_km", "semi-major axis (km): a number fixes it, a pair (lo, hi) is a free range; required", false,
@@ -188,13 +198,14 @@ const std::array<Field, 20> fields{{
     {"h_deg", "longitude of the ascending node (deg): a number or a pair (lo, hi); required", false,
      set_element<Element::h>},
     {"g_deg", "argument of perigee (deg): a number or a pair (lo, hi); required", false, set_element<Element::g>},
-    {"minimize",
-     "objective: 'switched:h+g' (default; the least-peak switched history holding h and g), 'switched:SET', "
+    {"objective",
+     "what is minimized, the key every output and the batch CSV's objective column use: 'switched:h+g' "
+     "(default; the least-peak switched history holding h and g), 'switched:SET' (SET: elements joined by '+'), "
      "'constant:X' (one constant charge holding X) or 'larger_single_element_charge' (the larger of the constant "
      "q_h and q_g, for comparison)",
      false,
      [](Problem& p, py::handle v) {
-       p.objective = parse_objective(as_text(v, "minimize", objective_keys_allowed()), "minimize");
+       p.objective = parse_objective(as_text(v, "objective", objective_keys_allowed()), "objective");
      }},
     {"perigee_altitude_min_km", "least perigee altitude a (1 - e) - R_E (km); default 0", false,
      [](Problem& p, py::handle v) {
@@ -206,21 +217,38 @@ const std::array<Field, 20> fields{{
      [](Problem& p, py::handle v) { p.solver.seed = as_seed(v); }},
 }};
 
+// Keywords of earlier releases and the row that replaced each: a user who passes one learns the
+// new keyword instead of reading the whole list. (minimize took objective keys while the problem
+// file's [objective] minimize takes "least_peak": one word, two vocabularies.)
+struct RenamedField {
+  const char* former;
+  const char* current;
+};
+constexpr std::array<RenamedField, 1> renamed_fields{{{"minimize", "objective"}}};
+
 // Applies keyword values through the table; `evaluate` restricts it to qbal.evaluate's rows.
 void apply_fields(Problem& problem, const py::dict& values, bool evaluate) {
+  const auto row_of = [&](std::string_view name) {
+    return std::find_if(fields.begin(), fields.end(),
+                        [&](const Field& f) { return name == f.name && (f.evaluate || !evaluate); });
+  };
   for (const auto& [key, value] : values) {
     const auto name = key.cast<std::string>();
-    const auto row = std::find_if(fields.begin(), fields.end(), [&](const Field& f) {
-      return name == f.name && (f.evaluate || !evaluate);
-    });
+    const auto row = row_of(name);
     if (row != fields.end()) {
       row->apply(problem, value);
       continue;
     }
+    const std::string typed = py::repr(value).cast<std::string>();
+    for (const RenamedField& renamed : renamed_fields)
+      if (name == renamed.former && row_of(renamed.current) != fields.end())
+        throw InputError(name, typed,
+                         fmt::format("{}= instead ({} was renamed): {}", renamed.current, name,
+                                     row_of(renamed.current)->doc));
     std::vector<std::string_view> names;
     for (const auto& f : fields)
       if (f.evaluate || !evaluate) names.emplace_back(f.name);
-    throw InputError(name, py::repr(value).cast<std::string>(),
+    throw InputError(name, typed,
                      fmt::format("{}: {}", evaluate ? "a keyword of qbal.evaluate" : "a field of qbal.Problem",
                                  fmt::join(names, ", ")));
   }
@@ -235,25 +263,45 @@ Problem problem_from_fields(const py::kwargs& values) {
     if (!values.contains(std::string(element_key(el))))
       throw InputError(std::string(element_key(el)), "missing", "a number, or a pair (lo, hi) for a free range");
   apply_fields(problem, values, false);
-  validate(problem);
+  try {
+    validate(problem);
+  } catch (const InputError& error) {
+    // validate() names the problem file's keys [objective] hold and charge; here the one keyword
+    // objective holds both.
+    if (error.field() != problem_keys::hold && error.field() != problem_keys::charge) throw;
+    throw InputError("objective", objective_key(problem.objective), error.allowed());
+  }
   return problem;
 }
 
 // qbal.evaluate's settings, checked as evaluate() checks them, before any thread starts.
-EvaluationRequest request_from(const py::dict& settings) {
+struct EvaluateSettings {
+  EvaluationRequest request;
+  ShadowModel shadow = ShadowModel::none;
+};
+
+EvaluateSettings settings_from(const py::dict& settings) {
   Problem problem;
   problem.window = SunWindow::at(0.0);
   problem.constraints.q_max_C_kg = technology_limit_C_kg;
   apply_fields(problem, settings, true);
-  EvaluationRequest request;
+  EvaluateSettings out;
+  EvaluationRequest& request = out.request;
   request.law_set = problem.law_set;
   request.env = problem.env;
   request.window = problem.window;
   request.q_max_C_kg = problem.constraints.q_max_C_kg;
+  out.shadow = problem.shadow;
   validate(request.env);
   validate(request.window);
   validate_q_max(request.q_max_C_kg);
-  return request;
+  // The shadow-aware peaks (shadow_peak.hpp) exist for the secular laws only, as in `qbal eval --shadow`.
+  if (out.shadow != ShadowModel::none && request.law_set != LawSet::secular)
+    throw InputError(std::string(problem_keys::model), std::string(to_string(request.law_set)),
+                     fmt::format("'secular' with shadow='{}': the charges with a shadow are the secular SRP laws "
+                                 "over the lit arcs and the secular Lorentz law",
+                                 to_string(out.shadow)));
+  return out;
 }
 
 // ---- evaluate: the arrays ----
@@ -339,30 +387,37 @@ ElementArrays element_arrays(const std::array<py::array_t<double>, element_count
   return in;
 }
 
-// The outputs, C-contiguous, of the input's shape.
+// The outputs, C-contiguous, of the input's shape; shadow_fraction only with a shadow (without
+// one it is 0 everywhere, and writing it would slow the secular batch path).
 struct EvaluateOutputs {
   py::array_t<double> peak_q_h, peak_q_g, peak_q;
   py::array_t<std::uint8_t> status_q_h, status_q_g, status_q;
   py::array_t<bool> feasible;
+  std::optional<py::array_t<double>> shadow_fraction;
 
-  explicit EvaluateOutputs(const std::vector<py::ssize_t>& shape)
+  EvaluateOutputs(const std::vector<py::ssize_t>& shape, bool shadow)
       : peak_q_h(shape), peak_q_g(shape), peak_q(shape), status_q_h(shape), status_q_g(shape), status_q(shape),
-        feasible(shape) {}
+        feasible(shape) {
+    if (shadow) shadow_fraction.emplace(shape);
+  }
   // The arrays of `out` (a result of an earlier call, or arrays of the same keys), written in place:
   // in a loop, fresh outputs cost more than the law (first touch of new pages).
-  EvaluateOutputs(const py::dict& out, const std::vector<py::ssize_t>& shape)
+  EvaluateOutputs(const py::dict& out, const std::vector<py::ssize_t>& shape, bool shadow)
       : peak_q_h(given<double>(out, "peak_q_h_C_kg", shape)),
         peak_q_g(given<double>(out, "peak_q_g_C_kg", shape)),
         peak_q(given<double>(out, "peak_q_C_kg", shape)),
         status_q_h(given<std::uint8_t>(out, "q_h_status", shape)),
         status_q_g(given<std::uint8_t>(out, "q_g_status", shape)),
         status_q(given<std::uint8_t>(out, "q_status", shape)),
-        feasible(given<bool>(out, "feasible", shape)) {}
+        feasible(given<bool>(out, "feasible", shape)) {
+    if (shadow) shadow_fraction = given<double>(out, "shadow_fraction", shape);
+  }
 
   template <class T>
   static py::array_t<T> given(const py::dict& out, const char* key, const std::vector<py::ssize_t>& shape) {
     const std::string field = fmt::format("out['{}']", key);
-    if (!out.contains(key)) throw InputError(field, "missing", "the dict qbal.evaluate returns, or one like it");
+    if (!out.contains(key))
+      throw InputError(field, "missing", "the dict qbal.evaluate returns with the same shadow, or one like it");
     const py::handle value = out[key];
     const std::string allowed = fmt::format("a writeable C-contiguous {} array of shape ({})",
                                             py::str(py::dtype::of<T>()).cast<std::string>(), fmt::join(shape, ", "));
@@ -379,6 +434,7 @@ struct EvaluateOutputs {
     double *q_h, *q_g, *q;
     std::uint8_t *s_h, *s_g, *s;
     bool* feasible;
+    double* shadow_fraction;  // null without a shadow
 
     void write_ok(std::size_t k, const PeakCharges& peaks, double q_max_C_kg) const {
       q_h[k] = peaks.q_h;
@@ -398,15 +454,18 @@ struct EvaluateOutputs {
     }
   };
   Pointers pointers() {
-    return {peak_q_h.mutable_data(),   peak_q_g.mutable_data(),   peak_q.mutable_data(), status_q_h.mutable_data(),
-            status_q_g.mutable_data(), status_q.mutable_data(), feasible.mutable_data()};
+    return {peak_q_h.mutable_data(),   peak_q_g.mutable_data(),   peak_q.mutable_data(),
+            status_q_h.mutable_data(), status_q_g.mutable_data(), status_q.mutable_data(),
+            feasible.mutable_data(),   shadow_fraction ? shadow_fraction->mutable_data() : nullptr};
   }
 
   py::dict to_dict() const {
     using namespace py::literals;
-    return py::dict("peak_q_h_C_kg"_a = peak_q_h, "peak_q_g_C_kg"_a = peak_q_g, "peak_q_C_kg"_a = peak_q,
-                    "q_h_status"_a = status_q_h, "q_g_status"_a = status_q_g, "q_status"_a = status_q,
-                    "feasible"_a = feasible);
+    py::dict out("peak_q_h_C_kg"_a = peak_q_h, "peak_q_g_C_kg"_a = peak_q_g, "peak_q_C_kg"_a = peak_q,
+                 "q_h_status"_a = status_q_h, "q_g_status"_a = status_q_g, "q_status"_a = status_q,
+                 "feasible"_a = feasible);
+    if (shadow_fraction) out["shadow_fraction"] = *shadow_fraction;
+    return out;
   }
 };
 
@@ -430,11 +489,35 @@ void write_secular_peaks(const EvaluateOutputs::Pointers& out, std::size_t k, co
             request.q_max_C_kg);
 }
 
+// With a shadow, as `qbal eval --shadow` computes it: the peaks over the window of shadow_peak.hpp,
+// and the shadow fraction at the window's first date (srp_rates.hpp). The statuses are the sunlit
+// balance's: a charge's status depends on the orbit and its Lorentz rate, never on SRP (balance.hpp).
+void write_shadow_peaks(const EvaluateOutputs::Pointers& out, std::size_t k, const Orbit& orbit,
+                        const EvaluateSettings& settings) {
+  const EvaluationRequest& request = settings.request;
+  PeakBalancingCharges peaks =
+      peak_balancing_charges(secular_rates(orbit, request.env), orbit, request.env, request.window);
+  const ShadowPeakCharges shadowed = shadow_peak_charges(orbit, request.env, request.window, settings.shadow);
+  for (const auto& [charge, peak] : {std::pair{&peaks.q_h, shadowed.q_h.q_C_kg}, std::pair{&peaks.q_g, shadowed.q_g.q_C_kg}}) {
+    if (!charge->q_C_kg) continue;
+    if (!std::isfinite(peak))
+      throw InternalError(fmt::format("the peak charge with the shadow is {} on a regular orbit; please report this input", peak));
+    charge->q_C_kg = peak;
+  }
+  if (peaks.q.q_C_kg) peaks.q.q_C_kg = std::max(*peaks.q_h.q_C_kg, *peaks.q_g.q_C_kg);
+  out.write(k, peaks, request.q_max_C_kg);
+  out.shadow_fraction[k] =
+      secular_srp_element_rates(orbit, request.env, request.window.lo_rad, settings.shadow).shadow_fraction;
+}
+
 // Orbits per chunk of a worker: the chunk's orbits and charges (160 kB) stay in L2.
 constexpr std::size_t chunk_size = 4096;
 // Below this many orbits per thread one thread does it all: starting threads would cost more than
-// the secular batch saves; the other law sets take microseconds (quadrature: milliseconds) an orbit.
-std::size_t min_orbits_per_thread(LawSet law_set) { return law_set == LawSet::secular ? 16384 : 16; }
+// the secular batch saves; the other law sets and the shadow take microseconds (quadrature:
+// milliseconds) an orbit.
+std::size_t min_orbits_per_thread(const EvaluateSettings& settings) {
+  return settings.request.law_set == LawSet::secular && settings.shadow == ShadowModel::none ? 16384 : 16;
+}
 
 struct WorkerError {
   std::size_t orbit = std::numeric_limits<std::size_t>::max();
@@ -442,9 +525,11 @@ struct WorkerError {
 };
 
 // Orbits [begin, end): validated one by one (an InputError names the element), then the secular
-// law set through the batch path, the others through evaluate() orbit by orbit.
-void evaluate_range(const ElementArrays& in, const EvaluationRequest& request, std::size_t begin, std::size_t end,
+// law set through the batch path, a shadow through write_shadow_peaks, the other law sets through
+// evaluate() orbit by orbit.
+void evaluate_range(const ElementArrays& in, const EvaluateSettings& settings, std::size_t begin, std::size_t end,
                     const EvaluateOutputs::Pointers& out, WorkerError& failure) {
+  const EvaluationRequest& request = settings.request;
   std::vector<Orbit> orbits(std::min(chunk_size, end - begin));
   std::vector<PeakCharges> batch(orbits.size());
   std::unique_ptr<bool[]> plain(new bool[orbits.size()]);
@@ -454,7 +539,12 @@ void evaluate_range(const ElementArrays& in, const EvaluationRequest& request, s
       const std::size_t n = std::min(chunk_size, end - start);
       const std::span<Orbit> chunk(orbits.data(), n);
       in.read(start, chunk, std::span(plain.get(), n), request.env.earth_radius_m);
-      if (request.law_set == LawSet::secular) {
+      if (settings.shadow != ShadowModel::none) {
+        for (k = start; k < start + n; ++k) {
+          if (!plain[k - start]) validate(chunk[k - start], request.env);
+          write_shadow_peaks(out, k, chunk[k - start], settings);
+        }
+      } else if (request.law_set == LawSet::secular) {
         for (k = start; k < start + n; ++k)
           if (!plain[k - start]) validate(chunk[k - start], request.env);
         secular_peak_charges(chunk, request.env, request.window, std::span(batch.data(), n));
@@ -478,15 +568,17 @@ void evaluate_range(const ElementArrays& in, const EvaluationRequest& request, s
 
 py::dict evaluate_arrays(const std::array<py::array_t<double>, element_count>& arrays, const py::dict& settings,
                          const std::optional<py::dict>& out_arrays) {
-  const EvaluationRequest request = request_from(settings);
+  const EvaluateSettings parsed = settings_from(settings);
+  const bool shadow = parsed.shadow != ShadowModel::none;
   const ElementArrays in = element_arrays(arrays);
-  EvaluateOutputs outputs = out_arrays ? EvaluateOutputs(*out_arrays, in.shape) : EvaluateOutputs(in.shape);
+  EvaluateOutputs outputs =
+      out_arrays ? EvaluateOutputs(*out_arrays, in.shape, shadow) : EvaluateOutputs(in.shape, shadow);
   const EvaluateOutputs::Pointers out = outputs.pointers();
   {
     py::gil_scoped_release release;
     const unsigned hardware = std::max(1u, std::thread::hardware_concurrency());
     const std::size_t threads =
-        std::clamp<std::size_t>(in.size / min_orbits_per_thread(request.law_set), 1, hardware);
+        std::clamp<std::size_t>(in.size / min_orbits_per_thread(parsed), 1, hardware);
     std::vector<WorkerError> failures(threads);
     std::vector<std::thread> workers;
     const std::size_t per_thread = (in.size + threads - 1) / threads;
@@ -498,14 +590,14 @@ py::dict evaluate_arrays(const std::array<py::array_t<double>, element_count>& a
       for (std::size_t t = 0; t + 1 < threads; ++t)
         workers.emplace_back([&, t] {
           const auto [begin, end] = range_of(t);
-          evaluate_range(in, request, begin, end, out, failures[t]);
+          evaluate_range(in, parsed, begin, end, out, failures[t]);
         });
     } catch (...) {
       for (std::thread& worker : workers) worker.join();
       throw;
     }
     const auto [begin, end] = range_of(threads - 1);
-    evaluate_range(in, request, begin, end, out, failures[threads - 1]);
+    evaluate_range(in, parsed, begin, end, out, failures[threads - 1]);
     for (std::thread& worker : workers) worker.join();
     // The first element at fault, whatever the thread count.
     const auto first = std::min_element(failures.begin(), failures.end(),
@@ -623,7 +715,7 @@ py::dict map_problem(const Problem& problem, const std::string& x, double x_lo, 
     map = feasible_map(problem, x_axis, y_axis);
   }
   const std::vector<py::ssize_t> shape{static_cast<py::ssize_t>(ny), static_cast<py::ssize_t>(nx)};
-  py::array_t<double> q(shape), q_h(shape), q_g(shape), margin(shape);
+  py::array_t<double> q(shape), q_h(shape), q_g(shape), objective_peak(shape), margin(shape);
   py::array_t<std::uint8_t> status(shape);
   py::array_t<bool> feasible(shape);
   for (std::size_t k = 0; k < map.cells.size(); ++k) {
@@ -631,6 +723,7 @@ py::dict map_problem(const Problem& problem, const std::string& x, double x_lo, 
     q.mutable_data()[k] = value_or_nan(cell.peak_q_C_kg);
     q_h.mutable_data()[k] = value_or_nan(cell.peak_q_h_C_kg);
     q_g.mutable_data()[k] = value_or_nan(cell.peak_q_g_C_kg);
+    objective_peak.mutable_data()[k] = value_or_nan(cell.objective_peak_C_kg);
     margin.mutable_data()[k] = cell.margin;
     status.mutable_data()[k] = static_cast<std::uint8_t>(cell.status);
     feasible.mutable_data()[k] = cell.feasible;
@@ -643,6 +736,7 @@ py::dict map_problem(const Problem& problem, const std::string& x, double x_lo, 
   out["peak_q_C_kg"] = q;
   out["peak_q_h_C_kg"] = q_h;
   out["peak_q_g_C_kg"] = q_g;
+  out["objective_peak_C_kg"] = objective_peak;
   out["margin"] = margin;
   out["status"] = status;
   out["feasible"] = feasible;
@@ -777,7 +871,8 @@ PYBIND11_MODULE(_core, m) {
                                return py::make_tuple(units::rad_to_deg(p.window.lo_rad), units::rad_to_deg(p.window.hi_rad));
                              })
       .def("range", [](const Problem& p, const std::string& key) { return edge_range(p, parse_element(key, "element")); })
-      .def_property_readonly("minimize", [](const Problem& p) { return std::string(objective_key(p.objective)); })
+      .def_property_readonly("objective", [](const Problem& p) { return objective_key(p.objective); })
+      .def_property_readonly("shadow", [](const Problem& p) { return std::string(to_string(p.shadow)); })
       .def_property_readonly("q_max_C_kg", [](const Problem& p) { return p.constraints.q_max_C_kg; })
       .def_property_readonly("perigee_altitude_min_km",
                              [](const Problem& p) { return units::m_to_km(p.constraints.perigee_altitude_min_m); })

@@ -28,10 +28,10 @@ def test_the_package_is_the_build_under_test():
 
 # ---- evaluate ----
 
-def cli_eval_args(case, window, model="secular", dipole="earth"):
+def cli_eval_args(case, window, model="secular", dipole="earth", shadow="none"):
     return ["eval", "--a-km", case["a_km"], "--e", case["e"], "--i-deg", case["i_deg"], "--h-deg", case["h_deg"],
             "--g-deg", case["g_deg"], "--theta-deg", f"{window[0]}:{window[1]}", "--model", model, "--dipole", dipole,
-            "--srp-accel", 9.2e-5]
+            "--srp-accel", 9.2e-5, "--shadow", shadow]
 
 
 @pytest.mark.parametrize("window", [(0, 360), (10, 80), (200, 200)])
@@ -57,6 +57,73 @@ def test_evaluate_agrees_with_the_cli_json(cli, model, dipole):
             # evaluate() orbit by orbit, as the CLI: every printed digit (shortest round-trip form).
             assert repr(ours) == repr(j["peak"][key])
     assert bool(r["feasible"]) == j["feasible"]
+
+
+# An orbit through the Earth's shadow all year (low, inclined), and one at GSO that sees it only near the
+# equinoxes: the peaks with a shadow come from the numerical window search, not a closed form.
+SHADOW_CASES = {"leo": LEO, "gso": dict(a_km=42164.0, e=0.02, i_deg=5.0, h_deg=10.0, g_deg=200.0)}
+
+
+@pytest.mark.parametrize("case", sorted(SHADOW_CASES))
+@pytest.mark.parametrize("shadow", ["cylindrical", "conical"])
+@pytest.mark.parametrize("window", [(0, 360), (10, 80), (200, 200)])
+def test_evaluate_with_a_shadow_agrees_with_the_cli_to_the_last_digit(cli, case, shadow, window):
+    orbit = SHADOW_CASES[case]
+    r = qbal.evaluate(*elements(orbit), sun_longitude_deg=window, srp_accel_m_s2=9.2e-5, shadow=shadow)
+    j = cli(*cli_eval_args(orbit, window, shadow=shadow), "--json", json_output=True)["shadow"]
+    # The same library functions as the CLI's, on the same orbit: every digit (shortest round-trip form).
+    assert repr(float(r["peak_q_h_C_kg"])) == repr(j["peak"]["q_h"]["q"])
+    assert repr(float(r["peak_q_g_C_kg"])) == repr(j["peak"]["q_g"]["q"])
+    assert float(r["peak_q_C_kg"]) == max(j["peak"]["q_h"]["q"], j["peak"]["q_g"]["q"])
+    assert repr(float(r["shadow_fraction"])) == repr(j["shadow_fraction"])
+    table = cli(*cli_eval_args(orbit, window, shadow=shadow))
+    printed = [float(x) for x in re.findall(r"peak \|q_[hg]\| over window\s+(\S+) C/kg", table)]
+    assert [f"{float(r[k]):.6e}" for k in ("peak_q_h_C_kg", "peak_q_g_C_kg")] == [f"{x:.6e}" for x in printed]
+
+
+def test_evaluate_with_a_shadow_needs_less_charge_and_keeps_the_statuses():
+    e = np.array([0.0, 0.05])
+    i = np.array([[0.0], [45.0]])
+    lit = qbal.evaluate(7100, e, i, 40, 63, sun_longitude_deg=(0, 360))
+    shaded = qbal.evaluate(7100, e, i, 40, 63, sun_longitude_deg=(0, 360), shadow="cylindrical")
+    assert "shadow_fraction" not in lit and shaded["shadow_fraction"].shape == (2, 2)
+    assert ((shaded["shadow_fraction"] > 0.2) & (shaded["shadow_fraction"] < 0.5)).all()  # 7100 km: ~1/3 in umbra
+    for key in ("q_h", "q_g", "q"):
+        np.testing.assert_array_equal(lit[f"{key}_status"], shaded[f"{key}_status"])
+        assert np.array_equal(np.isnan(shaded[f"peak_{key}_C_kg"]), shaded[f"{key}_status"] != qbal.ChargeStatus.ok)
+    assert shaded["q_g_status"][1, 0] == qbal.ChargeStatus.circular_orbit
+    assert 0 < shaded["peak_q_C_kg"][1, 1] < lit["peak_q_C_kg"][1, 1]
+    none = qbal.evaluate(7100, e, i, 40, 63, sun_longitude_deg=(0, 360), shadow="none")
+    assert none.keys() == lit.keys()
+    for key in lit:
+        np.testing.assert_array_equal(none[key], lit[key])
+
+
+def test_evaluate_with_a_shadow_on_many_threads_is_the_one_orbit_result():
+    rng = np.random.default_rng(11)
+    n = 64  # several threads' worth (16 orbits a thread)
+    args = [7000 + 2000 * rng.random(n), 0.01 + 0.05 * rng.random(n), 1 + 178 * rng.random(n), 360 * rng.random(n),
+            360 * rng.random(n)]
+    many = qbal.evaluate(*args, sun_longitude_deg=(30, 100), shadow="conical")
+    for k in range(0, n, 9):
+        one = qbal.evaluate(*[x[k] for x in args], sun_longitude_deg=(30, 100), shadow="conical")
+        for key in many:
+            np.testing.assert_array_equal(many[key][k], one[key])
+    again = qbal.evaluate(*args, sun_longitude_deg=(30, 100), shadow="conical", out=many)
+    assert np.shares_memory(again["shadow_fraction"], many["shadow_fraction"])
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.evaluate(*args, shadow="conical", out=qbal.evaluate(*args))
+    assert caught.value.field == "out['shadow_fraction']"
+
+
+def test_evaluate_refuses_a_shadow_with_other_laws_than_the_secular():
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.evaluate(*elements(LEO), model="quadrature", shadow="conical")
+    error = caught.value
+    assert (error.field, error.value) == ("model", "quadrature") and "'secular'" in error.allowed
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.evaluate(*elements(LEO), shadow="penumbra")
+    assert caught.value.field == "shadow" and "cylindrical" in caught.value.allowed
 
 
 def test_evaluate_on_the_batch_path_matches_the_one_orbit_path():
@@ -168,18 +235,19 @@ def test_evaluate_of_nothing_is_empty():
 def test_help_teaches_units_and_every_setting():
     doc = qbal.evaluate.__doc__
     for word in ("km", "deg", "C/kg", "m/s^2", "sun_longitude_deg", "srp_accel_m_s2", "model", "dipole", "q_max_C_kg",
-                 "ChargeStatus", "InputError"):
+                 "shadow", "shadow_fraction", "ChargeStatus", "InputError"):
         assert word in doc
     for name in ("optimize", "feasible_map", "feasible_region", "limits"):
         assert "C/kg" in getattr(qbal, name).__doc__ or "(lo, hi)" in getattr(qbal, name).__doc__
-    assert "q_max_C_kg" in qbal.Problem.__doc__ and "perigee_altitude_min_km" in qbal.Problem.__doc__
+    for word in ("q_max_C_kg", "perigee_altitude_min_km", "objective", "switched:h+g", "shadow", "conical"):
+        assert word in qbal.Problem.__doc__
 
 
 # ---- Problem ----
 
 LEO_FIELDS = dict(name="LEO: least larger single-element charge", model="secular", dipole="earth",
                   srp_accel_m_s2=9.2e-5, sun_longitude_deg=(0, 360), a_km=(6878, 7378), e=(0.001, 0.1), i_deg=45,
-                  h_deg=(0, 360), g_deg=(0, 360), minimize="larger_single_element_charge", q_max_C_kg=0.03, perigee_altitude_min_km=300,
+                  h_deg=(0, 360), g_deg=(0, 360), objective="larger_single_element_charge", q_max_C_kg=0.03, perigee_altitude_min_km=300,
                   pipeline="auto", seed=1)
 
 
@@ -214,6 +282,66 @@ def test_problem_errors_name_the_field(tmp_path):
         qbal.Problem.from_toml(tmp_path / "missing.toml")
 
 
+def test_problem_objective_takes_the_key_every_output_uses():
+    assert qbal.Problem(**{**LEO_FIELDS, "objective": "switched:h+g"}).objective == "switched:h+g"
+    assert qbal.Problem(a_km=7100, e=(0.01, 0.1), i_deg=45, h_deg=0, g_deg=(0, 360)).objective == "switched:h+g"
+    for key in ("constant:g", "switched:e+g", "larger_single_element_charge"):
+        problem = qbal.Problem(**{**LEO_FIELDS, "objective": key})
+        assert problem.objective == key and f"objective={key!r}" in repr(problem)
+    held = qbal.Problem.from_toml(ROOT / "problems" / "leo_hold_node_perigee.toml")
+    assert repr(held) == repr(qbal.Problem(**{**LEO_FIELDS, "name": held.name, "objective": "switched:h+g"}))
+    # The key of a problem is the key of its optimum's Summary, as in the CLI's outputs.
+    assert qbal.optimize(qbal.Problem.from_toml(LEO_PROBLEM), pipeline="LN_COBYLA").objective == \
+        qbal.Problem.from_toml(LEO_PROBLEM).objective
+
+
+def test_problem_refuses_minimize_and_names_objective():
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.Problem(**{k: v for k, v in LEO_FIELDS.items() if k != "objective"}, minimize="larger_single_element_charge")
+    error = caught.value
+    assert (error.field, error.value) == ("minimize", "'larger_single_element_charge'")
+    assert "objective=" in error.allowed and "renamed" in error.allowed
+    for key in ("switched:h+g", "constant:X", "larger_single_element_charge"):
+        assert key in error.allowed
+    # qbal.evaluate has no objective: minimize is an unknown keyword there, listed with the others.
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.evaluate(*elements(LEO), minimize="constant:h")
+    assert caught.value.field == "minimize" and "objective" not in caught.value.allowed
+
+
+@pytest.mark.parametrize("key, allowed", [("peak_q", "larger_single_element_charge"), ("least_peak", "switched:h+g"),
+                                          ("constant:q", "switched:h+g")])
+def test_problem_objective_errors_name_objective(key, allowed):
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.Problem(**{**LEO_FIELDS, "objective": key})
+    assert (caught.value.field, caught.value.value) == ("objective", key) and allowed in caught.value.allowed
+
+
+@pytest.mark.parametrize("key", ["constant:h+g", "switched:a+e+i"])
+def test_problem_objective_a_history_cannot_meet_is_refused_naming_objective(key):
+    # validate() names the problem file's [objective] hold; a Problem's one keyword is objective.
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.Problem(**{**LEO_FIELDS, "objective": key})
+    error = caught.value
+    assert (error.field, error.value) == ("objective", key) and error.allowed
+    assert f"objective = {key} is not allowed" in str(error)
+
+
+@pytest.mark.parametrize("fields, field, value, allowed", [
+    # The paper prints sunlit constant charges only.
+    (dict(model="paper", shadow="conical", objective="constant:h"), "model", "paper", "secular or quadrature"),
+    # The publication's comparison is of the sunlit balance laws.
+    (dict(shadow="cylindrical", objective="larger_single_element_charge"), "shadow", "cylindrical", '"none"'),
+    (dict(shadow="umbra"), "shadow", "umbra", "conical"),
+    (dict(shadow=1), "shadow", "1", "'cylindrical'"),
+])
+def test_problem_shadow_errors_carry_field_value_and_allowed(fields, field, value, allowed):
+    with pytest.raises(qbal.InputError) as caught:
+        qbal.Problem(**{**LEO_FIELDS, **fields})
+    error = caught.value
+    assert (error.field, error.value) == (field, value) and allowed in error.allowed
+
+
 # ---- optimize ----
 
 def test_optimize_agrees_with_the_cli_to_the_last_printed_digit(cli):
@@ -224,6 +352,33 @@ def test_optimize_agrees_with_the_cli_to_the_last_printed_digit(cli):
         assert repr(summary.orbit[key]) == repr(value)
     assert summary.feasible == j["feasible"] and summary.message == j["message"]
     assert [c["name"] for c in summary.constraints] == [c["name"] for c in j["constraints"]]
+
+
+# The LEO box, held by the constant charge q_h with the Earth's cylindrical shadow, as a problem file.
+SHADOW_TOML = LEO_PROBLEM.read_text().replace(
+    'minimize = "larger_single_element_charge"', 'hold = ["h"]\ncharge = "constant"').replace(
+    "srp_accel_m_s2 = 9.2e-5", 'srp_accel_m_s2 = 9.2e-5\nshadow = "cylindrical"')
+SHADOW_FIELDS = {**LEO_FIELDS, "objective": "constant:h", "shadow": "cylindrical"}
+
+
+def test_problem_shadow_is_the_problem_file_shadow():
+    assert qbal.Problem(**LEO_FIELDS).shadow == "none"
+    problem = qbal.Problem(**SHADOW_FIELDS)
+    assert problem.shadow == "cylindrical" and "shadow='cylindrical'" in repr(problem)
+    assert repr(qbal.Problem.from_toml_text(SHADOW_TOML)) == repr(problem)
+
+
+def test_optimize_with_a_shadow_agrees_with_the_cli_to_the_last_printed_digit(cli, tmp_path):
+    path = tmp_path / "shadow.toml"
+    path.write_text(SHADOW_TOML)
+    summary = qbal.optimize(qbal.Problem(**SHADOW_FIELDS))
+    j = cli("optimize", path, "--json", json_output=True)
+    assert repr(summary.objective_C_kg) == repr(j["objective"]["value_C_kg"])
+    for key, value in j["orbit"].items():
+        assert repr(summary.orbit[key]) == repr(value)
+    # The shadow is what the optimum is judged by: the lit problem's optimum is another.
+    lit = qbal.optimize(qbal.Problem(**{**SHADOW_FIELDS, "shadow": "none"}))
+    assert lit.objective_C_kg != summary.objective_C_kg
 
 
 def test_summary_has_attributes_a_dict_and_a_readable_repr():
@@ -302,6 +457,47 @@ def test_limits_sweeps_q_max_around_the_optimum():
         qbal.limits(problem, samples=0)
 
 
+def test_feasible_map_with_a_shadow_judges_by_the_objective_with_the_shadow():
+    problem = qbal.Problem(**{**SHADOW_FIELDS, "q_max_C_kg": 1.2e-4})
+    m = qbal.feasible_map(problem, x="e", y="g_deg", nx=5, ny=4)
+    ref = m["reference"]
+    grid = (ref["a_km"], m["e"][None, :], ref["i_deg"], ref["h_deg"], m["g_deg"][:, None])
+    shaded = qbal.evaluate(*grid, sun_longitude_deg=(0, 360), srp_accel_m_s2=9.2e-5, shadow="cylindrical")
+    lit = qbal.evaluate(*grid, sun_longitude_deg=(0, 360), srp_accel_m_s2=9.2e-5)
+    ok = m["status"] == qbal.PointStatus.ok
+    # The objective (the profile path's constant charge) and evaluate's shadow peaks are two routes to one peak.
+    np.testing.assert_allclose(m["objective_peak_C_kg"][ok], shaded["peak_q_h_C_kg"][ok], rtol=1e-12)
+    np.testing.assert_array_equal(m["feasible"], ok & (m["objective_peak_C_kg"] <= 1.2e-4))
+    assert m["feasible"].any() and not m["feasible"].all()
+    # The constant charges' columns stay lit, as the CLI's map columns.
+    np.testing.assert_allclose(m["peak_q_h_C_kg"], lit["peak_q_h_C_kg"], rtol=1e-13, atol=1e-20)
+
+
+def test_feasible_region_with_a_shadow_ends_where_the_shadowed_peak_reaches_q_max():
+    fields = dict(a_km=7128, e=0.075, i_deg=45, h_deg=180, g_deg=(0, 360), srp_accel_m_s2=9.2e-5,
+                  objective="constant:h", shadow="cylindrical", q_max_C_kg=1.2e-4)
+    region = qbal.feasible_region(qbal.Problem(**fields), vary="g_deg")
+    ends = [interval[f"{end}_g_deg"] for interval in region["intervals"] for end in ("lo", "hi")
+            if interval[f"{end}_kind"] == "charge_limit"]
+    assert len(ends) == 4
+    r = qbal.evaluate(7128, 0.075, 45, 180, np.array(ends), sun_longitude_deg=(0, 360), srp_accel_m_s2=9.2e-5,
+                      shadow="cylindrical")
+    np.testing.assert_allclose(r["peak_q_h_C_kg"], 1.2e-4, rtol=1e-9)
+    # Lit, the same orbits need a quarter of that charge: the whole range is feasible.
+    lit = qbal.feasible_region(qbal.Problem(**{**fields, "shadow": "none"}), vary="g_deg")
+    assert [(i["lo_kind"], i["hi_kind"]) for i in lit["intervals"]] == [("range_end", "range_end")]
+
+
+def test_limits_with_a_shadow_optimizes_and_samples_with_the_shadow():
+    problem = qbal.Problem(**SHADOW_FIELDS)
+    study = qbal.limits(problem, q_max_C_kg=(1e-5, 1e-3), steps=3, samples=300)
+    assert repr(study["optimum"].objective_C_kg) == repr(qbal.optimize(problem).objective_C_kg)
+    lit = qbal.limits(qbal.Problem(**{**SHADOW_FIELDS, "shadow": "none"}), q_max_C_kg=(1e-5, 1e-3), steps=3,
+                      samples=300)
+    assert study["optimum"].objective_C_kg != lit["optimum"].objective_C_kg
+    assert not np.array_equal(study["fraction"], lit["fraction"])
+
+
 # ---- every error arrives as a Python exception ----
 
 P = qbal.Problem.from_toml(LEO_PROBLEM)
@@ -325,6 +521,11 @@ BAD_CALLS = {
     "problem element": lambda: qbal.Problem(**{**LEO_FIELDS, "a_km": (7000, 7100, 7200)}),
     "problem pipeline": lambda: qbal.Problem(**{**LEO_FIELDS, "pipeline": "GN_NOPE"}),
     "problem file": lambda: qbal.Problem.from_toml_text("name = 'x'\n"),
+    "problem minimize": lambda: qbal.Problem(**LEO_FIELDS, minimize="constant:h"),
+    "problem objective": lambda: qbal.Problem(**{**LEO_FIELDS, "objective": "constant:h+g"}),
+    "problem shadow": lambda: qbal.Problem(**{**LEO_FIELDS, "shadow": "cylindrical"}),
+    "shadow model": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, model="paper", shadow="cylindrical"),
+    "unknown shadow": lambda: qbal.evaluate(7100, 0.1, 45, 40, 63, shadow="dark"),
     "optimize pipeline": lambda: qbal.optimize(P, pipeline="bogus"),
     "map element": lambda: qbal.feasible_map(P, x="q", y="e"),
     "region tolerance": lambda: qbal.feasible_region(P, vary="e", relative_tolerance=0.5),
