@@ -100,9 +100,13 @@ void squared_charges_of(const AveragedRatesT<T>& rates, const T& a_m, const Envi
 }  // namespace
 
 std::string describe(const PeakCandidate& c) {
-  if (c.element == BalancedElement::held_set)
-    return fmt::format("the charge profile's peak over part {} of {} of the window", c.part + 1,
-                       profile_window_part_count);
+  if (c.element == BalancedElement::held_set) {
+    const double lo_deg = units::rad_to_deg(c.part_window.lo_rad);
+    if (c.part_window.hi_rad == c.part_window.lo_rad)
+      return fmt::format("the charge profile at the window's single date (sun longitude {:.6g} deg)", lo_deg);
+    return fmt::format("the charge profile's peak over sun longitudes {:.6g} to {:.6g} deg (part {} of {} of the window)",
+                       lo_deg, units::rad_to_deg(c.part_window.hi_rad), c.part + 1, c.part_count);
+  }
   const char* charge = c.element == BalancedElement::node ? "q_h" : "q_g";
   switch (c.where) {
     case WindowPoint::amplitude: return fmt::format("{} amplitude", charge);
@@ -129,9 +133,10 @@ std::vector<SunWindow> profile_window_parts(const SunWindow& window, ShadowModel
 
 std::vector<PeakCandidate> peak_candidates(const Objective& objective, ShadowModel shadow, const SunWindow& window) {
   if (!objective_on_balance_laws(objective, shadow)) {
+    const std::vector<SunWindow> parts = profile_window_parts(window, shadow);
     std::vector<PeakCandidate> out;
-    for (std::size_t j = 0; j < profile_window_parts(window, shadow).size(); ++j)
-      out.push_back({BalancedElement::held_set, WindowPoint::window_peak, j});
+    for (std::size_t j = 0; j < parts.size(); ++j)
+      out.push_back({BalancedElement::held_set, WindowPoint::window_peak, j, parts.size(), parts[j]});
     return out;
   }
   std::vector<BalancedElement> elements;
@@ -165,7 +170,8 @@ Formulation::Formulation(const Problem& problem) : problem_(problem) {
   for (std::size_t k = 0; k < element_count; ++k)
     if (!problem_.orbit[k].fixed()) free_.push_back(static_cast<Element>(k));
   candidates_ = peak_candidates(problem_.objective, problem_.shadow, problem_.window);
-  if (on_charge_profile()) profile_parts_ = profile_window_parts(problem_.window, problem_.shadow);
+  if (on_charge_profile())
+    for (const PeakCandidate& c : candidates_) profile_parts_.push_back(c.part_window);
   // One node count for the whole box (the most eccentric orbit's), so that the rule is the same
   // at neighbouring points and finite differences see no jumps.
   quadrature_.nodes = default_quadrature_nodes(problem_.range(Element::e).hi);
@@ -196,11 +202,7 @@ std::array<double, element_count> Formulation::elements_at(std::span<const doubl
 
 void Formulation::values_by_law_set(std::span<const double> u, std::span<double> values) const {
   if (on_charge_profile()) {
-    const Orbit o = above_surface(regularized(orbit_at(elements_at(u))), problem_.env);
-    ++law_evaluations_;
-    const std::vector<ChargeProfile> peaks = peak_charge_profiles(o, problem_.env, problem_.objective.hold,
-                                                                  problem_.objective.charge, profile_parts_,
-                                                                  problem_.shadow);
+    const std::vector<ChargeProfile> peaks = profile_peaks_at(u).peaks;
     for (std::size_t j = 0; j < peaks.size(); ++j)
       values[j] = peaks[j].status == ProfileStatus::ok ? peaks[j].peak_C_kg * peaks[j].peak_C_kg
                                                        : unholdable_squared_charge_C2_kg2;
@@ -210,6 +212,15 @@ void Formulation::values_by_law_set(std::span<const double> u, std::span<double>
   const AveragedRates rates = averaged_rates(problem_.law_set, o, problem_.env, quadrature_);
   ++law_evaluations_;
   squared_charges_of<double>(rates, o.a_m, problem_.env, candidates_, problem_.window, values);
+}
+
+Formulation::ProfilePeaks Formulation::profile_peaks_at(std::span<const double> u) const {
+  const Orbit raw = regularized(orbit_at(elements_at(u)));
+  const Orbit o = above_surface(raw, problem_.env);
+  ++law_evaluations_;
+  return {o, o.e != raw.e || o.a_m != raw.a_m,
+          peak_charge_profiles(o, problem_.env, problem_.objective.hold, problem_.objective.charge, profile_parts_,
+                               problem_.shadow)};
 }
 
 void Formulation::automatic_jacobian(std::span<const double> u) const {
@@ -234,16 +245,13 @@ void Formulation::automatic_jacobian(std::span<const double> u) const {
 // At the peak's sun longitude, by least_peak_gradient; where it has none (a status other than ok,
 // or an orbit too near the domain's edge for its differences), by central differences.
 void Formulation::envelope_jacobian(std::span<const double> u) const {
-  const Orbit raw = regularized(orbit_at(elements_at(u)));
-  const Orbit o = above_surface(raw, problem_.env);
-  const std::vector<ChargeProfile> peaks = peak_charge_profiles(o, problem_.env, problem_.objective.hold,
-                                                                problem_.objective.charge, profile_parts_,
-                                                                problem_.shadow);
-  ++law_evaluations_;
+  const ProfilePeaks at = profile_peaks_at(u);
+  const Orbit& o = at.orbit;
+  const std::vector<ChargeProfile>& peaks = at.peaks;
   const double edge = 1e-6;
   // Lifted orbits are differentiated by differences, which see the extension's own slope.
-  const bool inside = o.e == raw.e && o.a_m == raw.a_m && o.e >= edge && o.e <= 1.0 - edge && o.i_rad >= edge &&
-                      o.i_rad <= units::pi - edge;
+  const bool inside =
+      !at.lifted && o.e >= edge && o.e <= 1.0 - edge && o.i_rad >= edge && o.i_rad <= units::pi - edge;
   std::vector<double> sun_longitudes;
   for (const ChargeProfile& peak : peaks) sun_longitudes.push_back(peak.sun_longitude_rad);
   const bool all_ok = std::all_of(peaks.begin(), peaks.end(),

@@ -77,9 +77,15 @@ enum class WindowPoint {
 struct PeakCandidate {
   BalancedElement element = BalancedElement::perigee;
   WindowPoint where = WindowPoint::amplitude;
-  std::size_t part = 0;  // held_set: which of profile_window_parts
+  // held_set: which of profile_window_parts, of how many, and that part's sun longitudes (so that
+  // a Formulation reads its parts from its candidates instead of cutting the window again).
+  std::size_t part = 0;
+  std::size_t part_count = 0;
+  SunWindow part_window{};
 };
-// e.g. "q_g amplitude", "q_h at window lo".
+// e.g. "q_g amplitude", "q_h at window lo", "the charge profile's peak over sun longitudes 0 to
+// 22.5 deg (part 1 of 4 of the window)", "the charge profile at the window's single date (sun
+// longitude 30 deg)".
 std::string describe(const PeakCandidate& candidate);
 // The candidates whose max is the objective's exact peak (see above).
 // An objective outside the balance laws (objective_on_balance_laws) is a charge profile's peak
@@ -149,6 +155,14 @@ class Formulation {
     bool valid = false;
     bool has_jacobian = false;
   };
+  // A charge profile's peaks over the window parts at u, at the orbit lifted above the surface
+  // (lifted: whether it had to be).
+  struct ProfilePeaks {
+    Orbit orbit;
+    bool lifted = false;
+    std::vector<ChargeProfile> peaks;
+  };
+  ProfilePeaks profile_peaks_at(std::span<const double> u) const;
   void evaluate_at(std::span<const double> u, bool with_jacobian) const;
   void values_by_law_set(std::span<const double> u, std::span<double> values) const;
   void automatic_jacobian(std::span<const double> u) const;

@@ -250,6 +250,21 @@ TEST(FormulationCandidates, OnePerWindowKind) {
   EXPECT_EQ(qbal::peak_candidates(Objective::larger_single_element(), qbal::ShadowModel::none, qbal::SunWindow::at(1.0)).size(), 2u);
 }
 
+// A charge profile's candidates say which sun longitudes they are the peak over: a single date is
+// one part, and is named as the date it is, not as "part 1 of 4".
+TEST(FormulationCandidates, ProfileCandidatesNameTheirPartOfTheWindow) {
+  using qbal::Objective;
+  const auto single = qbal::peak_candidates(Objective{}, qbal::ShadowModel::none, qbal::SunWindow::at(deg_to_rad(30.0)));
+  ASSERT_EQ(single.size(), 1u);
+  EXPECT_EQ(qbal::describe(single[0]), "the charge profile at the window's single date (sun longitude 30 deg)");
+  const auto quarter = qbal::peak_candidates(Objective{}, qbal::ShadowModel::none, {0.0, deg_to_rad(90.0)});
+  ASSERT_EQ(quarter.size(), qbal::profile_window_part_count);
+  EXPECT_EQ(qbal::describe(quarter[0]),
+            "the charge profile's peak over sun longitudes 0 to 22.5 deg (part 1 of 4 of the window)");
+  EXPECT_EQ(qbal::describe(quarter[3]),
+            "the charge profile's peak over sun longitudes 67.5 to 90 deg (part 4 of 4 of the window)");
+}
+
 // At i = 90 deg, g = 45 deg the Lorentz rate of g per unit charge vanishes for every a and e, and
 // the box also reaches e = 0 and i = 0: values and gradients stay finite, and the charge where the
 // authority vanishes is very large rather than infinite.
