@@ -1,6 +1,7 @@
 #include "qbal/objective.hpp"
 
 #include <algorithm>
+#include <array>
 #include <fmt/format.h>
 
 #include "qbal/errors.hpp"
@@ -23,7 +24,34 @@ std::string held_words(const HeldSet& held) {
   return out;
 }
 
+std::string spelled(const Objective& objective, ObjectiveSpelling spelling) {
+  if (spelling == ObjectiveSpelling::key) return fmt::format("\"{}\"", objective_key(objective));
+  if (objective.larger_single_element_charge) return fmt::format("minimize = \"{}\"", larger_single_element_charge_key);
+  std::string symbols;
+  for (const Element x : objective.hold.elements())
+    symbols += fmt::format("{}\"{}\"", symbols.empty() ? "" : ", ", element_info(x).symbol);
+  return fmt::format("hold = [{}] with charge = \"{}\"", symbols, to_string(objective.charge));
+}
+
 }  // namespace
+
+std::optional<std::string> former_objective_name(std::string_view text, ObjectiveSpelling spelling) {
+  struct Former {
+    std::string_view name;
+    Objective now;
+  };
+  const std::array<Former, 3> formers{{{"peak_q", Objective::larger_single_element()},
+                                       {"peak_q_h", Objective::constant(Element::h)},
+                                       {"peak_q_g", Objective::constant(Element::g)}}};
+  const auto former = std::find_if(formers.begin(), formers.end(), [&](const Former& f) { return f.name == text; });
+  if (former == formers.end()) return std::nullopt;
+  const std::string now = fmt::format("{}, its new {}", spelled(former->now, spelling),
+                                      spelling == ObjectiveSpelling::key ? "name" : "form");
+  if (!former->now.larger_single_element_charge) return now;
+  // peak_q was read as if one charge held both; say which history does.
+  return fmt::format("{}: no single charge holds h and g at once ({}, the default, is the history that does)", now,
+                     spelled(Objective{}, spelling));
+}
 
 std::string objective_key(const Objective& objective) {
   if (objective.larger_single_element_charge) return std::string(larger_single_element_charge_key);
@@ -44,14 +72,8 @@ std::string objective_keys_allowed() {
 Objective parse_objective(std::string_view text, std::string_view field) {
   const std::string name(field);
   if (text == larger_single_element_charge_key) return Objective::larger_single_element();
-  if (text == "peak_q")
-    throw InputError(name, std::string(text),
-                     fmt::format("\"{}\", the new name of what peak_q computed (no single charge holds h and g at "
-                                 "once), or \"switched:h+g\", the history that does",
-                                 larger_single_element_charge_key));
-  if (text == "peak_q_h" || text == "peak_q_g")
-    throw InputError(name, std::string(text),
-                     fmt::format("\"constant:{}\", its new name", text.back()));
+  if (const auto former = former_objective_name(text, ObjectiveSpelling::key))
+    throw InputError(name, std::string(text), *former);
   const std::size_t colon = text.find(':');
   if (colon == std::string_view::npos) throw InputError(name, std::string(text), objective_keys_allowed());
   Objective out;

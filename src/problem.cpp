@@ -374,17 +374,13 @@ void read_objective(const Table& parent, Problem& problem, ValidatedEntries& ent
     const auto parse = [](std::string_view text) {
       if (text == "least_peak") return false;
       if (text == larger_single_element_charge_key) return true;
-      const std::string renamed = text == "peak_q"     ? fmt::format("\"{}\", its new name: no single charge holds h and g "
-                                                                     "at once (the default, \"least_peak\" with hold = "
-                                                                     "[\"h\", \"g\"], is the history that does)",
-                                                                     larger_single_element_charge_key)
-                                  : text == "peak_q_h" ? std::string("hold = [\"h\"] with charge = \"constant\", its new form")
-                                  : text == "peak_q_g" ? std::string("hold = [\"g\"] with charge = \"constant\", its new form")
-                                                       : fmt::format("\"least_peak\" (the default: the least peak of the "
-                                                                     "charge that holds `hold`) or \"{}\" (the larger of "
-                                                                     "the constant q_h and q_g, for comparison only)",
-                                                                     larger_single_element_charge_key);
-      throw InputError("objective.minimize", std::string(text), renamed);
+      const auto former = former_objective_name(text, ObjectiveSpelling::problem_file);
+      throw InputError("objective.minimize", std::string(text),
+                       former ? *former
+                              : fmt::format("\"least_peak\" (the default: the least peak of the charge that holds "
+                                            "`hold`) or \"{}\" (the larger of the constant q_h and q_g, for "
+                                            "comparison only)",
+                                            larger_single_element_charge_key));
     };
     problem.objective.larger_single_element_charge = read_choice(doc, *minimize, parse);
   }

@@ -47,6 +47,13 @@ std::string objective_key(const Objective& objective);
 Objective parse_objective(std::string_view text, std::string_view field);
 // What the allowed texts of parse_objective are, for messages.
 std::string objective_keys_allowed();
+// How an objective is written: as a key ("constant:h", parse_objective) or in a problem file's
+// [objective] table (hold = ["h"] with charge = "constant").
+enum class ObjectiveSpelling { key, problem_file };
+// For a name of the release before ("peak_q", "peak_q_h", "peak_q_g"), what it became, spelled
+// as `spelling` writes it: the allowed text of the InputError that refuses the old name. nullopt
+// for any other text.
+std::optional<std::string> former_objective_name(std::string_view text, ObjectiveSpelling spelling);
 // For people: "the peak of the switched charge holding h and g", ...
 std::string describe(const Objective& objective);
 // The charge the objective's peak is of, for axis labels: "q_h", "q_g", "q (switched h,g)", ...

@@ -84,4 +84,29 @@ TEST(Objective, DescriptionsNeverSayThatOneConstantChargeHoldsBoth) {
             std::string::npos);
 }
 
+// The old names are refused with what they became, in the spelling of where they were written;
+// both spellings come from one table, so they name the same objective.
+TEST(Objective, FormerNamesSayWhatTheyBecameInBothSpellings) {
+  using qbal::ObjectiveSpelling;
+  EXPECT_EQ(qbal::former_objective_name("peak_q_h", ObjectiveSpelling::key), "\"constant:h\", its new name");
+  EXPECT_EQ(qbal::former_objective_name("peak_q_g", ObjectiveSpelling::problem_file),
+            "hold = [\"g\"] with charge = \"constant\", its new form");
+  EXPECT_EQ(qbal::former_objective_name("peak_q", ObjectiveSpelling::key),
+            "\"larger_single_element_charge\", its new name: no single charge holds h and g at once "
+            "(\"switched:h+g\", the default, is the history that does)");
+  EXPECT_EQ(qbal::former_objective_name("peak_q", ObjectiveSpelling::problem_file),
+            "minimize = \"larger_single_element_charge\", its new form: no single charge holds h and g at once "
+            "(hold = [\"h\", \"g\"] with charge = \"switched\", the default, is the history that does)");
+  EXPECT_FALSE(qbal::former_objective_name("constant:h", ObjectiveSpelling::key).has_value());
+  for (const char* former : {"peak_q", "peak_q_h", "peak_q_g"}) {
+    try {
+      qbal::parse_objective(former, "--objective");
+      ADD_FAILURE() << former << " was accepted";
+    } catch (const qbal::InputError& e) {
+      EXPECT_EQ(e.field(), "--objective");
+      EXPECT_EQ(e.allowed(), qbal::former_objective_name(former, ObjectiveSpelling::key)) << former;
+    }
+  }
+}
+
 }  // namespace

@@ -410,8 +410,12 @@ TEST(ProblemFile, HoldChargeAndShadowAreRead) {
 }
 
 TEST(ProblemFileErrors, TheFormerObjectiveNamesSayWhatTheyBecame) {
+  // The same table as parse_objective's, spelled as a problem file writes objectives.
+  for (const char* former : {"peak_q", "peak_q_h", "peak_q_g"})
+    expect_rejected(with_line(14, fmt::format("minimize = \"{}\"", former)), "objective.minimize", 14,
+                    *qbal::former_objective_name(former, qbal::ObjectiveSpelling::problem_file));
   expect_rejected(with_line(14, R"(minimize = "peak_q")"), "objective.minimize", 14,
-                  "\"larger_single_element_charge\", its new name: no single charge holds h and g at once");
+                  "minimize = \"larger_single_element_charge\", its new form: no single charge holds h and g at once");
   expect_rejected(with_line(14, R"(minimize = "peak_q_h")"), "objective.minimize", 14,
                   "hold = [\"h\"] with charge = \"constant\", its new form");
 }
