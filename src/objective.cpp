@@ -76,10 +76,16 @@ Objective parse_objective(std::string_view text, std::string_view field) {
     throw InputError(name, std::string(text), *former);
   const std::size_t colon = text.find(':');
   if (colon == std::string_view::npos) throw InputError(name, std::string(text), objective_keys_allowed());
+  // parse_held_set would take "h,g" and "h, g" too: a key is one CSV field, its elements joined by '+' only.
+  const std::string_view set = text.substr(colon + 1);
+  if (set.find_first_of(", ") != std::string_view::npos)
+    throw InputError(name, std::string(text),
+                     fmt::format("{}; SET joins its elements with '+', without commas or spaces",
+                                 objective_keys_allowed()));
   Objective out;
   try {
     out.charge = parse_charge_family(text.substr(0, colon), field);
-    std::string held(text.substr(colon + 1));
+    std::string held(set);
     std::replace(held.begin(), held.end(), '+', ',');
     out.hold = parse_held_set(held, field);
   } catch (const InputError&) {

@@ -109,4 +109,20 @@ TEST(Objective, FormerNamesSayWhatTheyBecameInBothSpellings) {
   }
 }
 
+// A key joins its elements with '+' (it is one field of a CSV file): commas and spaces are refused,
+// not read as another spelling of the same set.
+TEST(Objective, KeysWithCommasOrSpacesAreRefused) {
+  for (const char* bad : {"switched:h,g", "switched:h, g", "switched:h + g", "switched: h+g", "constant:h "}) {
+    try {
+      qbal::parse_objective(bad, "objective");
+      ADD_FAILURE() << bad << " was accepted";
+    } catch (const qbal::InputError& e) {
+      EXPECT_EQ(e.field(), "objective");
+      EXPECT_EQ(e.value(), bad);
+      EXPECT_NE(e.allowed().find("joins its elements with '+'"), std::string::npos) << e.allowed();
+    }
+  }
+  EXPECT_EQ(qbal::parse_objective("switched:h+g", "objective"), Objective{});
+}
+
 }  // namespace
