@@ -391,13 +391,20 @@ void read_objective(const Table& parent, Problem& problem, ValidatedEntries& ent
                fmt::format("no hold or charge with minimize = \"{}\", which compares the two constant charges",
                            larger_single_element_charge_key));
   if (hold) {
-    const std::string allowed = "a non-empty array of distinct element symbols, e.g. [\"h\", \"g\"] (a, e, i, h, g)";
+    const std::string allowed =
+        "a non-empty array of distinct element symbols, one element per item (\"a\", \"e\", \"i\", \"h\", "
+        "\"g\"), e.g. [\"h\", \"g\"]";
     const auto* array = hold->node->as_array();
     if (array == nullptr || array->empty()) doc.reject(*hold, allowed);
     std::string symbols;
     for (const auto& item : *array) {
       const auto* symbol = item.as_string();
       if (symbol == nullptr) doc.reject(*hold, allowed);
+      // parse_held_set reads a comma-separated list and trims spaces: an item "h,g" or " h" would
+      // pass through it, so each item is checked to be one symbol first.
+      const bool one_symbol = std::any_of(all_elements.begin(), all_elements.end(),
+                                          [&](Element x) { return element_info(x).symbol == symbol->get(); });
+      if (!one_symbol) doc.reject(*hold, fmt::format("{}; \"{}\" is not one element", allowed, symbol->get()));
       symbols += (symbols.empty() ? "" : ",") + symbol->get();
     }
     try {
@@ -411,8 +418,12 @@ void read_objective(const Table& parent, Problem& problem, ValidatedEntries& ent
     const auto parse = [](std::string_view text) { return parse_charge_family(text, "objective.charge"); };
     problem.objective.charge = read_choice(doc, *charge, parse);
     entries.emplace(problem_keys::charge, *charge);
-    // A set refused for this family is best shown where the family was chosen, if hold was not written.
-    entries.emplace(problem_keys::hold, *charge);
+    // The default set is refused for this family where the family was chosen, saying that hold
+    // was left at its default.
+    if (!hold && problem.objective.charge == ChargeFamily::constant && problem.objective.hold.size() != 1)
+      doc.reject(*charge, "without hold, which defaults to [\"h\", \"g\"]: a constant charge holds one element, so "
+                          "write hold = [\"h\"] or [\"g\"] (or another single element) with it, or charge = "
+                          "\"switched\" to hold h and g");
   }
 }
 

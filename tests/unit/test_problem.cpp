@@ -423,8 +423,29 @@ TEST(ProblemFileErrors, TheFormerObjectiveNamesSayWhatTheyBecame) {
 TEST(ProblemFileErrors, AConstantChargeHoldsOneElement) {
   expect_rejected(with_line(14, "hold = [\"h\", \"g\"]\ncharge = \"constant\""), "objective.hold", 14,
                   "exactly one element with charge = \"constant\"");
-  // Without hold, the default {h, g} is refused where the family was chosen.
-  expect_rejected(with_line(14, R"(charge = "constant")"), "objective.charge", 14, "exactly one element");
+  // Without hold, the default {h, g} is refused where the family was chosen, saying it is the default.
+  expect_rejected(with_line(14, R"(charge = "constant")"), "objective.charge", 14,
+                  "without hold, which defaults to [\"h\", \"g\"]: a constant charge holds one element, so write "
+                  "hold = [\"h\"] or [\"g\"] (or another single element) with it, or charge = \"switched\" to hold "
+                  "h and g");
+}
+
+// Each item of hold is one element symbol: an item that lists several, or pads one with spaces,
+// is refused naming the item, not split by the comma-separated reader of --hold.
+TEST(ProblemFileErrors, HoldItemsAreOneElementEach) {
+  for (const char* item : {"h,g", "h g", " h", "h, g", ""}) {
+    const std::string line = fmt::format("hold = [\"{}\"]", item);
+    expect_rejected(with_line(14, line), "objective.hold", 14,
+                    fmt::format("one element per item (\"a\", \"e\", \"i\", \"h\", \"g\"), e.g. [\"h\", \"g\"]; "
+                                "\"{}\" is not one element",
+                                item));
+    EXPECT_NE(std::string(error_of(with_line(14, line)).what()).find(fmt::format("objective.hold = [\"{}\"]", item)),
+              std::string::npos)
+        << item;
+  }
+  expect_rejected(with_line(14, R"(hold = ["h", "h"])"), "objective.hold", 14, "distinct element symbols");
+  const Problem p = qbal::parse_problem(with_line(14, R"(hold = ["g", "h"])"));
+  EXPECT_EQ(p.objective, qbal::Objective::switched(qbal::HeldSet{Element::h, Element::g}));
 }
 
 TEST(ProblemFileErrors, EnergyAndMomentumForbidHoldingAEAndI) {
