@@ -9,11 +9,14 @@
 //    usable. 4096 samples and 32 starts on the balance laws; 256 and 4 on a charge profile, whose
 //    every evaluation is a convex solve per sun longitude.
 //  - "ipopt": the same multi-start, polished by Ipopt.
-//  - an NLopt local algorithm (LD_SLSQP, LD_MMA, LN_COBYLA, ...): the same multi-start with it.
-//  - an NLopt global algorithm (GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, GN_MLSL_LDS, GN_AGS, ...): the
+//  - an NLopt local algorithm, LD_SLSQP or LN_COBYLA, or an augmented Lagrangian around LD_SLSQP
+//    (AUGLAG, AUGLAG_EQ): the same multi-start with it. With the global ones below, these are all
+//    the NLopt algorithms qbal offers (nlopt_algorithm_names()); parse_pipeline refuses others,
+//    such as LD_MMA.
+//  - an NLopt global algorithm (GN_DIRECT_L, GN_CRS2_LM, GN_ISRES, GN_MLSL_LDS, GN_AGS): the
 //    global search on the penalized peak (bounds only, from the box centre), then LD_SLSQP from its
 //    best point on the epigraph form.
-//  - "GLOBAL+LOCAL", e.g. "GN_DIRECT_L+LD_MMA" or "GN_CRS2_LM+ipopt": the same with that polish.
+//  - "GLOBAL+LOCAL", e.g. "GN_DIRECT_L+LN_COBYLA" or "GN_CRS2_LM+ipopt": the same with that polish.
 // Every pipeline ends with the same re-check, with qbal's own tolerances, on the exact peak
 // (qbal::evaluate at the reported orbit, not the epigraph variable) and a verification with the
 // quadrature law set.

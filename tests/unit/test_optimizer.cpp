@@ -90,4 +90,21 @@ TEST(OptimizerRecheck, TheChargeLimitReportJudgesAPeakAgainstQMax) {
   EXPECT_EQ(undefined.units, "C/kg");
 }
 
+// The augmented Lagrangians optimizer.hpp names as polishes (around LD_SLSQP) reach auto's
+// optimum on the LEO problem, alone and after a global search.
+TEST(OptimizerPipelines, AugmentedLagrangianPolishesAgreeWithAuto) {
+  const qbal::Problem p = leo_with({6878, 7378}, {0.001, 0.1}, 300);
+  const qbal::Summary reference = qbal::optimize(p);
+  ASSERT_TRUE(reference.usable && reference.objective_value.q_C_kg) << reference.message;
+  for (const char* pipeline : {"AUGLAG", "AUGLAG_EQ", "GN_DIRECT_L+AUGLAG"}) {
+    qbal::OptimizeOptions options;
+    options.pipeline = qbal::parse_pipeline(pipeline);
+    const qbal::Summary s = qbal::optimize(p, options);
+    ASSERT_TRUE(s.usable && s.objective_value.q_C_kg) << pipeline << ": " << s.message;
+    EXPECT_NEAR(*s.objective_value.q_C_kg / *reference.objective_value.q_C_kg, 1.0, 1e-9)
+        << pipeline << ": " << s.message;
+    EXPECT_NE(s.message.find("AUGLAG"), std::string::npos) << pipeline << ": " << s.message;
+  }
+}
+
 }  // namespace

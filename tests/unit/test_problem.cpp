@@ -676,6 +676,30 @@ TEST(OneValidation, TheCasesFileNamesTheColumnOfAPerigeeLimitNoOrbitMeets) {
   EXPECT_NE(refusal.allowed.find("the highest perigee altitude"), std::string::npos) << refusal.allowed;
 }
 
+// What optimizer.hpp names as pipelines is what parse_pipeline takes; LD_MMA, which it once
+// named, is not offered and is refused with the accepted names.
+TEST(ProblemPipeline, TheDocumentedPipelinesParse) {
+  for (const char* name : {"auto", "ipopt", "LD_SLSQP", "LN_COBYLA", "AUGLAG", "AUGLAG_EQ", "GN_DIRECT_L",
+                           "GN_CRS2_LM", "GN_ISRES", "GN_MLSL_LDS", "GN_AGS", "GN_DIRECT_L+LN_COBYLA",
+                           "GN_CRS2_LM+ipopt"})
+    EXPECT_NO_THROW(qbal::parse_pipeline(name)) << name;
+  const qbal::PipelinePlan global = qbal::parse_pipeline("GN_DIRECT_L+LN_COBYLA");
+  EXPECT_EQ(global.global, "GN_DIRECT_L");
+  EXPECT_EQ(global.local, "LN_COBYLA");
+  EXPECT_EQ(qbal::parse_pipeline("LN_COBYLA").global, "");
+  EXPECT_EQ(qbal::parse_pipeline("GN_ISRES").local, "LD_SLSQP");
+  for (const char* refused : {"LD_MMA", "GN_DIRECT_L+LD_MMA"}) {
+    try {
+      qbal::parse_pipeline(refused);
+      ADD_FAILURE() << refused << " was accepted";
+    } catch (const qbal::InputError& e) {
+      EXPECT_EQ(e.field(), "pipeline");
+      EXPECT_EQ(e.value(), refused);
+      EXPECT_NE(e.allowed().find("LD_SLSQP, LN_COBYLA, AUGLAG, AUGLAG_EQ"), std::string::npos) << e.allowed();
+    }
+  }
+}
+
 TEST(ProblemObjective, KeysParseBack) {
   for (const auto& objective :
        {qbal::Objective::larger_single_element(), qbal::Objective::constant(Element::h),
