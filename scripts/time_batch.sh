@@ -7,20 +7,11 @@
 # (e >= 1, a non-number, a missing field) to include the error path.
 set -euo pipefail
 
-here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
-rows=${1:-1000000}
-qbal=${2:-$here/build/release/qbal}
-[ -x "$qbal" ] || { echo "time_batch: no qbal binary at $qbal (build it, or pass its path)" >&2; exit 2; }
-
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cases=$work/cases.csv
+source "$(dirname "${BASH_SOURCE[0]}")/timing_common.sh"
+timing_setup time_batch 1000000 "${1:-}" "${2:-}"
 
 # LEO to GSO; perigee kept at least 100 km above the surface (6478.137 km) so the good rows are valid.
-awk -v n="$rows" 'BEGIN {
-  srand(42)
-  print "a_km,e,i_deg,h_deg,g_deg"
-  for (k = 0; k < n; k++) {
+generate_cases 42 "a_km,e,i_deg,h_deg,g_deg" '
     a = 6878 + rand() * 35300
     e = rand() * (1 - 6478.137 / a)
     i = 0.5 + rand() * 179
@@ -30,9 +21,7 @@ awk -v n="$rows" 'BEGIN {
     if (r == 17) printf "%.3f,%.6f,%.3f,%.3f,%.3f\n", a, 1 + e, i, h, g
     else if (r == 53) printf "%.3f,%.6fx,%.3f,%.3f,%.3f\n", a, e, i, h, g
     else if (r == 89) printf "%.3f,%.6f,%.3f,%.3f\n", a, e, i, h
-    else printf "%.3f,%.6f,%.3f,%.3f,%.3f\n", a, e, i, h, g
-  }
-}' > "$cases"
+    else printf "%.3f,%.6f,%.3f,%.3f,%.3f\n", a, e, i, h, g'
 echo "time_batch: $rows rows, $(du -h "$cases" | cut -f1) of CSV, $(nproc) cores, load average $(cut -d' ' -f1 /proc/loadavg)"
 
 /usr/bin/time -v -o "$work/time.txt" "$qbal" batch "$cases" --out "$work/out" --theta-deg 0:360 > "$work/stdout.txt"

@@ -9,29 +9,18 @@
 # sun window 0:90 deg and a 200 km perigee limit, as a designer's sweep would have them.
 set -euo pipefail
 
-here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 mpi=0
 if [ "${1:-}" = "--mpi" ]; then
   mpi=1
   shift
 fi
-rows=${1:-2000}
-qbal=${2:-$here/build/release/qbal}
-[ -x "$qbal" ] || { echo "time_workers: no qbal binary at $qbal (build it, or pass its path)" >&2; exit 2; }
-
-work=$(mktemp -d)
-trap 'rm -rf "$work"' EXIT
-cases=$work/cases.csv
-awk -v n="$rows" 'BEGIN {
-  srand(7)
-  # The balance laws objective, as when the figures in docs/scale.md were measured (the switched
-  # default costs about a second a row).
-  print "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,perigee_altitude_min_km,objective"
-  for (k = 0; k < n; k++) {
+source "$(dirname "${BASH_SOURCE[0]}")/timing_common.sh"
+timing_setup time_workers 2000 "${1:-}" "${2:-}"
+# The balance laws objective, as when the figures in docs/scale.md were measured (the switched
+# default costs about a second a row).
+generate_cases 7 "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,perigee_altitude_min_km,objective" '
     a = 7000 + rand() * 3000; e = 0.001 + rand() * 0.05; i = 10 + rand() * 150; h = rand() * 300
-    printf "r%d,%.1f:%.1f,%.4f:%.4f,%.2f,%.2f:%.2f,%.2f,0:90,200,larger_single_element_charge\n", k, a, a + 100, e, e + 0.05, i, h, h + 30, rand() * 360
-  }
-}' > "$cases"
+    printf "r%d,%.1f:%.1f,%.4f:%.4f,%.2f,%.2f:%.2f,%.2f,0:90,200,larger_single_element_charge\n", k, a, a + 100, e, e + 0.05, i, h, h + 30, rand() * 360'
 echo "time_workers: $rows optimize rows, $(nproc) cores, load average $(cut -d' ' -f1-3 /proc/loadavg)"
 
 # timed NAME COMMAND...: runs the command (which writes into $work/NAME) and prints its wall time
