@@ -15,17 +15,25 @@ using namespace workflow_cli;
 const std::string problems = std::string(QBAL_SOURCE_DIR) + "/problems/";
 const std::string leo = problems + "leo_paper.toml";
 
+// `flag value` (or `flag=value`, joined) after the command, refused as
+// "flag = value is not allowed: range", the whole of stderr's error line after "qbal: error: ".
 struct Refusal {
-  std::vector<std::string> args;
-  std::string message;  // the whole of stderr's error line, after "qbal: error: "
+  std::vector<std::string> command;
+  std::string flag;
+  std::string value;
+  std::string range;
+  bool joined = false;
 };
 
 void expect_refused(const Refusal& r) {
-  const CliRun run = qbal(r.args);
+  std::vector<std::string> args = r.command;
+  if (r.joined) args.push_back(r.flag + "=" + r.value);
+  else args.insert(args.end(), {r.flag, r.value});
+  const CliRun run = qbal(args);
   std::string command;
-  for (const auto& a : r.args) command += a + " ";
+  for (const auto& a : args) command += a + " ";
   EXPECT_EQ(run.exit_code, 2) << command << "\n" << run.err;
-  EXPECT_EQ(run.err, "qbal: error: " + r.message + "\n") << command;
+  EXPECT_EQ(run.err, "qbal: error: " + r.flag + " = " + r.value + " is not allowed: " + r.range + "\n") << command;
   EXPECT_EQ(run.out, "") << command;
 }
 
@@ -33,46 +41,41 @@ TEST(IntegerOptionsCli, NegativeOverflowingAndOversizedValuesAreRefused) {
   ScratchDir dir;
   write(dir / "cases.csv", "a_km,e,i_deg,h_deg,g_deg\n7100,0.05,45,40,63\n");
   const std::string cases = (dir / "cases.csv").string(), out = (dir / "out").string();
+  const std::vector<std::string> optimize{"optimize", problems + "leo_least_peak.toml"};
+  const std::vector<std::string> batch{"batch", cases, "--out", out};
+  const std::vector<std::string> batch_optimize{"batch", cases, "--optimize", "--out", out};
+  const std::vector<std::string> map{"map", leo, "--x", "e", "--y", "g_deg", "--out", out};
+  const std::vector<std::string> limits{"limits", leo, "--q-max", "1e-5:0.1", "--out", out};
+  const std::vector<std::string> region{"region", leo, "--vary", "e"};
   const std::string seed_range = "a whole number from 0 to 9223372036854775807";
+  const std::string batch_threads = "a whole number from 0 to 1024 (0: one per hardware thread)";
+  const std::string grid = "a whole number from 2 to 2000000";
+  const std::string worst = "a whole number from 0 to 100000";
+  const std::string steps = "a whole number from 2 to 100000";
   for (const Refusal& r : std::vector<Refusal>{
            // Negative values of unsigned options: refused, not wrapped to 2^64 - 1.
-           {{"optimize", problems + "leo_least_peak.toml", "--seed", "-1"}, "--seed = -1 is not allowed: " + seed_range},
-           {{"limits", leo, "--q-max", "1e-5:0.1", "--seed=-1"}, "--seed = -1 is not allowed: " + seed_range},
-           {{"batch", cases, "--optimize", "--seed", "-1", "--out", out}, "--seed = -1 is not allowed: " + seed_range},
-           {{"batch", cases, "--worst", "-1", "--out", out}, "--worst = -1 is not allowed: a whole number from 0 to 100000"},
-           {{"batch", cases, "--json-max-rows=-1", "--out", out},
-            "--json-max-rows = -1 is not allowed: a whole number from 0 to 100000000"},
-           {{"batch", cases, "--threads", "-2", "--out", out},
-            "--threads = -2 is not allowed: a whole number from 0 to 1024 (0: one per hardware thread)"},
-           {{"map", leo, "--x", "e", "--y", "g_deg", "--nx", "-5", "--out", out},
-            "--nx = -5 is not allowed: a whole number from 2 to 2000000"},
-           {{"map", leo, "--x", "e", "--y", "g_deg", "--ny=-0", "--out", out},
-            "--ny = -0 is not allowed: a whole number from 2 to 2000000"},
+           {optimize, "--seed", "-1", seed_range},
+           {limits, "--seed", "-1", seed_range, true},
+           {batch_optimize, "--seed", "-1", seed_range},
+           {batch, "--worst", "-1", worst},
+           {batch, "--json-max-rows", "-1", "a whole number from 0 to 100000000", true},
+           {batch, "--threads", "-2", batch_threads},
+           {map, "--nx", "-5", grid},
+           {map, "--ny", "-0", grid, true},
            // Overflowing values: refused, not saturated.
-           {{"optimize", problems + "leo_least_peak.toml", "--seed", "99999999999999999999999"},
-            "--seed = 99999999999999999999999 is not allowed: a whole number from 0 to 9223372036854775807"},
+           {optimize, "--seed", "99999999999999999999999", seed_range},
            // 2^63: one past a TOML integer, which is what problem files hold seeds in.
-           {{"optimize", problems + "leo_least_peak.toml", "--seed", "9223372036854775808"},
-            "--seed = 9223372036854775808 is not allowed: a whole number from 0 to 9223372036854775807"},
-           {{"batch", cases, "--threads", "99999999999999999999", "--out", out},
-            "--threads = 99999999999999999999 is not allowed: a whole number from 0 to 1024 (0: one per hardware thread)"},
-           {{"map", leo, "--x", "e", "--y", "g_deg", "--threads", "18446744073709551616", "--out", out},
-            "--threads = 18446744073709551616 is not allowed: a whole number from 0 to 1024 (0: one per core)"},
-           {{"limits", leo, "--q-max", "1e-5:0.1", "--steps", "4294967298", "--out", out},
-            "--steps = 4294967298 is not allowed: a whole number from 2 to 100000"},
-           {{"limits", leo, "--q-max", "1e-5:0.1", "--steps", "1.5", "--out", out},
-            "--steps = 1.5 is not allowed: a whole number from 2 to 100000"},
+           {optimize, "--seed", "9223372036854775808", seed_range},
+           {batch, "--threads", "99999999999999999999", batch_threads},
+           {map, "--threads", "18446744073709551616", "a whole number from 0 to 1024 (0: one per core)"},
+           {limits, "--steps", "4294967298", steps},
+           {limits, "--steps", "1.5", steps},
            // Counts that would allocate without end (std::bad_alloc, exit 3, before): refused by their ceiling.
-           {{"region", leo, "--vary", "e", "--scan", "2000000000"},
-            "--scan = 2000000000 is not allowed: a whole number from 2 to 10000000"},
-           {{"batch", cases, "--threads", "4294967295", "--out", out},
-            "--threads = 4294967295 is not allowed: a whole number from 0 to 1024 (0: one per hardware thread)"},
-           {{"map", leo, "--x", "e", "--y", "g_deg", "--nx", "2000001", "--out", out},
-            "--nx = 2000001 is not allowed: a whole number from 2 to 2000000"},
-           {{"limits", leo, "--q-max", "1e-5:0.1", "--samples", "5000001", "--out", out},
-            "--samples = 5000001 is not allowed: a whole number from 1 to 5000000"},
-           {{"batch", cases, "--worst", "100001", "--out", out},
-            "--worst = 100001 is not allowed: a whole number from 0 to 100000"},
+           {region, "--scan", "2000000000", "a whole number from 2 to 10000000"},
+           {batch, "--threads", "4294967295", batch_threads},
+           {map, "--nx", "2000001", grid},
+           {limits, "--samples", "5000001", "a whole number from 1 to 5000000"},
+           {batch, "--worst", "100001", worst},
        })
     expect_refused(r);
   EXPECT_FALSE(fs::exists(dir / "out"));
