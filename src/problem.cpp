@@ -374,17 +374,13 @@ void read_objective(const Table& parent, Problem& problem, ValidatedEntries& ent
     const auto parse = [](std::string_view text) {
       if (text == "least_peak") return false;
       if (text == larger_single_element_charge_key) return true;
-      const std::string renamed = text == "peak_q"     ? fmt::format("\"{}\", its new name: no single charge holds h and g "
-                                                                     "at once (the default, \"least_peak\" with hold = "
-                                                                     "[\"h\", \"g\"], is the history that does)",
-                                                                     larger_single_element_charge_key)
-                                  : text == "peak_q_h" ? std::string("hold = [\"h\"] with charge = \"constant\", its new form")
-                                  : text == "peak_q_g" ? std::string("hold = [\"g\"] with charge = \"constant\", its new form")
-                                                       : fmt::format("\"least_peak\" (the default: the least peak of the "
-                                                                     "charge that holds `hold`) or \"{}\" (the larger of "
-                                                                     "the constant q_h and q_g, for comparison only)",
-                                                                     larger_single_element_charge_key);
-      throw InputError("objective.minimize", std::string(text), renamed);
+      const auto former = former_objective_name(text, ObjectiveSpelling::problem_file);
+      throw InputError("objective.minimize", std::string(text),
+                       former ? *former
+                              : fmt::format("\"least_peak\" (the default: the least peak of the charge that holds "
+                                            "`hold`) or \"{}\" (the larger of the constant q_h and q_g, for "
+                                            "comparison only)",
+                                            larger_single_element_charge_key));
     };
     problem.objective.larger_single_element_charge = read_choice(doc, *minimize, parse);
   }
@@ -395,13 +391,20 @@ void read_objective(const Table& parent, Problem& problem, ValidatedEntries& ent
                fmt::format("no hold or charge with minimize = \"{}\", which compares the two constant charges",
                            larger_single_element_charge_key));
   if (hold) {
-    const std::string allowed = "a non-empty array of distinct element symbols, e.g. [\"h\", \"g\"] (a, e, i, h, g)";
+    const std::string allowed =
+        "a non-empty array of distinct element symbols, one element per item (\"a\", \"e\", \"i\", \"h\", "
+        "\"g\"), e.g. [\"h\", \"g\"]";
     const auto* array = hold->node->as_array();
     if (array == nullptr || array->empty()) doc.reject(*hold, allowed);
     std::string symbols;
     for (const auto& item : *array) {
       const auto* symbol = item.as_string();
       if (symbol == nullptr) doc.reject(*hold, allowed);
+      // parse_held_set reads a comma-separated list and trims spaces: an item "h,g" or " h" would
+      // pass through it, so each item is checked to be one symbol first.
+      const bool one_symbol = std::any_of(all_elements.begin(), all_elements.end(),
+                                          [&](Element x) { return element_info(x).symbol == symbol->get(); });
+      if (!one_symbol) doc.reject(*hold, fmt::format("{}; \"{}\" is not one element", allowed, symbol->get()));
       symbols += (symbols.empty() ? "" : ",") + symbol->get();
     }
     try {
@@ -415,8 +418,12 @@ void read_objective(const Table& parent, Problem& problem, ValidatedEntries& ent
     const auto parse = [](std::string_view text) { return parse_charge_family(text, "objective.charge"); };
     problem.objective.charge = read_choice(doc, *charge, parse);
     entries.emplace(problem_keys::charge, *charge);
-    // A set refused for this family is best shown where the family was chosen, if hold was not written.
-    entries.emplace(problem_keys::hold, *charge);
+    // The default set is refused for this family where the family was chosen, saying that hold
+    // was left at its default.
+    if (!hold && problem.objective.charge == ChargeFamily::constant && problem.objective.hold.size() != 1)
+      doc.reject(*charge, "without hold, which defaults to [\"h\", \"g\"]: a constant charge holds one element, so "
+                          "write hold = [\"h\"] or [\"g\"] (or another single element) with it, or charge = "
+                          "\"switched\" to hold h and g");
   }
 }
 

@@ -410,8 +410,12 @@ TEST(ProblemFile, HoldChargeAndShadowAreRead) {
 }
 
 TEST(ProblemFileErrors, TheFormerObjectiveNamesSayWhatTheyBecame) {
+  // The same table as parse_objective's, spelled as a problem file writes objectives.
+  for (const char* former : {"peak_q", "peak_q_h", "peak_q_g"})
+    expect_rejected(with_line(14, fmt::format("minimize = \"{}\"", former)), "objective.minimize", 14,
+                    *qbal::former_objective_name(former, qbal::ObjectiveSpelling::problem_file));
   expect_rejected(with_line(14, R"(minimize = "peak_q")"), "objective.minimize", 14,
-                  "\"larger_single_element_charge\", its new name: no single charge holds h and g at once");
+                  "minimize = \"larger_single_element_charge\", its new form: no single charge holds h and g at once");
   expect_rejected(with_line(14, R"(minimize = "peak_q_h")"), "objective.minimize", 14,
                   "hold = [\"h\"] with charge = \"constant\", its new form");
 }
@@ -419,8 +423,29 @@ TEST(ProblemFileErrors, TheFormerObjectiveNamesSayWhatTheyBecame) {
 TEST(ProblemFileErrors, AConstantChargeHoldsOneElement) {
   expect_rejected(with_line(14, "hold = [\"h\", \"g\"]\ncharge = \"constant\""), "objective.hold", 14,
                   "exactly one element with charge = \"constant\"");
-  // Without hold, the default {h, g} is refused where the family was chosen.
-  expect_rejected(with_line(14, R"(charge = "constant")"), "objective.charge", 14, "exactly one element");
+  // Without hold, the default {h, g} is refused where the family was chosen, saying it is the default.
+  expect_rejected(with_line(14, R"(charge = "constant")"), "objective.charge", 14,
+                  "without hold, which defaults to [\"h\", \"g\"]: a constant charge holds one element, so write "
+                  "hold = [\"h\"] or [\"g\"] (or another single element) with it, or charge = \"switched\" to hold "
+                  "h and g");
+}
+
+// Each item of hold is one element symbol: an item that lists several, or pads one with spaces,
+// is refused naming the item, not split by the comma-separated reader of --hold.
+TEST(ProblemFileErrors, HoldItemsAreOneElementEach) {
+  for (const char* item : {"h,g", "h g", " h", "h, g", ""}) {
+    const std::string line = fmt::format("hold = [\"{}\"]", item);
+    expect_rejected(with_line(14, line), "objective.hold", 14,
+                    fmt::format("one element per item (\"a\", \"e\", \"i\", \"h\", \"g\"), e.g. [\"h\", \"g\"]; "
+                                "\"{}\" is not one element",
+                                item));
+    EXPECT_NE(std::string(error_of(with_line(14, line)).what()).find(fmt::format("objective.hold = [\"{}\"]", item)),
+              std::string::npos)
+        << item;
+  }
+  expect_rejected(with_line(14, R"(hold = ["h", "h"])"), "objective.hold", 14, "distinct element symbols");
+  const Problem p = qbal::parse_problem(with_line(14, R"(hold = ["g", "h"])"));
+  EXPECT_EQ(p.objective, qbal::Objective::switched(qbal::HeldSet{Element::h, Element::g}));
 }
 
 TEST(ProblemFileErrors, EnergyAndMomentumForbidHoldingAEAndI) {
@@ -649,6 +674,30 @@ TEST(OneValidation, TheCasesFileNamesTheColumnOfAPerigeeLimitNoOrbitMeets) {
                                           "7000,0.01:0.1,45,40,63,2000");
   EXPECT_EQ(refusal.field, "perigee_altitude_min_km");
   EXPECT_NE(refusal.allowed.find("the highest perigee altitude"), std::string::npos) << refusal.allowed;
+}
+
+// What optimizer.hpp names as pipelines is what parse_pipeline takes; LD_MMA, which it once
+// named, is not offered and is refused with the accepted names.
+TEST(ProblemPipeline, TheDocumentedPipelinesParse) {
+  for (const char* name : {"auto", "ipopt", "LD_SLSQP", "LN_COBYLA", "AUGLAG", "AUGLAG_EQ", "GN_DIRECT_L",
+                           "GN_CRS2_LM", "GN_ISRES", "GN_MLSL_LDS", "GN_AGS", "GN_DIRECT_L+LN_COBYLA",
+                           "GN_CRS2_LM+ipopt"})
+    EXPECT_NO_THROW(qbal::parse_pipeline(name)) << name;
+  const qbal::PipelinePlan global = qbal::parse_pipeline("GN_DIRECT_L+LN_COBYLA");
+  EXPECT_EQ(global.global, "GN_DIRECT_L");
+  EXPECT_EQ(global.local, "LN_COBYLA");
+  EXPECT_EQ(qbal::parse_pipeline("LN_COBYLA").global, "");
+  EXPECT_EQ(qbal::parse_pipeline("GN_ISRES").local, "LD_SLSQP");
+  for (const char* refused : {"LD_MMA", "GN_DIRECT_L+LD_MMA"}) {
+    try {
+      qbal::parse_pipeline(refused);
+      ADD_FAILURE() << refused << " was accepted";
+    } catch (const qbal::InputError& e) {
+      EXPECT_EQ(e.field(), "pipeline");
+      EXPECT_EQ(e.value(), refused);
+      EXPECT_NE(e.allowed().find("LD_SLSQP, LN_COBYLA, AUGLAG, AUGLAG_EQ"), std::string::npos) << e.allowed();
+    }
+  }
 }
 
 TEST(ProblemObjective, KeysParseBack) {
