@@ -205,7 +205,7 @@ ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& optio
        {{"model", to_string(defaults.law_set)},
         {"dipole", to_string(defaults.env.dipole)},
         {"srp_accel_m_s2", defaults.env.srp_accel_m_s2},
-        {"sun_longitude_deg", {units::rad_to_deg(defaults.window.lo_rad), units::rad_to_deg(defaults.window.hi_rad)}},
+        {"sun_longitude_deg", {degrees_shown(defaults.window.lo_rad), degrees_shown(defaults.window.hi_rad)}},
         {"q_max_C_kg", defaults.q_max_C_kg}}},
       {"environment", environment_json(defaults.env)},
       {"units",

@@ -58,10 +58,10 @@ void print_json(const Evaluation& ev, const std::optional<ShadowEvaluation>& sha
       {"orbit",
        {{"a_km", units::m_to_km(rq.orbit.a_m)},
         {"e", rq.orbit.e},
-        {"i_deg", units::rad_to_deg(rq.orbit.i_rad)},
-        {"h_deg", units::rad_to_deg(rq.orbit.h_rad)},
-        {"g_deg", units::rad_to_deg(rq.orbit.g_rad)}}},
-      {"sun_longitude_deg", {units::rad_to_deg(rq.window.lo_rad), units::rad_to_deg(rq.window.hi_rad)}},
+        {"i_deg", degrees_shown(rq.orbit.i_rad)},
+        {"h_deg", degrees_shown(rq.orbit.h_rad)},
+        {"g_deg", degrees_shown(rq.orbit.g_rad)}}},
+      {"sun_longitude_deg", {degrees_shown(rq.window.lo_rad), degrees_shown(rq.window.hi_rad)}},
       {"srp_rates", {{"hdot", json_or_null(ev.srp_hdot_rad_s)}, {"gdot", json_or_null(ev.srp_gdot_rad_s)}}},
       {"lorentz_rates_per_q",
        {{"hdot", json_or_null(ev.lorentz_hdot_rad_s_per_C_kg)}, {"gdot", json_or_null(ev.lorentz_gdot_rad_s_per_C_kg)}}},
@@ -91,9 +91,9 @@ void print_table(const Evaluation& ev, const std::optional<ShadowEvaluation>& sh
              to_string(rq.env.dipole), rq.env.dipole == DipolePolarity::paper ? "+" : "-",
              shadow ? fmt::format(" · shadow: {}", to_string(shadow->model)) : "");
   fmt::print("orbit: a = {} km, e = {}, i = {} deg, h = {} deg, g = {} deg\n", units::m_to_km(o.a_m), o.e,
-             units::rad_to_deg(o.i_rad), units::rad_to_deg(o.h_rad), units::rad_to_deg(o.g_rad));
-  fmt::print("sun longitude window: [{}, {}] deg · R_c = {} m/s^2\n\n", units::rad_to_deg(rq.window.lo_rad),
-             units::rad_to_deg(rq.window.hi_rad), rq.env.srp_accel_m_s2);
+             degrees_shown(o.i_rad), degrees_shown(o.h_rad), degrees_shown(o.g_rad));
+  fmt::print("sun longitude window: [{}, {}] deg · R_c = {} m/s^2\n\n", degrees_shown(rq.window.lo_rad),
+             degrees_shown(rq.window.hi_rad), rq.env.srp_accel_m_s2);
   constexpr auto row = "{:<34}{:>20}{:>20}\n";
   fmt::print(row, "quantity", "node h", "perigee g");
   fmt::print(row, "SRP rate (rad/s, at lo)", format_optional(ev.srp_hdot_rad_s),

@@ -12,7 +12,7 @@ void print_hold_profile(const ChargeProfile& p) {
   // The shadow is named only when modelled, so that the sunlit block reads as before.
   const std::string shadow = p.shadow == ShadowModel::none ? "" : fmt::format(", {} shadow", to_string(p.shadow));
   fmt::print("\nhold {} with a {} charge (sun longitude {:.6g} deg{}):\n", p.held.to_string(), to_string(p.family),
-             units::rad_to_deg(p.sun_longitude_rad), shadow);
+             degrees_shown(p.sun_longitude_rad), shadow);
   if (p.status != ProfileStatus::ok) {
     fmt::print("  unholdable ({}): {}\n", to_string(p.status), p.reason);
     return;

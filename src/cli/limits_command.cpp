@@ -112,7 +112,7 @@ std::string constants_text(const Environment& env) {
   return fmt::format("R_c = {} m/s^2, mu = {} km^3/s^2, B0 = {} T km^3, omega_E = {} rad/s, obliquity = {} deg, "
                      "Earth radius = {} km",
                      env.srp_accel_m_s2, env.mu_m3_s2 / 1e9, env.dipole_T_m3 / 1e9, env.earth_rotation_rad_s,
-                     units::rad_to_deg(env.obliquity_rad), units::m_to_km(env.earth_radius_m));
+                     degrees_shown(env.obliquity_rad), units::m_to_km(env.earth_radius_m));
 }
 
 // The lines every CSV of this command starts with: what, from where, under which model.

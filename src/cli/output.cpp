@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <cstdlib>
+
 #include "qbal/errors.hpp"
 #include "qbal/number_text.hpp"
 
@@ -20,6 +22,15 @@ SunWindow parse_sun_window_deg(std::string_view text, std::string_view field) {
   return w;
 }
 
+double degrees_shown(double rad) {
+  // Adding +0.0 turns -0 into +0.
+  return std::strtod(fmt::format("{:.15g}", units::rad_to_deg(rad)).c_str(), nullptr) + 0.0;
+}
+
+double edge_units_shown(Element element, double si_value) {
+  return element_info(element).unit == "deg" ? degrees_shown(si_value) : to_edge_units(element, si_value);
+}
+
 nlohmann::json json_or_null(const std::optional<double>& value) {
   return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
 }
@@ -28,7 +39,7 @@ nlohmann::json environment_json(const Environment& env) {
   return {{"mu_km3_s2", env.mu_m3_s2 / 1e9},
           {"dipole_T_km3", env.dipole_T_m3 / 1e9},
           {"earth_rotation_rad_s", env.earth_rotation_rad_s},
-          {"obliquity_deg", units::rad_to_deg(env.obliquity_rad)},
+          {"obliquity_deg", degrees_shown(env.obliquity_rad)},
           {"earth_radius_km", units::m_to_km(env.earth_radius_m)},
           {"srp_accel_m_s2", env.srp_accel_m_s2},
           {"dipole", std::string(to_string(env.dipole))}};

@@ -101,7 +101,7 @@ ShadowEvaluation evaluate_shadow(const EvaluationRequest& rq, ShadowModel model)
 
 void print_shadow_block(const ShadowEvaluation& s) {
   fmt::print("\nshadow: {} (secular SRP laws over the lit arcs, sun longitude {:.6g} deg)\n", to_string(s.model),
-             units::rad_to_deg(s.sun_longitude_rad));
+             degrees_shown(s.sun_longitude_rad));
   fmt::print("  shadow fraction         {:.6f} of the period\n", s.srp.shadow_fraction);
   if (s.arcs.empty()) fmt::print("  entry and exit          always lit\n");
   for (const ShadowArc& arc : s.arcs)
@@ -121,7 +121,7 @@ void print_shadow_block(const ShadowEvaluation& s) {
     const std::optional<ShadowPeak> p = peak_or_empty(at_lo, peak);
     if (p)
       fmt::print("  peak |{}| over window  {:.6e} C/kg at th = {:.4f} deg (shadow fraction {:.6f})\n", name, p->q_C_kg,
-                 units::rad_to_deg(p->theta_rad), p->shadow_fraction);
+                 degrees_shown(p->theta_rad), p->shadow_fraction);
     else fmt::print("  peak |{}| over window  {}\n", name, to_string(at_lo.status));
   }
 }
@@ -146,13 +146,13 @@ nlohmann::json shadow_json(const ShadowEvaluation& s) {
        {std::tuple{"q_h", s.at_lo.q_h, s.peak.q_h}, std::tuple{"q_g", s.at_lo.q_g, s.peak.q_g}}) {
     const std::optional<ShadowPeak> p = peak_or_empty(at_lo, raw);
     peak[name] = p ? nlohmann::json{{"q", p->q_C_kg},
-                                    {"sun_longitude_deg", units::rad_to_deg(p->theta_rad)},
+                                    {"sun_longitude_deg", degrees_shown(p->theta_rad)},
                                     {"shadow_fraction", p->shadow_fraction}}
                    : nlohmann::json(nullptr);
   }
   return {{"model", to_string(s.model)},
           {"laws", "secular SRP over the lit arcs, secular Lorentz"},
-          {"sun_longitude_deg", units::rad_to_deg(s.sun_longitude_rad)},
+          {"sun_longitude_deg", degrees_shown(s.sun_longitude_rad)},
           {"shadow_fraction", s.srp.shadow_fraction},
           {"always_lit", s.arcs.empty()},
           {"arcs", arcs},

@@ -1,5 +1,6 @@
 #include "summary_json.hpp"
 
+#include <array>
 #include <string>
 
 #include "output.hpp"
@@ -7,9 +8,13 @@
 namespace qbal::cli {
 
 nlohmann::json orbit_json(const Summary& s) {
+  const Orbit& o = s.orbit;
+  const std::array<double, element_count> si{o.a_m, o.e, o.i_rad, o.h_rad, o.g_rad};
   nlohmann::json orbit;
-  for (std::size_t k = 0; k < element_count; ++k)
-    orbit[std::string(element_key(static_cast<Element>(k)))] = s.orbit_edge_units[k];
+  for (std::size_t k = 0; k < element_count; ++k) {
+    const auto element = static_cast<Element>(k);
+    orbit[std::string(element_key(element))] = edge_units_shown(element, si[k]);
+  }
   return orbit;
 }
 

@@ -26,9 +26,9 @@ std::string describe_polarity(DipolePolarity polarity) {
 }
 
 std::string describe_window(const SunWindow& window) {
-  const double lo = units::rad_to_deg(window.lo_rad), hi = units::rad_to_deg(window.hi_rad);
-  return window.lo_rad == window.hi_rad ? fmt::format("sun longitude {:g} deg", lo)
-                                        : fmt::format("sun longitude {:g}..{:g} deg", lo, hi);
+  const double lo = degrees_shown(window.lo_rad), hi = degrees_shown(window.hi_rad);
+  return window.lo_rad == window.hi_rad ? fmt::format("sun longitude {} deg", lo)
+                                        : fmt::format("sun longitude {}..{} deg", lo, hi);
 }
 
 namespace {
@@ -55,7 +55,7 @@ nlohmann::json problem_record(const Problem& problem) {
           {"dipole", to_string(problem.env.dipole)},
           {"dipole_moment", problem.env.dipole == DipolePolarity::paper ? "+z" : "-z"},
           {"environment", environment_json(problem.env)},
-          {"sun_longitude_deg", {units::rad_to_deg(problem.window.lo_rad), units::rad_to_deg(problem.window.hi_rad)}},
+          {"sun_longitude_deg", {degrees_shown(problem.window.lo_rad), degrees_shown(problem.window.hi_rad)}},
           {"objective", objective_key(problem.objective)},
           {"objective_description", describe(problem.objective)},
           {"shadow", to_string(problem.shadow)},
@@ -69,7 +69,7 @@ nlohmann::json held_elements_json(const Problem& problem, const std::array<doubl
   for (std::size_t k = 0; k < element_count; ++k) {
     const auto element = static_cast<Element>(k);
     if (is_varied(element, varied)) continue;
-    held[std::string(element_key(element))] = {{"value", to_edge_units(element, reference[k])},
+    held[std::string(element_key(element))] = {{"value", edge_units_shown(element, reference[k])},
                                                {"free_in_problem", !problem.range(element).fixed()}};
   }
   return held;

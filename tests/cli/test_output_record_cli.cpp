@@ -1,0 +1,86 @@
+// What every output says it was computed with: the shadow model and the objective beside the law
+// set and polarity (map, region, limits, batch), help that says which objectives are verified and
+// how a map cell is computed, a skipped verification that says so, and angles typed in degrees
+// that print as typed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cli/workflow_cli.hpp"
+
+namespace {
+
+using nlohmann::json;
+using namespace workflow_cli;
+
+// One date, 30 deg (which is 29.999999999999996 deg once through radians and back), a cylindrical
+// shadow and a constant charge holding h: the charge-profile path, cheap at a single date.
+const char* const shadow_problem_toml = R"(name = "output record test: LEO, cylindrical shadow"
+model = "secular"
+dipole = "paper"
+
+[environment]
+srp_accel_m_s2 = 9.2e-5
+sun_longitude_deg = 30
+shadow = "cylindrical"
+
+[orbit]
+a_km = 7100
+e = [0.02, 0.1]
+i_deg = 45
+h_deg = 40
+g_deg = [0, 90]
+
+[objective]
+hold = ["h"]
+charge = "constant"
+
+[constraints]
+q_max_C_kg = 0.03
+)";
+
+class OutputRecordCli : public ::testing::Test {
+ protected:
+  void SetUp() override { write(problem(), shadow_problem_toml); }
+  fs::path problem() const { return dir_ / "problem.toml"; }
+  ScratchDir dir_;
+};
+
+TEST(OutputDegreesCli, AnglesTypedInDegreesPrintAsTyped) {
+  const std::vector<std::string> orbit{"eval", "--a-km", "7100", "--e", "0.05", "--i-deg", "30", "--h-deg", "-0",
+                                       "--g-deg", "30", "--theta-deg", "30", "--srp-accel", "9.2e-5"};
+  const CliRun text = qbal(orbit);
+  ASSERT_EQ(text.exit_code, 0) << text.err;
+  EXPECT_NE(text.out.find("i = 30 deg, h = 0 deg, g = 30 deg"), std::string::npos) << text.out;
+  EXPECT_NE(text.out.find("sun longitude window: [30, 30] deg"), std::string::npos) << text.out;
+  std::vector<std::string> as_json = orbit;
+  as_json.push_back("--json");
+  const CliRun j = qbal(as_json);
+  ASSERT_EQ(j.exit_code, 0) << j.err;
+  EXPECT_EQ(j.out.find("29.99999"), std::string::npos) << j.out;
+  const json parsed = json::parse(j.out);
+  EXPECT_EQ(parsed.at("sun_longitude_deg").at(0).get<double>(), 30.0);
+  EXPECT_EQ(parsed.at("orbit").at("i_deg").get<double>(), 30.0);
+  const double h = parsed.at("orbit").at("h_deg").get<double>();
+  EXPECT_EQ(h, 0.0);
+  EXPECT_FALSE(std::signbit(h)) << "h_deg printed as -0";
+}
+
+TEST_F(OutputRecordCli, OptimizeAndMapRecordsPrintTheTypedSunLongitude) {
+  const CliRun table = qbal({"optimize", problem().string()});
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("sun longitude [30, 30] deg"), std::string::npos) << table.out;
+  const CliRun j = qbal({"optimize", problem().string(), "--json"});
+  ASSERT_EQ(j.exit_code, 0) << j.err;
+  EXPECT_EQ(j.out.find("29.99999"), std::string::npos) << j.out;
+  const CliRun map = qbal({"map", problem().string(), "--x", "e", "--y", "g_deg", "--nx", "2", "--ny", "2", "--out",
+                           (dir_ / "out").string(), "--no-picture"});
+  ASSERT_EQ(map.exit_code, 0) << map.err;
+  for (const char* file : {"map_e_g_deg.csv", "map_e_g_deg.json"})
+    EXPECT_EQ(slurp(dir_ / "out" / file).find("29.99999"), std::string::npos) << file;
+}
+
+}  // namespace
