@@ -128,11 +128,16 @@ void register_optimize_command(CLI::App& app) {
       "  qbal optimize problems/leo_least_peak.toml --pipeline GN_DIRECT_L --seed 3 --json\n"
       "Pipelines: auto (seeded Sobol multi-start polished by LD_SLSQP, Ipopt as fallback), ipopt, an NLopt\n"
       "algorithm (a global one is followed by LD_SLSQP), or GLOBAL+LOCAL such as GN_CRS2_LM+ipopt.\n"
-      "The optimum is re-checked on the exact peak and re-evaluated with the quadrature law set.\n"
+      "The optimum is re-checked on the exact peak. Where the objective comes from the balance laws\n"
+      "(larger_single_element_charge; constant:h or constant:g without a shadow) it is then re-evaluated\n"
+      "with the quadrature law set. A charge-profile objective (the default switched:h+g, any switched:SET,\n"
+      "constant with a shadow) is computed alike under every law set, so that re-evaluation is skipped\n"
+      "and the output says so (its referees are the LP cross-check and Cartesian propagation, in tests).\n"
       "--json prints one object: status, usable, feasible, objective {name, value_C_kg}, orbit {a_km, e,\n"
       "i_deg, h_deg, g_deg}, peak {q_h, q_g, q}, constraints [{name, value, limit, active}], solver\n"
-      "{pipeline, seed, evaluations, wall_time_s, message}, verification {model, objective_C_kg,\n"
-      "difference_C_kg, relative_difference}, and the model, dipole and constants used. Exit status: 0 a result (feasible or not), 2 bad input,\n"
+      "{pipeline, seed, evaluations, wall_time_s, message}, verification {status (ran | skipped), model\n"
+      "(null when skipped), objective_C_kg, difference_C_kg, relative_difference, skipped (why, or null)},\n"
+      "and the model, dipole, shadow and constants used. Exit status: 0 a result (feasible or not), 2 bad input,\n"
       "3 solver or internal failure. Stages are reported on stderr once a run lasts a second.");
   cmd->add_option("FILE", opt->file, "problem file (TOML)")->required();
   cmd->add_option("--pipeline", opt->pipeline,

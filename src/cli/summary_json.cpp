@@ -31,11 +31,13 @@ nlohmann::json constraints_json(const std::vector<ConstraintReport>& constraints
 }
 
 nlohmann::json verification_json(const Verification& v) {
-  return {{"model", to_string(v.law_set)},
+  const bool ran = v.skipped.empty();
+  return {{"status", ran ? "ran" : "skipped"},
+          {"model", ran ? nlohmann::json(to_string(v.law_set)) : nlohmann::json(nullptr)},
           {"objective_C_kg", json_or_null(v.objective_C_kg)},
           {"difference_C_kg", json_or_null(v.difference_C_kg)},
           {"relative_difference", json_or_null(v.relative_difference)},
-          {"skipped", v.skipped.empty() ? nlohmann::json(nullptr) : nlohmann::json(v.skipped)}};
+          {"skipped", ran ? nlohmann::json(nullptr) : nlohmann::json(v.skipped)}};
 }
 
 }  // namespace qbal::cli

@@ -15,8 +15,10 @@ nlohmann::json orbit_json(const Summary& s);
 nlohmann::json peaks_json(const PeakBalancingCharges& peaks);
 // One object per constraint: name, units, value, limit, active, satisfied.
 nlohmann::json constraints_json(const std::vector<ConstraintReport>& constraints);
-// {"model", "objective_C_kg", "difference_C_kg", "relative_difference"}: the optimum re-evaluated
-// by the referee, and how far that is from the reported objective.
+// {"status", "model", "objective_C_kg", "difference_C_kg", "relative_difference", "skipped"}: the
+// optimum re-evaluated by the referee, and how far that is from the reported objective. status is
+// "ran", or "skipped" (model and the numbers null, skipped saying why) where no referee ran: a
+// charge profile is the same under every law set, so naming one would claim a check never made.
 nlohmann::json verification_json(const Verification& v);
 
 }  // namespace qbal::cli

@@ -16,6 +16,8 @@ namespace {
 using nlohmann::json;
 using namespace workflow_cli;
 
+const std::string problems = std::string(QBAL_SOURCE_DIR) + "/problems/";
+
 // One date, 30 deg (which is 29.999999999999996 deg once through radians and back), a cylindrical
 // shadow and a constant charge holding h: the charge-profile path, cheap at a single date.
 const char* const shadow_problem_toml = R"(name = "output record test: LEO, cylindrical shadow"
@@ -49,6 +51,36 @@ class OutputRecordCli : public ::testing::Test {
   ScratchDir dir_;
 };
 
+TEST(OutputHelpCli, OptimizeAndMapHelpSayWhatEachObjectiveGets) {
+  const CliRun optimize = qbal({"optimize", "--help"});
+  ASSERT_EQ(optimize.exit_code, 0) << optimize.err;
+  EXPECT_NE(optimize.out.find("re-evaluation is skipped"), std::string::npos) << optimize.out;
+  EXPECT_NE(optimize.out.find("status (ran | skipped)"), std::string::npos) << optimize.out;
+  const CliRun map = qbal({"map", "--help"});
+  ASSERT_EQ(map.exit_code, 0) << map.err;
+  EXPECT_EQ(map.out.find("sun window in closed form"), std::string::npos) << map.out;
+  EXPECT_NE(map.out.find("solves a charge profile in every cell"), std::string::npos) << map.out;
+  EXPECT_NE(map.out.find("closed-form balancing laws"), std::string::npos) << map.out;
+}
+
+TEST_F(OutputRecordCli, SkippedVerificationSaysSoAndNamesNoModel) {
+  const CliRun profile = qbal({"optimize", problem().string(), "--json"});
+  ASSERT_EQ(profile.exit_code, 0) << profile.err;
+  const json skipped = json::parse(profile.out).at("verification");
+  EXPECT_EQ(skipped.at("status"), "skipped") << skipped;
+  EXPECT_TRUE(skipped.at("model").is_null()) << skipped;
+  EXPECT_TRUE(skipped.at("skipped").is_string()) << skipped;
+  EXPECT_TRUE(skipped.at("objective_C_kg").is_null()) << skipped;
+
+  const CliRun balance = qbal({"optimize", problems + "leo_least_peak.toml", "--json"});
+  ASSERT_EQ(balance.exit_code, 0) << balance.err;
+  const json ran = json::parse(balance.out).at("verification");
+  EXPECT_EQ(ran.at("status"), "ran") << ran;
+  EXPECT_EQ(ran.at("model"), "quadrature") << ran;
+  EXPECT_TRUE(ran.at("skipped").is_null()) << ran;
+}
+
+// 30 deg goes to radians and back as 29.999999999999996; -0 as -0. Both print as typed (0 for -0).
 TEST(OutputDegreesCli, AnglesTypedInDegreesPrintAsTyped) {
   const std::vector<std::string> orbit{"eval", "--a-km", "7100", "--e", "0.05", "--i-deg", "30", "--h-deg", "-0",
                                        "--g-deg", "30", "--theta-deg", "30", "--srp-accel", "9.2e-5"};
