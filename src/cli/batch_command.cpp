@@ -70,6 +70,24 @@ Words words(BatchMode mode) {
   return {"peak |q| over the window", "peak undefined (e = 0, i = 0 or 180 deg, no authority)"};
 }
 
+// Batch rows have no shadow column and the defaults no flag: every row is always lit (a case's
+// Problem keeps the default shadow, and an evaluated row uses the sunlit laws of qbal eval).
+constexpr ShadowModel batch_shadow = ShadowModel::none;
+
+// The objective of rows without an objective column: --objective in optimize mode; in evaluate
+// mode every row is judged by the larger of the constant q_h and q_g.
+std::string default_objective_key(const BatchOptions& options, BatchMode mode) {
+  return objective_key(mode == BatchMode::optimize ? options.optimize.objective : Objective::larger_single_element());
+}
+
+// The defaults every output of the batch names: model, polarity, shadow, objective, window, q_max.
+std::string describe_defaults(const BatchOptions& options, BatchMode mode) {
+  const EvaluationRequest& d = options.defaults;
+  return fmt::format("{}; {}; q_max = {} C/kg",
+                     describe_model(d.law_set, d.env.dipole, batch_shadow, default_objective_key(options, mode)),
+                     describe_window(d.window), d.q_max_C_kg);
+}
+
 // Ceilings of --json-max-rows and --worst: beyond them a results.json or an HTML table is unreadable.
 constexpr std::uint64_t max_json_rows = 100'000'000;
 constexpr std::uint64_t max_worst_rows = 100'000;
@@ -104,6 +122,7 @@ ordered_json evaluated_json(const BatchRow& row) {
     j["orbit"][std::string(element_key(el))] = v.element(el);
   j["model"] = to_string(ev.request.law_set);
   j["dipole"] = to_string(ev.request.env.dipole);
+  j["shadow"] = to_string(batch_shadow);
   j["srp_accel_m_s2"] = ev.request.env.srp_accel_m_s2;
   j["sun_longitude_deg"] = {v.theta_lo_deg, v.theta_hi_deg};
   j["q_max_C_kg"] = ev.request.q_max_C_kg;
@@ -134,6 +153,7 @@ ordered_json optimized_json(const BatchRow& row) {
   }
   j["model"] = to_string(p.law_set);
   j["dipole"] = to_string(p.env.dipole);
+  j["shadow"] = to_string(p.shadow);
   j["srp_accel_m_s2"] = p.env.srp_accel_m_s2;
   j["sun_longitude_deg"] = {v.theta_lo_deg, v.theta_hi_deg};
   j["q_max_C_kg"] = p.constraints.q_max_C_kg;
@@ -204,6 +224,8 @@ ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& optio
       {"defaults",
        {{"model", to_string(defaults.law_set)},
         {"dipole", to_string(defaults.env.dipole)},
+        {"shadow", to_string(batch_shadow)},
+        {"objective", default_objective_key(options, cases.mode)},
         {"srp_accel_m_s2", defaults.env.srp_accel_m_s2},
         {"sun_longitude_deg", {degrees_shown(defaults.window.lo_rad), degrees_shown(defaults.window.hi_rad)}},
         {"q_max_C_kg", defaults.q_max_C_kg}}},
@@ -217,8 +239,7 @@ ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& optio
         {"lengths", "km"}}},
       {"summary", summary_json(s)}};
   if (cases.mode == BatchMode::optimize)
-    head["defaults"].update({{"objective", objective_key(options.optimize.objective)},
-                             {"perigee_altitude_min_km", options.optimize.perigee_altitude_min_km},
+    head["defaults"].update({{"perigee_altitude_min_km", options.optimize.perigee_altitude_min_km},
                              {"pipeline", options.optimize.pipeline.text},
                              {"seed", options.optimize.seed}});
   head["summary"]["judged_by"] = words(cases.mode).judged;
@@ -250,6 +271,15 @@ std::string json_text(ordered_json head, bool rows_included, std::size_t rows, s
   text += rows_text;
   text += "\n  ]\n}\n";
   return text;
+}
+
+// The '#' lines results.csv starts with, as map and limits CSVs do (the cases reader skips them too).
+std::string results_csv_preamble(const BatchCommandOptions& opt, const BatchOptions& options, const CasesFile& cases) {
+  return fmt::format("# qbal {} batch ({} mode) of {}; results.json records everything\n"
+                     "# defaults for rows without the column: {}; R_c = {} m/s^2\n"
+                     "# charges C/kg, lengths km, angles deg, rates rad/s; an empty field is undefined\n",
+                     QBAL_VERSION, cases.mode == BatchMode::optimize ? "optimize" : "evaluate", opt.cases,
+                     describe_defaults(options, cases.mode), options.defaults.env.srp_accel_m_s2);
 }
 
 std::string html_escape(std::string_view text) {
@@ -408,26 +438,25 @@ std::string defaults_table(const BatchOptions& options, const CasesFile& cases) 
   std::string optimize_rows;
   if (cases.mode == BatchMode::optimize)
     optimize_rows = fmt::format(
-        "<tr><th class=\"text\">objective</th><td class=\"text\">{}</td></tr>\n"
         "<tr><th class=\"text\">perigee altitude min (km)</th><td class=\"text\">{}</td></tr>\n"
         "<tr><th class=\"text\">pipeline, seed</th><td class=\"text\">{}, {}</td></tr>\n",
-        objective_key(options.optimize.objective), options.optimize.perigee_altitude_min_km,
-        html_escape(options.optimize.pipeline.text), options.optimize.seed);
+        options.optimize.perigee_altitude_min_km, html_escape(options.optimize.pipeline.text), options.optimize.seed);
   std::string given;
   for (const CaseColumn c : cases.layout.columns) given += fmt::format("{}<code>{}</code>", given.empty() ? "" : " ", column_key(c));
   return fmt::format(
       "<table id=\"defaults\">\n"
       "<tr><th class=\"text\">columns in the file</th><td class=\"text\">{}</td></tr>\n"
-      "<tr><th class=\"text\">model (law set)</th><td class=\"text\">{}</td></tr>\n"
-      "<tr><th class=\"text\">dipole polarity</th><td class=\"text\">{}</td></tr>\n"
+      "<tr><th class=\"text\">law set, dipole polarity, shadow, objective (what a row is judged by)</th>"
+      "<td class=\"text\">{}</td></tr>\n"
       "<tr><th class=\"text\">SRP acceleration R_c (m/s^2)</th><td class=\"text\">{}</td></tr>\n"
       "<tr><th class=\"text\">sun longitude window (deg)</th><td class=\"text\">[{}, {}]</td></tr>\n"
       "<tr><th class=\"text\">q_max (C/kg)</th><td class=\"text\">{}</td></tr>\n{}"
       "</table>\n"
       "<p class=\"note\">The defaults hold for rows without the column; a column overrides them row by row "
       "(docs/batch.md).</p>\n",
-      given, to_string(d.law_set), describe_polarity(d.env.dipole), d.env.srp_accel_m_s2,
-      units::rad_to_deg(d.window.lo_rad), units::rad_to_deg(d.window.hi_rad), d.q_max_C_kg, optimize_rows);
+      given, html_escape(describe_model(d.law_set, d.env.dipole, batch_shadow, default_objective_key(options, cases.mode))),
+      d.env.srp_accel_m_s2,
+      degrees_shown(d.window.lo_rad), degrees_shown(d.window.hi_rad), d.q_max_C_kg, optimize_rows);
 }
 
 std::string worst_table(const BatchSummary& s, BatchMode mode, bool with_name) {
@@ -614,7 +643,7 @@ void run_batch_command(const BatchCommandOptions& opt) {
   {
     Progress progress("qbal batch", cases.rows.size());
     outputs.stream("results.csv", [&](std::ostream& csv) {
-      csv << results_csv_header(cases);
+      csv << results_csv_preamble(opt, options, cases) << results_csv_header(cases);
       run_batch(
           cases, options,
           [&](const BatchBlock& block) {
@@ -649,9 +678,7 @@ void run_batch_command(const BatchCommandOptions& opt) {
                worst.name.empty() ? "" : fmt::format(" ({})", worst.name), w.judged, *worst.judged_peak_C_kg(),
                *peak_to_limit(worst));
   }
-  fmt::print("defaults: model {} · dipole {} · R_c {} m/s^2 · sun longitude [{}, {}] deg · q_max {} C/kg\n",
-             to_string(d.law_set), describe_polarity(d.env.dipole), d.env.srp_accel_m_s2,
-             units::rad_to_deg(d.window.lo_rad), units::rad_to_deg(d.window.hi_rad), d.q_max_C_kg);
+  fmt::print("defaults: {} · R_c {} m/s^2\n", describe_defaults(options, cases.mode), d.env.srp_accel_m_s2);
   fmt::print("wrote {}: results.csv, {}report.html\n", dir.string(),
              opt.no_json ? "" : json_rows ? "results.json (all rows), " : "results.json (summary; rows in the CSV), ");
 }

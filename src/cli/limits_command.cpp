@@ -120,10 +120,10 @@ std::string csv_preamble(const Problem& problem, std::string_view what, std::str
   return fmt::format(
       "# qbal {} limits: {}; {} records everything\n"
       "# problem: {} ({})\n"
-      "# model: {}; dipole: {}; objective: {}; {}; perigee altitude >= {} km\n"
+      "# {}; {}; perigee altitude >= {} km\n"
       "# constants: {}\n",
-      QBAL_VERSION, what, record_name, problem.source, problem.name, to_string(problem.law_set),
-      describe_polarity(problem.env.dipole), objective_key(problem.objective), describe_window(problem.window),
+      QBAL_VERSION, what, record_name, problem.source, problem.name, describe_model(problem),
+      describe_window(problem.window),
       units::m_to_km(problem.constraints.perigee_altitude_min_m), constants_text(problem.env));
 }
 
@@ -158,8 +158,7 @@ std::string terminals_script(const std::string& png, const std::string& svg, int
 }
 
 std::string footnote(const Problem& problem, std::string_view method, std::string_view record_name) {
-  return fmt::format("qbal {} | law set {} | dipole {} | everything in {}\n{}\n{}", QBAL_VERSION,
-                     to_string(problem.law_set), describe_polarity(problem.env.dipole), record_name,
+  return fmt::format("qbal {} | {} | everything in {}\n{}\n{}", QBAL_VERSION, describe_model(problem), record_name,
                      constants_text(problem.env), method);
 }
 
@@ -292,9 +291,8 @@ nlohmann::json render_limits_picture(StagedOutputs& outputs, const std::string& 
   data += "EOD\n";
   const std::string objective(objective_key(problem.objective));
   const std::string title = fmt::format(
-      "qbal limits: the technology limit q_max against {}\nlaw set: {}, dipole: {}; {} over {}; "
-      "perigee altitude >= {:g} km\n{}",
-      problem.name, to_string(problem.law_set), describe_polarity(problem.env.dipole), objective, describe_window(problem.window),
+      "qbal limits: the technology limit q_max against {}\n{} over {}; perigee altitude >= {:g} km\n{}",
+      problem.name, describe_model(problem), describe_window(problem.window),
       units::m_to_km(problem.constraints.perigee_altitude_min_m),
       least ? fmt::format("least {} = {:.4e} C/kg at {}\n(one optimize() run: the least peak does not depend on q_max)",
                           objective, *least, orbit_text(study.optimum))
@@ -366,8 +364,8 @@ unset multiplot
 
 void print_limits(const Problem& problem, const LimitsStudy& study) {
   const std::string objective(objective_key(problem.objective));
-  fmt::print("qbal limits: {} ({})\nlaw set {}, dipole {}; {} over {}\n", problem.name, problem.source,
-             to_string(problem.law_set), describe_polarity(problem.env.dipole), objective, describe_window(problem.window));
+  fmt::print("qbal limits: {} ({})\n{} over {}\n", problem.name, problem.source, describe_model(problem),
+             describe_window(problem.window));
   if (const auto least = least_peak_C_kg(study.optimum)) {
     fmt::print("least {} = {:.6e} C/kg at {}; active there: {}\n", objective, *least, orbit_text(study.optimum),
                joined_or_none(active_names(constraints_but_q_max(study.optimum)), ", "));
@@ -541,10 +539,9 @@ nlohmann::json render_sweep_picture(StagedOutputs& outputs, const std::string& s
   const double q_max = problem.constraints.q_max_C_kg;
   const std::string objective(objective_key(problem.objective));
   const std::string title = fmt::format(
-      "qbal limits: least {} against {}, the other free elements optimized at each value\n{}\nlaw set: {}, dipole: {}; "
+      "qbal limits: least {} against {}, the other free elements optimized at each value\n{}\n{}; "
       "{}; perigee altitude >= {:g} km",
-      objective, element_label(el), problem.name, to_string(problem.law_set), describe_polarity(problem.env.dipole),
-      describe_window(problem.window), units::m_to_km(problem.constraints.perigee_altitude_min_m));
+      objective, element_label(el), problem.name, describe_model(problem), describe_window(problem.window), units::m_to_km(problem.constraints.perigee_altitude_min_m));
   const std::string body = fmt::format(
       R"(set title {title}
 {logx}set xrange [{lo:.17g}:{hi:.17g}]
@@ -591,9 +588,9 @@ plot {q_max:.17g} with lines lw 2 dt 2 lc rgb '#444444' title {q_max_title}, \
 void print_sweep(const Problem& problem, const ElementSweep& sweep) {
   const Element el = sweep.element;
   fmt::print("qbal limits: least {} against {} ({}), the other free elements optimized at each value\n"
-             "law set {}, dipole {}; {}; feasible: least peak <= q_max = {} C/kg\n",
-             objective_key(problem.objective), element_key(el), problem.name, to_string(problem.law_set),
-             describe_polarity(problem.env.dipole), describe_window(problem.window), problem.constraints.q_max_C_kg);
+             "{}; {}; feasible: least peak <= q_max = {} C/kg\n",
+             objective_key(problem.objective), element_key(el), problem.name, describe_model(problem),
+             describe_window(problem.window), problem.constraints.q_max_C_kg);
   fmt::print("{:>12}  {:>14}  {:<8}  {}\n", element_key(el), "least (C/kg)", "feasible", "active constraints / why not");
   for (const ElementSweepPoint& p : sweep.points) {
     const double shown = to_edge_units(el, p.value_si);
@@ -669,7 +666,7 @@ void register_limits_command(CLI::App& app) {
       "--sweep: the least peak charge against one element, fixed at each value while the other free\n"
       "elements are optimized over their ranges; q_max (the problem file's) is marked. Writes\n"
       "limits_sweep_ELEMENT.csv, .json, .png and .svg. Every output records the law set, polarity,\n"
-      "constants, seed, method and qbal version. Progress goes to stderr on long runs.");
+      "shadow model, objective, constants, seed, method and qbal version. Progress goes to stderr on long runs.");
   cmd->add_option("file", opt->file, "problem file (TOML, see docs/problems.md)")->required();
   auto* q_max = cmd->add_option("--q-max", opt->q_max, "LO:HI: the technology limits to sweep (C/kg), 0 < LO < HI");
   auto* sweep = cmd->add_option("--sweep", opt->sweep, "trace the least peak against a_km | e | i_deg | h_deg | g_deg");

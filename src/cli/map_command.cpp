@@ -132,13 +132,11 @@ std::vector<std::string> map_csv(const Problem& problem, const MapResult& result
   std::string header = fmt::format(
       "# qbal {} map: exact peak charges over the sun window, one row a cell; {} records everything\n"
       "# problem: {} ({})\n"
-      "# model: {}; dipole: {}; shadow: {}; objective: {} <= q_max = {} C/kg; {}; "
-      "R_c = {} m/s^2\n"
+      "# {} <= q_max = {} C/kg; {}; R_c = {} m/s^2\n"
       "# held: {}\n"
       "# feasible: true when status is ok and the objective's peak is <= q_max; empty charge: undefined (see status)\n"
       "{},{},peak_q_h_C_kg,peak_q_g_C_kg,larger_single_element_charge_C_kg,objective_peak_C_kg,feasible,status{}\n",
-      QBAL_VERSION, record_name, problem.source, problem.name, to_string(problem.law_set),
-      describe_polarity(problem.env.dipole), to_string(problem.shadow), objective_key(problem.objective),
+      QBAL_VERSION, record_name, problem.source, problem.name, describe_model(problem),
       problem.constraints.q_max_C_kg, describe_window(problem.window), problem.env.srp_accel_m_s2, result.held, x_key, y_key, optimized_columns);
   // Coordinates are formatted once each: "x," for every column, "y," for every row.
   std::vector<std::string> xs(map.x.count);
@@ -334,8 +332,8 @@ nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& ste
                                          ? "max(peak |q_h|, peak |q_g|), the larger single-element charge"
                                          : objective_symbol(problem.objective);
   const std::string title = fmt::format(
-      "{} over the {}\nlaw set: {}, dipole: {}; {}\nheld: {}", objective_name, describe_window(problem.window),
-      to_string(problem.law_set), describe_polarity(problem.env.dipole), problem.name, result.held);
+      "{} over the {}\n{}; {}\nheld: {}", objective_name, describe_window(problem.window), describe_model(problem),
+      problem.name, result.held);
   const std::string footnote =
       fmt::format("qbal {} | R_c = {} m/s^2 | {} x {} cells{} | constants in {}.json", QBAL_VERSION,
                   problem.env.srp_accel_m_s2, map.x.count, map.y.count,
@@ -464,9 +462,8 @@ void run_map(const MapCommandOptions& opt) {
   outputs.add(stem + ".json", record.dump(2) + "\n");
   const auto written = outputs.commit();
 
-  fmt::print("qbal map: {} x {} cells of {} x {}; law set {}, dipole {}; held: {}\n", x.count, y.count,
-             element_key(x.element), element_key(y.element), to_string(problem.law_set),
-             describe_polarity(problem.env.dipole), result.held);
+  fmt::print("qbal map: {} x {} cells of {} x {}; {}; {}; held: {}\n", x.count, y.count, element_key(x.element),
+             element_key(y.element), describe_model(problem), describe_window(problem.window), result.held);
   fmt::print("feasible cells ({} <= q_max = {} C/kg): {} of {} ({:.1f}%)\n", objective_key(problem.objective),
              problem.constraints.q_max_C_kg, counts.feasible, map.cells.size(),
              100.0 * static_cast<double>(counts.feasible) / static_cast<double>(map.cells.size()));

@@ -70,8 +70,7 @@ void print_text(const Problem& problem, const FeasibleRegion& region, const Regi
   const Element el = region.element;
   const auto shown = [&](double si) { return fmt::format("{:.12g}", to_edge_units(el, si)); };
   fmt::print("qbal {} region of {} | problem: {} ({})\n", QBAL_VERSION, element_key(el), problem.name, problem.source);
-  fmt::print("law set: {} | dipole: {} | objective: {} <= q_max = {} C/kg | {}\n", to_string(problem.law_set),
-             describe_polarity(problem.env.dipole), objective_key(problem.objective), problem.constraints.q_max_C_kg,
+  fmt::print("{} <= q_max = {} C/kg | {}\n", describe_model(problem), problem.constraints.q_max_C_kg,
              describe_window(problem.window));
   fmt::print("held: {}\n", describe_held_elements(problem, region.reference, {el}));
   fmt::print("scanned {} over [{}, {}] with {} points; boundaries root-found to {} relative\n\n", element_label(el),

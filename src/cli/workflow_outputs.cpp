@@ -25,6 +25,15 @@ std::string describe_polarity(DipolePolarity polarity) {
   return fmt::format("{} (m = {}z)", to_string(polarity), polarity == DipolePolarity::paper ? "+" : "-");
 }
 
+std::string describe_model(LawSet law_set, DipolePolarity polarity, ShadowModel shadow, std::string_view objective) {
+  return fmt::format("model: {}; dipole: {}; shadow: {}; objective: {}", to_string(law_set), describe_polarity(polarity),
+                     to_string(shadow), objective);
+}
+
+std::string describe_model(const Problem& problem) {
+  return describe_model(problem.law_set, problem.env.dipole, problem.shadow, objective_key(problem.objective));
+}
+
 std::string describe_window(const SunWindow& window) {
   const double lo = degrees_shown(window.lo_rad), hi = degrees_shown(window.hi_rad);
   return window.lo_rad == window.hi_rad ? fmt::format("sun longitude {} deg", lo)

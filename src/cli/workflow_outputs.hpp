@@ -22,6 +22,12 @@ namespace qbal::cli {
 // "paper (m = +z)" or "earth (m = -z)": every output names the polarity it used.
 std::string describe_polarity(DipolePolarity polarity);
 
+// "model: secular; dipole: earth (m = -z); shadow: none; objective: switched:h+g": the law set,
+// polarity, shadow model and objective key that every output's numbers depend on, named alike in
+// every text, CSV preamble and picture.
+std::string describe_model(LawSet law_set, DipolePolarity polarity, ShadowModel shadow, std::string_view objective);
+std::string describe_model(const Problem& problem);
+
 // "sun longitude 0 deg" for one date, "sun longitude 0..360 deg" for a window.
 std::string describe_window(const SunWindow& window);
 

@@ -50,11 +50,11 @@ std::vector<std::string> csv_fields(const std::string& line) {
   return fields;
 }
 
-// results.csv as a table: one map column -> text per data row.
+// results.csv as a table: one map column -> text per data row, after the '#' lines.
 std::vector<std::map<std::string, std::string>> read_results(const fs::path& path) {
   std::istringstream in(slurp(path));
   std::string line;
-  std::getline(in, line);
+  while (std::getline(in, line) && line.starts_with('#')) continue;
   const std::vector<std::string> header = csv_fields(line);
   std::vector<std::map<std::string, std::string>> rows;
   while (std::getline(in, line)) {
@@ -81,7 +81,7 @@ TEST_F(BatchCli, ExampleRunsExitsZeroWithBadRowsAndWritesTheThreeFiles) {
   const CliRun r = qbal({"batch", example, "--out", out.string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   EXPECT_NE(r.out.find("12 rows: 9 good, 3 bad"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("dipole earth (m = -z)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("dipole: earth (m = -z)"), std::string::npos) << r.out;
   for (const char* name : {"results.csv", "results.json", "report.html"}) EXPECT_TRUE(fs::exists(out / name)) << name;
   const auto rows = read_results(out / "results.csv");
   ASSERT_EQ(rows.size(), 12u);

@@ -44,12 +44,88 @@ charge = "constant"
 q_max_C_kg = 0.03
 )";
 
+constexpr const char* shadow_named = "shadow: cylindrical";
+constexpr const char* objective_named = "objective: constant:h";
+
 class OutputRecordCli : public ::testing::Test {
  protected:
   void SetUp() override { write(problem(), shadow_problem_toml); }
   fs::path problem() const { return dir_ / "problem.toml"; }
   ScratchDir dir_;
 };
+
+void expect_names_model(const std::string& text, const std::string& what) {
+  EXPECT_NE(text.find("dipole: paper (m = +z)"), std::string::npos) << what << ":\n" << text;
+  EXPECT_NE(text.find(shadow_named), std::string::npos) << what << ":\n" << text;
+  EXPECT_NE(text.find(objective_named), std::string::npos) << what << ":\n" << text;
+}
+
+// Runs a verb that writes STEM.csv and, where gnuplot is installed, STEM.svg into `out`, and checks
+// that its text, its CSV and its picture all name the model and the objective.
+void expect_outputs_name_model(std::vector<std::string> args, const fs::path& out, const std::string& stem) {
+  const bool pictures = on_path("gnuplot");
+  args.insert(args.end(), {"--out", out.string()});
+  if (!pictures) args.push_back("--no-picture");
+  const CliRun run = qbal(args);
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  expect_names_model(run.out, args.front() + " text");
+  expect_names_model(slurp(out / (stem + ".csv")), stem + ".csv");
+  if (pictures) expect_names_model(slurp(out / (stem + ".svg")), stem + ".svg");
+}
+
+TEST_F(OutputRecordCli, MapSummaryCsvAndPictureNameShadowAndObjective) {
+  expect_outputs_name_model({"map", problem().string(), "--x", "e", "--y", "g_deg", "--nx", "3", "--ny", "3"},
+                            dir_ / "map", "map_e_g_deg");
+}
+
+TEST_F(OutputRecordCli, RegionTextNamesShadowAndObjective) {
+  const CliRun run = qbal({"region", problem().string(), "--vary", "e", "--scan", "5"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  expect_names_model(run.out, "region text");
+}
+
+TEST_F(OutputRecordCli, LimitsCsvTextAndPicturesNameShadowAndObjective) {
+  expect_outputs_name_model(
+      {"limits", problem().string(), "--q-max", "1e-5:0.1", "--steps", "3", "--log", "--samples", "20"},
+      dir_ / "q_max", "limits_q_max");
+  expect_outputs_name_model({"limits", problem().string(), "--sweep", "e", "--range", "0.02:0.1", "--steps", "2"},
+                            dir_ / "sweep", "limits_sweep_e");
+}
+
+TEST_F(OutputRecordCli, BatchReportJsonAndCsvNameShadowAndObjective) {
+  write(dir_ / "cases.csv", "a_km,e,i_deg,h_deg,g_deg\n7100,0.05,45,40,63\n");
+  const fs::path out = dir_ / "out";
+  const CliRun run = qbal({"batch", (dir_ / "cases.csv").string(), "--out", out.string(), "--theta-deg", "30"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  // Evaluate mode judges a row by the larger of the constant q_h and q_g; rows are always lit.
+  for (const auto& [what, text] : {std::pair{"batch stdout", run.out}, std::pair{"report.html", slurp(out / "report.html")},
+                                   std::pair{"results.csv", slurp(out / "results.csv")}}) {
+    EXPECT_NE(text.find("shadow: none"), std::string::npos) << what << ":\n" << text;
+    EXPECT_NE(text.find("larger_single_element_charge"), std::string::npos) << what << ":\n" << text;
+  }
+  const json j = json::parse(slurp(out / "results.json"));
+  EXPECT_EQ(j.at("defaults").at("shadow"), "none");
+  EXPECT_EQ(j.at("defaults").at("objective"), "larger_single_element_charge");
+  EXPECT_EQ(j.at("rows").at(0).at("shadow"), "none");
+  // The CSV's '#' lines come first; its header and rows follow unchanged.
+  const Csv csv = read_csv(out / "results.csv");
+  EXPECT_EQ(csv.columns.at(0), "line");
+  EXPECT_EQ(csv.rows.size(), 1u);
+}
+
+TEST_F(OutputRecordCli, BatchOptimizeNamesTheObjectiveAndEachRowsShadow) {
+  write(dir_ / "cases.csv", "a_km,e,i_deg,h_deg,g_deg\n7100,0.02:0.1,45,40,63\n");
+  const fs::path out = dir_ / "out";
+  const CliRun run = qbal({"batch", (dir_ / "cases.csv").string(), "--optimize", "--objective", "constant:h", "--out",
+                           out.string(), "--workers", "1"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("shadow: none; objective: constant:h"), std::string::npos) << run.out;
+  EXPECT_NE(slurp(out / "report.html").find("constant:h"), std::string::npos);
+  const json j = json::parse(slurp(out / "results.json"));
+  EXPECT_EQ(j.at("defaults").at("objective"), "constant:h");
+  EXPECT_EQ(j.at("rows").at(0).at("shadow"), "none");
+  EXPECT_EQ(j.at("rows").at(0).at("objective"), "constant:h");
+}
 
 TEST(OutputHelpCli, OptimizeAndMapHelpSayWhatEachObjectiveGets) {
   const CliRun optimize = qbal({"optimize", "--help"});
@@ -111,6 +187,7 @@ TEST_F(OutputRecordCli, OptimizeAndMapRecordsPrintTheTypedSunLongitude) {
   const CliRun map = qbal({"map", problem().string(), "--x", "e", "--y", "g_deg", "--nx", "2", "--ny", "2", "--out",
                            (dir_ / "out").string(), "--no-picture"});
   ASSERT_EQ(map.exit_code, 0) << map.err;
+  EXPECT_NE(map.out.find("sun longitude 30 deg"), std::string::npos) << map.out;
   for (const char* file : {"map_e_g_deg.csv", "map_e_g_deg.json"})
     EXPECT_EQ(slurp(dir_ / "out" / file).find("29.99999"), std::string::npos) << file;
 }
