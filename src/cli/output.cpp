@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <cmath>
 #include <cstdlib>
 
 #include "qbal/errors.hpp"
@@ -23,8 +24,11 @@ SunWindow parse_sun_window_deg(std::string_view text, std::string_view field) {
 }
 
 double degrees_shown(double rad) {
-  // Adding +0.0 turns -0 into +0.
-  return std::strtod(fmt::format("{:.15g}", units::rad_to_deg(rad)).c_str(), nullptr) + 0.0;
+  const double deg = units::rad_to_deg(rad);
+  const double rounded = std::strtod(fmt::format("{:.15g}", deg).c_str(), nullptr);
+  // Near the largest double, rounding up would print inf for a finite angle: that one stays as it
+  // is. Adding +0.0 turns -0 into +0.
+  return (std::isfinite(rounded) ? rounded : deg) + 0.0;
 }
 
 double edge_units_shown(Element element, double si_value) {
