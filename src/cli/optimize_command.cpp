@@ -70,8 +70,7 @@ void print_table(const Problem& problem, const Summary& s) {
   fmt::print("qbal {} optimize · {} ({})\n", QBAL_VERSION, problem.name, problem.source);
   fmt::print("law set: {} · dipole: {} · shadow: {} · sun longitude [{}, {}] deg · R_c = {} m/s^2\n\n",
              to_string(problem.law_set), describe_polarity(problem.env.dipole), to_string(problem.shadow),
-             units::rad_to_deg(problem.window.lo_rad),
-             units::rad_to_deg(problem.window.hi_rad), problem.env.srp_accel_m_s2);
+             degrees_shown(problem.window.lo_rad), degrees_shown(problem.window.hi_rad), problem.env.srp_accel_m_s2);
   fmt::print("{} · {}\n", s.feasible ? "FEASIBLE" : "NOT FEASIBLE", s.message);
   fmt::print("status {} · usable {}\n\n", to_string(s.status), s.usable ? "yes" : "no");
   fmt::print("orbit: a = {:.10g} km, e = {:.10g}, i = {:.10g} deg, h = {:.10g} deg, g = {:.10g} deg\n", x[0], x[1], x[2],
@@ -129,11 +128,16 @@ void register_optimize_command(CLI::App& app) {
       "  qbal optimize problems/leo_least_peak.toml --pipeline GN_DIRECT_L --seed 3 --json\n"
       "Pipelines: auto (seeded Sobol multi-start polished by LD_SLSQP, Ipopt as fallback), ipopt, an NLopt\n"
       "algorithm (a global one is followed by LD_SLSQP), or GLOBAL+LOCAL such as GN_CRS2_LM+ipopt.\n"
-      "The optimum is re-checked on the exact peak and re-evaluated with the quadrature law set.\n"
+      "The optimum is re-checked on the exact peak. Where the objective comes from the balance laws\n"
+      "(larger_single_element_charge; constant:h or constant:g without a shadow) it is then re-evaluated\n"
+      "with the quadrature law set. A charge-profile objective (the default switched:h+g, any switched:SET,\n"
+      "constant with a shadow) is computed alike under every law set, so that re-evaluation is skipped\n"
+      "and the output says so (its referees are the LP cross-check and Cartesian propagation, in tests).\n"
       "--json prints one object: status, usable, feasible, objective {name, value_C_kg}, orbit {a_km, e,\n"
       "i_deg, h_deg, g_deg}, peak {q_h, q_g, q}, constraints [{name, value, limit, active}], solver\n"
-      "{pipeline, seed, evaluations, wall_time_s, message}, verification {model, objective_C_kg,\n"
-      "difference_C_kg, relative_difference}, and the model, dipole and constants used. Exit status: 0 a result (feasible or not), 2 bad input,\n"
+      "{pipeline, seed, evaluations, wall_time_s, message}, verification {status (ran | skipped), model\n"
+      "(null when skipped), objective_C_kg, difference_C_kg, relative_difference, skipped (why, or null)},\n"
+      "and the model, dipole, shadow and constants used. Exit status: 0 a result (feasible or not), 2 bad input,\n"
       "3 solver or internal failure. Stages are reported on stderr once a run lasts a second.");
   cmd->add_option("FILE", opt->file, "problem file (TOML)")->required();
   cmd->add_option("--pipeline", opt->pipeline,
