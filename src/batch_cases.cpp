@@ -263,8 +263,8 @@ CaseRead read_case(const CaseLayout& layout, BatchMode mode, const CaseLine& row
   const auto name_at = std::find(layout.columns.begin(), layout.columns.end(), CaseColumn::name);
   if (name_at != layout.columns.end()) out.name = fields[static_cast<std::size_t>(name_at - layout.columns.begin())];
   ParsedCase parsed{defaults, optimize, false};
-  out.values.theta_lo_deg = units::rad_to_deg(defaults.window.lo_rad);
-  out.values.theta_hi_deg = units::rad_to_deg(defaults.window.hi_rad);
+  out.values.theta_lo_deg = degrees_shown(defaults.window.lo_rad);
+  out.values.theta_hi_deg = degrees_shown(defaults.window.hi_rad);
   parsed.window_given = layout.has(CaseColumn::sun_longitude_deg) || layout.has(CaseColumn::theta_lo_deg);
   try {
     parse_fields(layout, mode, std::span(fields).first(count), parsed, out.values);

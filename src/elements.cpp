@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "qbal/errors.hpp"
+#include "qbal/number_text.hpp"
 
 namespace qbal {
 
@@ -37,6 +38,10 @@ void validate_element_edge(Element element, double lo, double hi) {
   if (lo > hi) refuse("a range [lo, hi] with lo <= hi");
   if (hi - lo > info.domain.max_span)
     refuse(fmt::format("a range [lo, hi] at most {} {} wide", info.domain.max_span, info.unit));
+}
+
+double edge_units_shown(Element element, double value_si) {
+  return element_info(element).unit == "deg" ? degrees_shown(value_si) : to_edge_units(element, value_si);
 }
 
 }  // namespace qbal

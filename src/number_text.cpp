@@ -3,6 +3,8 @@
 #include <charconv>
 #include <cmath>
 
+#include "qbal/units.hpp"
+
 namespace qbal {
 std::string_view trim(std::string_view s) {
   const auto first = s.find_first_not_of(" \t");
@@ -46,6 +48,16 @@ std::optional<std::pair<double, double>> parse_number_or_range(std::string_view 
   const std::optional<double> x = parse_finite_number(text);
   if (!x) return std::nullopt;
   return std::pair{*x, *x};
+}
+
+double degrees_shown(double rad) {
+  const double deg = units::rad_to_deg(rad);
+  char text[32];
+  const auto printed = std::to_chars(text, text + sizeof text, deg, std::chars_format::general, 15);
+  double rounded = deg;
+  std::from_chars(text, printed.ptr, rounded);
+  // + 0.0 turns -0 into +0.
+  return (std::isfinite(rounded) ? rounded : deg) + 0.0;
 }
 
 }  // namespace qbal

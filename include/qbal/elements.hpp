@@ -69,6 +69,9 @@ constexpr std::string_view element_key(Element element) { return element_info(el
 // (Not named si_value: <signal.h> defines that as a macro.)
 constexpr double to_edge_units(Element element, double value_si) { return element_info(element).to_user(value_si); }
 constexpr double from_edge_units(Element element, double value_edge) { return element_info(element).to_si(value_edge); }
+// An element in edge units for output, the same in every front (CLI, Python): angles through
+// degrees_shown (number_text.hpp), so that 45 deg prints as 45; the others as to_edge_units.
+double edge_units_shown(Element element, double value_si);
 
 // The element whose key is `key`; throws InputError naming `field` for an unknown key.
 Element parse_element(std::string_view key, std::string_view field);

@@ -90,7 +90,7 @@ file is checked; InputError names the field:
 Problem.from_toml(path) reads a problem file instead (docs/problems.md).
 Read back: name, model, dipole, shadow, srp_accel_m_s2, sun_longitude_deg (lo, hi), range(key) -> (lo, hi),
 objective (its key, as in every output), q_max_C_kg, perigee_altitude_min_km, pipeline, seed.
-The keyword minimize of earlier releases is refused with an InputError naming objective."""
+The keyword minimize of earlier releases is refused: its InputError (field minimize) says to write objective= instead."""
 
 
 def _as_float64(name: str, value: Any) -> np.ndarray:

@@ -27,6 +27,7 @@
 #include "qbal/feasible_map.hpp"
 #include "qbal/feasible_region.hpp"
 #include "qbal/limits_study.hpp"
+#include "qbal/number_text.hpp"
 #include "qbal/optimizer.hpp"
 #include "qbal/problem.hpp"
 #include "qbal/shadow_peak.hpp"
@@ -110,7 +111,7 @@ double value_or_nan(const std::optional<double>& value) {
 
 py::dict edge_unit_elements(const std::array<double, element_count>& si) {
   py::dict out;
-  for (const Element el : all_elements) out[py::str(std::string(element_key(el)))] = to_edge_units(el, si[index(el)]);
+  for (const Element el : all_elements) out[py::str(std::string(element_key(el)))] = edge_units_shown(el, si[index(el)]);
   return out;
 }
 
@@ -610,7 +611,7 @@ py::dict evaluate_arrays(const std::array<py::array_t<double>, element_count>& a
 // ---- Problems ----
 
 py::tuple edge_range(const Problem& p, Element el) {
-  return py::make_tuple(to_edge_units(el, p.range(el).lo), to_edge_units(el, p.range(el).hi));
+  return py::make_tuple(edge_units_shown(el, p.range(el).lo), edge_units_shown(el, p.range(el).hi));
 }
 
 // ---- Summary ----
@@ -638,7 +639,10 @@ py::dict summary_dict(const Summary& s) {
   out["usable"] = s.usable;
   out["feasible"] = s.feasible;
   out["message"] = s.message;
-  out["orbit"] = edge_unit_elements({s.orbit.a_m, s.orbit.e, s.orbit.i_rad, s.orbit.h_rad, s.orbit.g_rad});
+  // Unrounded, as the CLI's JSON: the optimum is data (summary_json.cpp).
+  py::dict orbit;
+  for (const Element el : all_elements) orbit[py::str(std::string(element_key(el)))] = s.orbit_edge_units[index(el)];
+  out["orbit"] = orbit;
   out["objective"] = std::string(objective_key(s.objective));
   out["objective_C_kg"] = optional_value(s.objective_value.q_C_kg);
   out["objective_status"] = std::string(to_string(s.objective_value.status));
@@ -667,11 +671,15 @@ py::dict summary_dict(const Summary& s) {
     runs.append(run);
   }
   out["runs"] = runs;
+  // As the CLI's JSON (summary_json.cpp): a charge profile has no referee, and says why.
+  const bool verified = s.verification.skipped.empty();
   py::dict verification;
-  verification["model"] = std::string(to_string(s.verification.law_set));
+  verification["status"] = verified ? "ran" : "skipped";
+  verification["model"] = verified ? py::object(py::str(std::string(to_string(s.verification.law_set)))) : py::none();
   verification["objective_C_kg"] = optional_value(s.verification.objective_C_kg);
   verification["difference_C_kg"] = optional_value(s.verification.difference_C_kg);
   verification["relative_difference"] = optional_value(s.verification.relative_difference);
+  verification["skipped"] = verified ? py::none() : py::object(py::str(s.verification.skipped));
   out["verification"] = verification;
   return out;
 }
@@ -868,7 +876,7 @@ PYBIND11_MODULE(_core, m) {
       .def_property_readonly("srp_accel_m_s2", [](const Problem& p) { return p.env.srp_accel_m_s2; })
       .def_property_readonly("sun_longitude_deg",
                              [](const Problem& p) {
-                               return py::make_tuple(units::rad_to_deg(p.window.lo_rad), units::rad_to_deg(p.window.hi_rad));
+                               return py::make_tuple(degrees_shown(p.window.lo_rad), degrees_shown(p.window.hi_rad));
                              })
       .def("range", [](const Problem& p, const std::string& key) { return edge_range(p, parse_element(key, "element")); })
       .def_property_readonly("objective", [](const Problem& p) { return objective_key(p.objective); })

@@ -2,9 +2,6 @@
 
 #include <fmt/format.h>
 
-#include <cmath>
-#include <cstdlib>
-
 #include "qbal/errors.hpp"
 #include "qbal/number_text.hpp"
 
@@ -21,18 +18,6 @@ SunWindow parse_sun_window_deg(std::string_view text, std::string_view field) {
     throw InputError(std::string(field), std::string(text), e.allowed());  // the flag and the text the user typed
   }
   return w;
-}
-
-double degrees_shown(double rad) {
-  const double deg = units::rad_to_deg(rad);
-  const double rounded = std::strtod(fmt::format("{:.15g}", deg).c_str(), nullptr);
-  // Near the largest double, rounding up would print inf for a finite angle: that one stays as it
-  // is. Adding +0.0 turns -0 into +0.
-  return (std::isfinite(rounded) ? rounded : deg) + 0.0;
-}
-
-double edge_units_shown(Element element, double si_value) {
-  return element_info(element).unit == "deg" ? degrees_shown(si_value) : to_edge_units(element, si_value);
 }
 
 nlohmann::json json_or_null(const std::optional<double>& value) {

@@ -9,6 +9,7 @@
 #include "qbal/balance.hpp"
 #include "qbal/elements.hpp"
 #include "qbal/environment.hpp"
+#include "qbal/number_text.hpp"
 #include "qbal/peak.hpp"
 
 namespace qbal::cli {
@@ -19,13 +20,6 @@ inline constexpr int exit_failure = 3;
 
 // Parses "T" or "LO:HI" (degrees) into a window; throws InputError naming `field`.
 SunWindow parse_sun_window_deg(std::string_view text, std::string_view field);
-
-// An angle in degrees for output: the radians converted back and rounded to 15 significant digits,
-// so that an angle typed as 30 deg prints as 30, not 29.999999999999996 (the double's 16th and 17th
-// digits are the conversion's noise), and never as -0. Print it with "{}" or put it in JSON.
-double degrees_shown(double rad);
-// An element in edge units for output: angles through degrees_shown, the others as to_edge_units.
-double edge_units_shown(Element element, double si_value);
 
 // null for an empty optional, the number otherwise.
 nlohmann::json json_or_null(const std::optional<double>& value);

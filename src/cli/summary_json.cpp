@@ -7,14 +7,12 @@
 
 namespace qbal::cli {
 
+// Unrounded, unlike the degrees of typed inputs: the optimum is data, and evaluating it again
+// must give its objective bit for bit. The batch and limits outputs print the same numbers.
 nlohmann::json orbit_json(const Summary& s) {
-  const Orbit& o = s.orbit;
-  const std::array<double, element_count> si{o.a_m, o.e, o.i_rad, o.h_rad, o.g_rad};
   nlohmann::json orbit;
-  for (std::size_t k = 0; k < element_count; ++k) {
-    const auto element = static_cast<Element>(k);
-    orbit[std::string(element_key(element))] = edge_units_shown(element, si[k]);
-  }
+  for (const Element element : all_elements)
+    orbit[std::string(element_key(element))] = s.orbit_edge_units[index(element)];
   return orbit;
 }
 

@@ -143,6 +143,20 @@ TEST_F(BatchCli, EveryGoodRowEqualsQbalEvalForTheSameOrbit) {
   EXPECT_EQ(compared, 9u);
 }
 
+// The default window comes in radians; the rows that take it print its degrees as typed.
+TEST_F(BatchCli, TheDefaultWindowPrintsAsTyped) {
+  const fs::path out = dir_ / "out", cases = dir_ / "no_window.csv";
+  write(cases, "name,a_km,e,i_deg,h_deg,g_deg\nleo,7100,0.05,45,40,63\n");
+  const CliRun r = qbal({"batch", cases.string(), "--out", out.string(), "--theta-deg", "30:100.7"});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = read_results(out / "results.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows.front().at("theta_lo_deg"), "30");
+  EXPECT_EQ(rows.front().at("theta_hi_deg"), "100.7");
+  const std::string json = slurp(out / "results.json");
+  EXPECT_NE(json.find("\"sun_longitude_deg\": [\n        30.0,\n        100.7\n"), std::string::npos) << json.substr(0, 3000);
+}
+
 TEST_F(BatchCli, AnUnusableFileExitsTwoNamingTheProblemAndWritesNothing) {
   const fs::path out = dir_ / "out";
   const auto refused = [&](const std::string& cases, const std::string& expected,

@@ -393,6 +393,17 @@ def test_summary_has_attributes_a_dict_and_a_readable_repr():
     assert "FEASIBLE" in text and "C/kg" in text and "a_km = " in text and "\n" not in text
 
 
+def test_verification_says_whether_a_referee_ran_as_the_cli_json_does(cli, tmp_path):
+    path = tmp_path / "shadow.toml"
+    path.write_text(SHADOW_TOML)
+    profile = qbal.optimize(qbal.Problem(**SHADOW_FIELDS)).to_dict()["verification"]
+    assert profile == cli("optimize", path, "--json", json_output=True)["verification"]
+    assert profile["status"] == "skipped" and profile["model"] is None and profile["skipped"]
+    balance = qbal.optimize(qbal.Problem.from_toml(LEO_PROBLEM)).to_dict()["verification"]
+    assert balance == cli("optimize", LEO_PROBLEM, "--json", json_output=True)["verification"]
+    assert balance["status"] == "ran" and balance["model"] == "quadrature" and balance["skipped"] is None
+
+
 def test_optimize_without_a_usable_orbit_raises_solver_error():
     with pytest.raises(qbal.SolverError) as caught:
         qbal.optimize(qbal.Problem(**{**LEO_FIELDS, "i_deg": 0, "perigee_altitude_min_km": 0}))

@@ -115,7 +115,7 @@ std::vector<BadCase> bad_cases() {
       {"non-number", "typo,7100,0.05x,45,40,63,secular",
        "e = 0.05x is not allowed: a number in [0, 1): qbal treats closed orbits only"},
       {"e >= 1", "open,7100,1.0,45,40,63,secular",
-       "e = 1 is not allowed: a number in [0, 1): qbal treats closed orbits only"},
+       "e = 1.0 is not allowed: a number in [0, 1): qbal treats closed orbits only"},
       {"perigee under the surface", "low,6500,0.1,45,40,63,secular",
        "a_km = 6500 is not allowed: a perigee radius a(1 - e) of at least the Earth's radius 6378.137 km; "
        "with e = 0.1 it is 5850 km"},

@@ -1,12 +1,14 @@
 // The one parser of typed numbers (number_text.hpp) that the CLI flags and the batch CSV share.
 #include <gtest/gtest.h>
 
+#include <cmath>
 #include <limits>
 #include <optional>
 #include <string>
 #include <utility>
 
 #include "qbal/number_text.hpp"
+#include "qbal/units.hpp"
 
 namespace {
 
@@ -49,6 +51,20 @@ TEST(ParseNumberOrRange, IsASingleValueOrARange) {
   EXPECT_EQ(qbal::parse_number_or_range("0:90"), (std::pair{0.0, 90.0}));
   for (const std::string text : {"", "x", "1:", "1:2:3", "nan"})
     EXPECT_EQ(qbal::parse_number_or_range(text), std::nullopt) << '"' << text << '"';
+}
+
+// Degrees back from radians print as typed: the conversion's last-digit noise goes, the angle's
+// own digits stay, -0 becomes 0 and the largest angles stay finite.
+TEST(DegreesShown, GiveTheDegreesAsTypedBackFromRadians) {
+  for (const double typed : {30.0, 0.1, 45.0, 63.0, 359.9, -12.5, 123.456789012345, 1e-7, 7.5e300}) {
+    EXPECT_EQ(qbal::degrees_shown(qbal::units::deg_to_rad(typed)), typed) << typed;
+  }
+  EXPECT_NE(qbal::units::rad_to_deg(qbal::units::deg_to_rad(30.0)), 30.0) << "the noise this function removes";
+  EXPECT_FALSE(std::signbit(qbal::degrees_shown(-0.0)));
+  const double largest = std::numeric_limits<double>::max();
+  EXPECT_TRUE(std::isfinite(qbal::degrees_shown(qbal::units::deg_to_rad(largest))));
+  // A value the user gave with 17 digits loses its last two: printed output is for reading.
+  EXPECT_EQ(qbal::degrees_shown(qbal::units::deg_to_rad(0.12345678901234567)), 0.123456789012346);
 }
 
 }  // namespace
