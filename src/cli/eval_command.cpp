@@ -80,7 +80,8 @@ void print_json(const Evaluation& ev, const std::optional<ShadowEvaluation>& sha
       {"environment", environment_json(rq.env)}};
   if (rq.law_set == LawSet::quadrature)
     out["quadrature_average"] = rq.quadrature.over == AnomalyAverage::mean ? "mean_anomaly" : "true_anomaly";
-  if (shadow) out["shadow"] = shadow_json(*shadow);
+  // Named even when off: every output says which shadow model its numbers assume.
+  out["shadow"] = shadow ? shadow_json(*shadow) : nlohmann::json{{"model", to_string(ShadowModel::none)}};
   fmt::print("{}\n", out.dump(2));
 }
 
@@ -89,7 +90,7 @@ void print_table(const Evaluation& ev, const std::optional<ShadowEvaluation>& sh
   const auto& o = rq.orbit;
   fmt::print("qbal {} · law set: {} · dipole: {} (m = {}z){}\n", QBAL_VERSION, to_string(rq.law_set),
              to_string(rq.env.dipole), rq.env.dipole == DipolePolarity::paper ? "+" : "-",
-             shadow ? fmt::format(" · shadow: {}", to_string(shadow->model)) : "");
+             fmt::format(" · shadow: {}", shadow ? to_string(shadow->model) : to_string(ShadowModel::none)));
   fmt::print("orbit: a = {} km, e = {}, i = {} deg, h = {} deg, g = {} deg\n", units::m_to_km(o.a_m), o.e,
              degrees_shown(o.i_rad), degrees_shown(o.h_rad), degrees_shown(o.g_rad));
   fmt::print("sun longitude window: [{}, {}] deg · R_c = {} m/s^2\n\n", degrees_shown(rq.window.lo_rad),

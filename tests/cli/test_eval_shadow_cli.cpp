@@ -62,7 +62,10 @@ TEST(EvalShadowCli, WorkedPointJsonKeepsTheSunlitKeys) {
   json j = json::parse(shadowed.out);
   const json s = j.at("shadow");
   j.erase("shadow");
-  EXPECT_EQ(j, json::parse(sunlit.out));
+  json lit = json::parse(sunlit.out);
+  EXPECT_EQ(lit.at("shadow"), (json{{"model", "none"}}));
+  lit.erase("shadow");
+  EXPECT_EQ(j, lit);
   EXPECT_EQ(s.at("model"), "cylindrical");
   EXPECT_NEAR(s.at("shadow_fraction").get<double>(), 0.338637, 5e-7);  // the figure has 6 decimals
   expect_relative(s.at("srp_rates").at("adot"), -5.686371e-3, 1e-6);
@@ -179,16 +182,17 @@ TEST(EvalShadowCli, DawnDuskOrbitIsAlwaysLit) {
   EXPECT_TRUE(contains(r.out, "entry and exit          always lit")) << r.out;
 }
 
-TEST(EvalShadowCli, WithoutTheFlagThereIsNoShadowBlock) {
+TEST(EvalShadowCli, WithoutAShadowTheOutputSaysSoAndHasNoShadowBlock) {
   for (const std::vector<std::string>& extra : {std::vector<std::string>{}, std::vector<std::string>{"--shadow", "none"}}) {
     const auto text = qbal(worked_point(extra));
     ASSERT_EQ(text.exit_code, 0) << text.err;
-    EXPECT_FALSE(contains(text.out, "shadow")) << text.out;
+    EXPECT_TRUE(contains(text.out, " · shadow: none\n")) << text.out;
+    EXPECT_FALSE(contains(text.out, "shadow fraction")) << text.out;
     std::vector<std::string> with_json = extra;
     with_json.push_back("--json");
     const auto j = qbal(worked_point(with_json));
     ASSERT_EQ(j.exit_code, 0) << j.err;
-    EXPECT_FALSE(json::parse(j.out).contains("shadow")) << j.out;
+    EXPECT_EQ(json::parse(j.out).at("shadow"), (json{{"model", "none"}})) << j.out;
   }
 }
 

@@ -58,9 +58,6 @@ void expect_parts_reach_the_peak(const qbal::Problem& p, const qbal::Summary& s,
   const qbal::Formulation f(p);
   ASSERT_TRUE(f.on_charge_profile()) << label;
   const double over_parts = f.peak_charge(unit_point(p, s));
-  fmt::print("{}: optimum {:.10e} C/kg in {:.2f} s ({}); max over {} parts - window peak {:+.2e} relative\n", label,
-             *s.objective_value.q_C_kg, s.wall_time_s, s.message, f.candidates().size(),
-             over_parts / *exact.charge.q_C_kg - 1.0);
   EXPECT_NEAR(over_parts / *exact.charge.q_C_kg, 1.0, 1e-9)
       << label << fmt::format(": max over {} parts {:.12e} C/kg, peak over the window {:.12e} C/kg",
                               f.candidates().size(), over_parts, *exact.charge.q_C_kg);
