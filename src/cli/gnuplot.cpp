@@ -63,7 +63,7 @@ void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs
   posix_spawn_file_actions_destroy(&actions);
   int status = 0;
   if (spawn_error == 0) {
-    const InterruptForwarding forwarding(pid);
+    const KillChildOnInterrupt kill_on_interrupt(pid);
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
   }

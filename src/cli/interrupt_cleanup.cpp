@@ -48,9 +48,12 @@ bool take_over(int signal_number) {
 
 extern "C" void remove_registered_and_reraise(int signal_number) {
   if (!take_over(signal_number)) return;
-  // The child first, so that it writes nothing more into what is removed next.
+  // The child first, so that it writes nothing more into what is removed next. SIGKILL, not the
+  // signal that came: gnuplot's own SIGINT handler calls malloc (through cairo), so a SIGINT landing
+  // while gnuplot is inside malloc deadlocks it, and this waitpid with it (seen in the kill tests:
+  // qbal and gnuplot both stuck for good). What gnuplot was drawing is a temporary removed below.
   if (const pid_t pid = child.load(); pid > 0) {
-    ::kill(pid, signal_number);
+    ::kill(pid, SIGKILL);
     ::waitpid(pid, nullptr, 0);
   }
   // Files, then the directories holding them, empty by then.
@@ -109,8 +112,8 @@ RemoveOnInterrupt::~RemoveOnInterrupt() {
   if (slot_ >= 0) slots[static_cast<std::size_t>(slot_)].state.store(free_slot);
 }
 
-InterruptForwarding::InterruptForwarding(pid_t pid) { child.store(pid); }
-InterruptForwarding::~InterruptForwarding() { child.store(0); }
+KillChildOnInterrupt::KillChildOnInterrupt(pid_t pid) { child.store(pid); }
+KillChildOnInterrupt::~KillChildOnInterrupt() { child.store(0); }
 
 CommitSection::CommitSection() {
   // Claimed before the mask is set: a signal in between finds the commit under way and is held.

@@ -33,14 +33,15 @@ class RemoveOnInterrupt {
   std::ptrdiff_t slot_ = -1;  // -1: not registered
 };
 
-// While it lives, the handler first passes the signal on to child process `pid` (gnuplot) and
-// waits for it, so that the child writes nothing into what the handler then removes.
-class InterruptForwarding {
+// While it lives, the handler first ends child process `pid` (gnuplot) with SIGKILL and waits for
+// it, so that the child writes nothing into what the handler then removes. SIGKILL because gnuplot's
+// own SIGINT handler can deadlock (it allocates memory), and the wait would then never end.
+class KillChildOnInterrupt {
  public:
-  explicit InterruptForwarding(pid_t pid);
-  ~InterruptForwarding();
-  InterruptForwarding(const InterruptForwarding&) = delete;
-  InterruptForwarding& operator=(const InterruptForwarding&) = delete;
+  explicit KillChildOnInterrupt(pid_t pid);
+  ~KillChildOnInterrupt();
+  KillChildOnInterrupt(const KillChildOnInterrupt&) = delete;
+  KillChildOnInterrupt& operator=(const KillChildOnInterrupt&) = delete;
 };
 
 // While it lives, SIGINT, SIGTERM and SIGHUP wait: blocked in the thread that made it, held back by

@@ -8,13 +8,17 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
+#include <cstdio>
+#include <chrono>
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
 #include <map>
 #include <string>
 #include <string_view>
+#include <thread>
 #include <vector>
 
 #include "cli/workflow_cli.hpp"
@@ -81,19 +85,24 @@ inline std::string compare(const FileSet& now, const FileSet& old, const FileSet
   return text;
 }
 
-// Starts the qbal under test with `args`, TMPDIR set to `tmpdir`, stdout to /dev/null and stderr
+// Starts the qbal under test with `args`, TMPDIR set to `tmpdir` (and the variables `changes` set), stdout to /dev/null and stderr
 // to `err`. SIGINT, SIGTERM and SIGHUP are at their defaults and unblocked whatever this test
 // inherited (qbal leaves an ignored one ignored, by design), and the child leads a process group
 // of its own (its pid), so that a signal can reach it together with its gnuplot, as Ctrl-C does.
-inline pid_t spawn_qbal(const std::vector<std::string>& args, const fs::path& tmpdir, const fs::path& err) {
+inline pid_t spawn_qbal(const std::vector<std::string>& args, const fs::path& tmpdir, const fs::path& err,
+                        workflow_cli::EnvChanges changes = {}) {
   std::vector<std::string> storage{QBAL_CLI};
   storage.insert(storage.end(), args.begin(), args.end());
   std::vector<char*> argv;
   for (std::string& a : storage) argv.push_back(a.data());
   argv.push_back(nullptr);
-  std::vector<std::string> env{"TMPDIR=" + tmpdir.string()};
-  for (char** e = environ; *e != nullptr; ++e)
-    if (std::string_view(*e).rfind("TMPDIR=", 0) != 0) env.emplace_back(*e);
+  changes["TMPDIR"] = tmpdir.string();
+  std::vector<std::string> env;
+  for (const auto& [name, value] : changes) env.push_back(name + "=" + value);
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string_view entry(*e);
+    if (!changes.contains(std::string(entry.substr(0, entry.find('='))))) env.emplace_back(entry);
+  }
   std::vector<char*> envp;
   for (std::string& e : env) envp.push_back(e.data());
   envp.push_back(nullptr);
@@ -118,12 +127,50 @@ inline pid_t spawn_qbal(const std::vector<std::string>& args, const fs::path& tm
   return failed == 0 ? pid : -1;
 }
 
-// The wait status of child `pid`.
-inline int wait_for(pid_t pid) {
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+// A line per process of group `group`: pid, state, the kernel function it waits in, command line
+// (from /proc, which every Linux has, unlike ps).
+inline std::string process_group(pid_t group) {
+  std::string text = fmt::format("process group {}:\n", group);
+  for (const auto& entry : fs::directory_iterator("/proc")) {
+    const std::string stat = workflow_cli::slurp(entry.path() / "stat");
+    const std::size_t after_name = stat.rfind(')');
+    if (after_name == std::string::npos) continue;
+    char state = '?';
+    int parent = 0, process_group_id = 0;
+    if (std::sscanf(stat.c_str() + after_name + 1, " %c %d %d", &state, &parent, &process_group_id) != 3 ||
+        process_group_id != group)
+      continue;
+    std::string command = workflow_cli::slurp(entry.path() / "cmdline");
+    std::replace(command.begin(), command.end(), '\0', ' ');
+    text += fmt::format("  {} {} waiting in {}: {}\n", entry.path().filename().string(), state,
+                        workflow_cli::slurp(entry.path() / "wchan"), command);
   }
-  return status;
+  return text;
+}
+
+// How child `pid` (a spawn_qbal, leading its own process group) ended.
+struct Ending {
+  int status = 0;     // as waitpid gives it
+  std::string hung;   // when it was still running after the limit: ps of its group, before the group was killed
+};
+
+// Waits for child `pid` to end, at most `limit`: a hung run (qbal once waited for good on a gnuplot
+// deadlocked in its own SIGINT handler) is then a failure that says what was left running, not a
+// test that CI ends at its timeout with nothing said.
+inline Ending wait_for(pid_t pid, std::chrono::seconds limit = std::chrono::seconds(120)) {
+  Ending ending;
+  const auto deadline = std::chrono::steady_clock::now() + limit;
+  for (;;) {
+    const pid_t ended = ::waitpid(pid, &ending.status, WNOHANG);
+    if (ended == pid || (ended < 0 && errno != EINTR)) return ending;
+    if (std::chrono::steady_clock::now() > deadline) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  ending.hung = process_group(pid);
+  ::kill(-pid, SIGKILL);
+  while (::waitpid(pid, &ending.status, 0) < 0 && errno == EINTR) {
+  }
+  return ending;
 }
 
 inline std::string describe_status(int status) {

@@ -59,7 +59,9 @@ void kill_repeatedly(const Workload& workload, unsigned seed, int kills) {
     ASSERT_GT(pid, 0) << what;
     std::this_thread::sleep_for(std::chrono::duration<double>(delay));
     ::kill(signal == SIGTERM ? pid : -pid, signal);
-    const int status = wait_for(pid);
+    const Ending ending = wait_for(pid);
+    ASSERT_TRUE(ending.hung.empty()) << what << ": still running after its time limit, so killed:\n" << ending.hung;
+    const int status = ending.status;
     const bool finished = WIFEXITED(status) && WEXITSTATUS(status) == 0;
     finished_first += finished;
     ASSERT_TRUE(finished || (WIFSIGNALED(status) && WTERMSIG(status) == signal))

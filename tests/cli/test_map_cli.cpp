@@ -163,8 +163,9 @@ TEST_F(MapCli, AnInterruptedRunLeavesNothingBehind) {
     if (!staged) ::usleep(10000);
   }
   ::kill(pid, SIGINT);
-  int status = 0;
-  ::waitpid(pid, &status, 0);
+  const signal_cli::Ending ending = signal_cli::wait_for(pid);
+  ASSERT_TRUE(ending.hung.empty()) << "still running after its time limit, so killed:\n" << ending.hung;
+  const int status = ending.status;
   ASSERT_TRUE(staged) << "no scratch directory appeared in TMPDIR within 30 s";
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGINT)
       << "qbal was not ended by the interrupt (it finished first, or handled it otherwise): status " << status;

@@ -1,6 +1,7 @@
 // Signals a running qbal meets, each reproduced on purpose: a write beyond the file-size limit
-// (SIGXFSZ), an interrupt between two renames of a commit (strace injects it there), and the
-// temporaries a killed run leaves for the next one to remove.
+// (SIGXFSZ), an interrupt between two renames of a commit (strace injects it there), an interrupt
+// while a gnuplot that will not die of it draws, and the temporaries a killed run leaves for the
+// next one to remove.
 #include <gtest/gtest.h>
 
 #include <fmt/format.h>
@@ -101,6 +102,35 @@ TEST(SignalsCli, AnInterruptBetweenTheRenamesOfACommitWaitsForTheWholeSet) {
   }
 }
 
+// A gnuplot that an interrupt does not end (the real one can deadlock in its own SIGINT handler,
+// which allocates memory). qbal must still end, of the signal it got, and take gnuplot with it.
+// Old code: qbal passed the SIGINT on and waited for good for a gnuplot that never died of it.
+TEST(SignalsCli, AnInterruptEndsAGnuplotThatWouldNotDieOfIt) {
+  const ScratchDir dir;
+  const fs::path out = dir / "out", tmp = dir / "tmp", bin = dir / "bin", started = dir / "gnuplot_started";
+  fs::create_directories(tmp);
+  fs::create_directories(bin);
+  workflow_cli::write(bin / "gnuplot", fmt::format("#!/bin/sh\ntrap '' INT TERM HUP\necho $$ > '{}'\n"
+                                                   "while :; do sleep 0.05; done\n", started.string()));
+  fs::permissions(bin / "gnuplot", fs::perms::owner_all);
+  const pid_t pid = spawn_qbal(with_out(leo_map(5, true), out), tmp, dir / "map.err", workflow_cli::path_first(bin));
+  ASSERT_GT(pid, 0);
+  std::string gnuplot_pid;
+  for (int k = 0; k < 30000 && gnuplot_pid.empty(); ++k) {
+    const std::string text = workflow_cli::slurp(started);
+    if (!text.empty() && text.back() == '\n') gnuplot_pid = text.substr(0, text.size() - 1);
+    else std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  ASSERT_FALSE(gnuplot_pid.empty()) << "the stand-in gnuplot never started: " << workflow_cli::slurp(dir / "map.err");
+  ::kill(pid, SIGINT);
+  const Ending ending = wait_for(pid, std::chrono::seconds(30));
+  ASSERT_TRUE(ending.hung.empty()) << "qbal did not end within 30 s of SIGINT, so killed:\n" << ending.hung;
+  EXPECT_TRUE(WIFSIGNALED(ending.status) && WTERMSIG(ending.status) == SIGINT) << describe_status(ending.status);
+  EXPECT_FALSE(fs::exists(fs::path("/proc") / gnuplot_pid)) << "gnuplot " << gnuplot_pid << " outlived qbal";
+  EXPECT_TRUE(workflow_cli::files_in(tmp).empty()) << workflow_cli::files_in(tmp).front();
+  EXPECT_FALSE(fs::exists(out / "map_e_g_deg.csv"));
+}
+
 // A batch killed outright (SIGKILL) while results.csv is being streamed leaves its temporary,
 // ".results.csv.tmp-PID-RANDOM-HOST". The next run, of any verb writing there, removes it, and only
 // it: a temporary of a live process, one from another host and other hidden files stay.
@@ -119,7 +149,7 @@ TEST(SignalsCli, TheNextRunRemovesTheTemporariesOfKilledRunsOnly) {
     if (stale.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
   }
   ::kill(-pid, SIGKILL);
-  const int status = wait_for(pid);
+  const int status = wait_for(pid).status;
   ASSERT_FALSE(stale.empty()) << "no temporary appeared while the batch ran: " << describe_status(status);
   ASSERT_TRUE(WIFSIGNALED(status) && WTERMSIG(status) == SIGKILL) << describe_status(status);
   ASSERT_TRUE(fs::exists(out / stale));
