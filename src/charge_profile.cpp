@@ -7,7 +7,9 @@
 #include <boost/math/tools/roots.hpp>
 #include <cmath>
 #include <cstdint>
+#include <fmt/format.h>
 #include <limits>
+#include <vector>
 
 #include "qbal/balance.hpp"
 #include "qbal/errors.hpp"
@@ -42,37 +44,45 @@ std::vector<Element> HeldSet::elements() const {
   return out;
 }
 
-std::string HeldSet::to_string() const {
+std::string HeldSet::to_string(char separator) const {
   std::string out;
   for (const Element x : elements()) {
-    if (!out.empty()) out += ',';
+    if (!out.empty()) out += separator;
     out += held_symbol(x);
   }
   return out;
 }
 
-HeldSet parse_held_set(std::string_view text, std::string_view field) {
-  const auto refuse = [&] {
-    return InputError(std::string(field), std::string(text),
-                      "a comma-separated list of distinct elements among a, e, i, h, g (e.g. h,g)");
+HeldSet held_set_of(std::span<const std::string_view> items, std::string_view field, std::string_view typed,
+                    std::string_view allowed) {
+  const auto refuse = [&](const std::string& why) {
+    return InputError(std::string(field), std::string(typed), fmt::format("{}; {}", allowed, why));
   };
+  if (items.empty()) throw refuse("no element");
   HeldSet held;
-  std::size_t count = 0;
-  std::size_t start = 0;
-  while (start <= text.size()) {
-    const std::size_t comma = std::min(text.find(',', start), text.size());
-    std::string_view item = text.substr(start, comma - start);
-    while (!item.empty() && item.front() == ' ') item.remove_prefix(1);
-    while (!item.empty() && item.back() == ' ') item.remove_suffix(1);
+  for (const std::string_view item : items) {
     const auto match =
         std::find_if(all_elements.begin(), all_elements.end(), [&](Element x) { return held_symbol(x) == item; });
-    if (match == all_elements.end() || held.contains(*match)) throw refuse();
+    if (match == all_elements.end()) throw refuse(fmt::format("\"{}\" is not one element", item));
+    if (held.contains(*match)) throw refuse(fmt::format("\"{}\" appears twice", item));
     held = held.with(*match);
-    ++count;
-    start = comma + 1;
   }
-  if (count == 0) throw refuse();
   return held;
+}
+
+HeldSet parse_held_set(std::string_view text, char separator, std::string_view field, std::string_view allowed) {
+  std::vector<std::string_view> items;
+  for (std::size_t start = 0; start <= text.size();) {
+    const std::size_t end = std::min(text.find(separator, start), text.size());
+    items.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  if (text.empty()) items.clear();
+  return held_set_of(items, field, text, allowed);
+}
+
+HeldSet parse_held_set(std::string_view text, std::string_view field) {
+  return parse_held_set(text, ',', field, "distinct elements among a, e, i, h, g joined by ',' (e.g. h,g)");
 }
 
 std::string_view to_string(ChargeFamily family) {

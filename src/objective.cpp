@@ -56,14 +56,13 @@ std::optional<std::string> former_objective_name(std::string_view text, Objectiv
 std::string objective_key(const Objective& objective) {
   if (objective.larger_single_element_charge) return std::string(larger_single_element_charge_key);
   // '+' between the elements: the key is a field of comma-separated files (batch cases and results).
-  std::string held = objective.hold.to_string();
-  std::replace(held.begin(), held.end(), ',', '+');
-  return fmt::format("{}:{}", to_string(objective.charge), held);
+  return fmt::format("{}:{}", to_string(objective.charge), objective.hold.to_string('+'));
 }
 
 std::string objective_keys_allowed() {
   return fmt::format(
-      "\"switched:SET\" (the least-peak switched history holding SET, e.g. switched:h+g), \"constant:X\" (one "
+      "\"switched:SET\" (the least-peak switched history holding SET, which joins its elements with '+' "
+      "and no spaces, e.g. switched:h+g), \"constant:X\" (one "
       "constant charge holding element X, e.g. constant:h) or \"{}\" (the larger of the constant q_h and q_g, for "
       "comparison only: no single charge holds both)",
       larger_single_element_charge_key);
@@ -76,20 +75,16 @@ Objective parse_objective(std::string_view text, std::string_view field) {
     throw InputError(name, std::string(text), *former);
   const std::size_t colon = text.find(':');
   if (colon == std::string_view::npos) throw InputError(name, std::string(text), objective_keys_allowed());
-  // parse_held_set would take "h,g" and "h, g" too: a key is one CSV field, its elements joined by '+' only.
-  const std::string_view set = text.substr(colon + 1);
-  if (set.find_first_of(", ") != std::string_view::npos)
-    throw InputError(name, std::string(text),
-                     fmt::format("{}; SET joins its elements with '+', without commas or spaces",
-                                 objective_keys_allowed()));
   Objective out;
   try {
     out.charge = parse_charge_family(text.substr(0, colon), field);
-    std::string held(set);
-    std::replace(held.begin(), held.end(), '+', ',');
-    out.hold = parse_held_set(held, field);
   } catch (const InputError&) {
     throw InputError(name, std::string(text), objective_keys_allowed());
+  }
+  try {
+    out.hold = parse_held_set(text.substr(colon + 1), '+', field, objective_keys_allowed());
+  } catch (const InputError& e) {
+    throw InputError(name, std::string(text), e.allowed());  // the whole key as typed, not only its SET
   }
   return out;
 }

@@ -396,21 +396,16 @@ void read_objective(const Table& parent, Problem& problem, ValidatedEntries& ent
         "\"g\"), e.g. [\"h\", \"g\"]";
     const auto* array = hold->node->as_array();
     if (array == nullptr || array->empty()) doc.reject(*hold, allowed);
-    std::string symbols;
+    std::vector<std::string_view> symbols;
     for (const auto& item : *array) {
       const auto* symbol = item.as_string();
       if (symbol == nullptr) doc.reject(*hold, allowed);
-      // parse_held_set reads a comma-separated list and trims spaces: an item "h,g" or " h" would
-      // pass through it, so each item is checked to be one symbol first.
-      const bool one_symbol = std::any_of(all_elements.begin(), all_elements.end(),
-                                          [&](Element x) { return element_info(x).symbol == symbol->get(); });
-      if (!one_symbol) doc.reject(*hold, fmt::format("{}; \"{}\" is not one element", allowed, symbol->get()));
-      symbols += (symbols.empty() ? "" : ",") + symbol->get();
+      symbols.push_back(symbol->get());
     }
     try {
-      problem.objective.hold = parse_held_set(symbols, "objective.hold");
-    } catch (const InputError&) {
-      doc.reject(*hold, allowed);
+      problem.objective.hold = held_set_of(symbols, "objective.hold", "", allowed);
+    } catch (const InputError& e) {
+      doc.reject(*hold, e.allowed());
     }
     entries.emplace(problem_keys::hold, *hold);
   }

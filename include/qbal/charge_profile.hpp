@@ -37,15 +37,24 @@ class HeldSet {
   std::size_t size() const;
   bool empty() const { return size() == 0; }
   std::vector<Element> elements() const;  // in the order a, e, i, h, g
-  std::string to_string() const;          // e.g. "h,g"
+  std::string to_string(char separator = ',') const;  // e.g. "h,g"; "h+g" with '+' (objective keys)
   bool operator==(const HeldSet&) const = default;
 
  private:
   std::array<bool, element_count> held_{};
 };
 
-// Parses "h,g" (element symbols a, e, i, h, g, comma-separated, each at most once). Throws
-// InputError naming `field` for an empty list, an unknown symbol or a repeated one.
+// The set of `items`, each exactly one element symbol among a, e, i, h, g (nothing around it), none
+// twice, at least one. Every front reads a held set through this one check, whatever its syntax
+// (--hold h,g; hold = ["h", "g"]; the key switched:h+g). Throws InputError naming `field`, showing
+// `typed` (the input as written) and `allowed`, followed by which item is wrong and how.
+HeldSet held_set_of(std::span<const std::string_view> items, std::string_view field, std::string_view typed,
+                    std::string_view allowed);
+
+// Items joined by `separator` ("h,g" with ','; "h+g" with '+'), read by held_set_of.
+HeldSet parse_held_set(std::string_view text, char separator, std::string_view field, std::string_view allowed);
+
+// Items joined by ',' (--hold), e.g. "h,g".
 HeldSet parse_held_set(std::string_view text, std::string_view field = "hold");
 
 enum class ChargeFamily {

@@ -7,7 +7,10 @@
 
 #include <boost/math/quadrature/gauss_kronrod.hpp>
 #include <cmath>
+#include <fmt/format.h>
 #include <iostream>
+#include <utility>
+#include <vector>
 
 #include "qbal/balance.hpp"
 #include "qbal/errors.hpp"
@@ -212,9 +215,24 @@ TEST(ChargeProfile, Refusals) {
 
 TEST(ChargeProfile, Names) {
   EXPECT_EQ(qbal::parse_held_set("h,g"), (HeldSet{Element::h, Element::g}));
-  EXPECT_EQ(qbal::parse_held_set("g, a"), (HeldSet{Element::a, Element::g}));
+  EXPECT_EQ(qbal::parse_held_set("g,a"), (HeldSet{Element::a, Element::g}));
   EXPECT_EQ(qbal::parse_held_set("g,a").to_string(), "a,g");
-  for (const char* bad : {"", "h,", "h,h", "x", "h;g"}) EXPECT_THROW(qbal::parse_held_set(bad), qbal::InputError) << bad;
+  EXPECT_EQ(qbal::parse_held_set("g+a", '+', "objective", "allowed").to_string('+'), "a+g");
+  // An item is a symbol alone: spaces and other separators are not read past.
+  const std::vector<std::pair<const char*, const char*>> bad{
+      {"", "no element"},         {"h,", "\"\" is not one element"},   {"h,h", "\"h\" appears twice"},
+      {"x", "\"x\" is not one element"}, {"h;g", "\"h;g\" is not one element"}, {"g, a", "\" a\" is not one element"},
+      {"h+g", "\"h+g\" is not one element"}};
+  for (const auto& [text, why] : bad) {
+    try {
+      qbal::parse_held_set(text, "--hold");
+      ADD_FAILURE() << text << " was accepted";
+    } catch (const qbal::InputError& e) {
+      EXPECT_EQ(e.field(), "--hold");
+      EXPECT_EQ(e.value(), text);
+      EXPECT_EQ(e.allowed(), fmt::format("distinct elements among a, e, i, h, g joined by ',' (e.g. h,g); {}", why));
+    }
+  }
   EXPECT_EQ(qbal::parse_charge_family("switched"), ChargeFamily::switched);
   EXPECT_EQ(qbal::to_string(ChargeFamily::constant), "constant");
   EXPECT_THROW(qbal::parse_charge_family("Switched"), qbal::InputError);
