@@ -14,8 +14,10 @@
 #include "output.hpp"
 #include "paper_cases.hpp"
 #include "shadow_output.hpp"
+#include "workflow_outputs.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/evaluation.hpp"
+#include "qbal/objective.hpp"
 #include "qbal/problem.hpp"
 
 namespace qbal::cli {
@@ -88,9 +90,10 @@ void print_json(const Evaluation& ev, const std::optional<ShadowEvaluation>& sha
 void print_table(const Evaluation& ev, const std::optional<ShadowEvaluation>& shadow) {
   const auto& rq = ev.request;
   const auto& o = rq.orbit;
-  fmt::print("qbal {} · law set: {} · dipole: {} (m = {}z){}\n", QBAL_VERSION, to_string(rq.law_set),
-             to_string(rq.env.dipole), rq.env.dipole == DipolePolarity::paper ? "+" : "-",
-             fmt::format(" · shadow: {}", shadow ? to_string(shadow->model) : to_string(ShadowModel::none)));
+  // The table judges feasibility by the larger of the constant charges q_h and q_g: that is its objective.
+  fmt::print("qbal {} eval · {}\n", QBAL_VERSION,
+             describe_model(rq.law_set, rq.env.dipole, shadow ? shadow->model : ShadowModel::none,
+                            larger_single_element_charge_key));
   fmt::print("orbit: a = {} km, e = {}, i = {} deg, h = {} deg, g = {} deg\n", units::m_to_km(o.a_m), o.e,
              degrees_shown(o.i_rad), degrees_shown(o.h_rad), degrees_shown(o.g_rad));
   fmt::print("sun longitude window: [{}, {}] deg · R_c = {} m/s^2\n\n", degrees_shown(rq.window.lo_rad),

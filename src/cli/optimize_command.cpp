@@ -68,9 +68,8 @@ std::string shown(const std::optional<double>& value, std::string_view units) {
 void print_table(const Problem& problem, const Summary& s) {
   const auto& x = s.orbit_edge_units;
   fmt::print("qbal {} optimize · {} ({})\n", QBAL_VERSION, problem.name, problem.source);
-  fmt::print("law set: {} · dipole: {} · shadow: {} · sun longitude [{}, {}] deg · R_c = {} m/s^2\n\n",
-             to_string(problem.law_set), describe_polarity(problem.env.dipole), to_string(problem.shadow),
-             degrees_shown(problem.window.lo_rad), degrees_shown(problem.window.hi_rad), problem.env.srp_accel_m_s2);
+  fmt::print("{} · {} · R_c = {} m/s^2\n\n", describe_model(problem), describe_window(problem.window),
+             problem.env.srp_accel_m_s2);
   fmt::print("{} · {}\n", s.feasible ? "FEASIBLE" : "NOT FEASIBLE", s.message);
   fmt::print("status {} · usable {}\n\n", to_string(s.status), s.usable ? "yes" : "no");
   fmt::print("orbit: a = {:.10g} km, e = {:.10g}, i = {:.10g} deg, h = {:.10g} deg, g = {:.10g} deg\n", x[0], x[1], x[2],

@@ -41,9 +41,9 @@ std::string describe_window(const SunWindow& window) {
 }
 
 namespace {
-std::string with_unit(Element element, double si_value) {
+std::string with_unit(Element element, double value_si) {
   const ElementInfo& n = element_info(element);
-  const double shown = n.to_user(si_value);
+  const double shown = n.to_user(value_si);
   return n.unit.empty() ? fmt::format("{} = {:.6g}", n.symbol, shown) : fmt::format("{} = {:.6g} {}", n.symbol, shown, n.unit);
 }
 

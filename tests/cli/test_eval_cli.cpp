@@ -244,8 +244,12 @@ TEST(EvalCli, TableNamesUnitsAndPolarity) {
   const CliRun earth = qbal({"eval", "--preset", "leo", "--e", "0.05", "--h-deg", "40", "--g-deg", "63", "--theta-deg", "0:360"});
   ASSERT_EQ(earth.exit_code, 0) << earth.err;
   EXPECT_EQ(earth.err, "");
-  for (const char* part : {"dipole: earth (m = -z)", "law set: secular", "km", "deg", "m/s^2", "rad/s", "C/kg",
-                           "[0, 360] deg", "FEASIBLE"})
+  // The header names the model as every other output does (describe_model).
+  const std::string header = earth.out.substr(0, earth.out.find('\n'));
+  const std::string model = " eval · model: secular; dipole: earth (m = -z); shadow: none; objective: "
+                            "larger_single_element_charge";
+  EXPECT_TRUE(header.starts_with("qbal ") && header.ends_with(model)) << header;
+  for (const char* part : {"km", "deg", "m/s^2", "rad/s", "C/kg", "[0, 360] deg", "FEASIBLE"})
     EXPECT_NE(earth.out.find(part), std::string::npos) << "missing \"" << part << "\" in\n" << earth.out;
   const CliRun paper = qbal({"eval", "--preset", "leo", "--e", "0", "--h-deg", "40", "--g-deg", "63", "--dipole", "paper"});
   ASSERT_EQ(paper.exit_code, 0) << paper.err;

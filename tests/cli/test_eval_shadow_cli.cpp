@@ -39,7 +39,7 @@ void expect_relative(const json& value, double expected, double tolerance) {
 TEST(EvalShadowCli, WorkedPointText) {
   const auto r = qbal(worked_point({"--shadow", "cylindrical"}));
   ASSERT_EQ(r.exit_code, 0) << r.err;
-  EXPECT_TRUE(contains(r.out, "(m = +z) · shadow: cylindrical\n")) << r.out;
+  EXPECT_TRUE(contains(r.out, "(m = +z); shadow: cylindrical; ")) << r.out;
   EXPECT_TRUE(contains(r.out, "\nshadow: cylindrical (")) << r.out;
   EXPECT_TRUE(contains(r.out, "shadow fraction         0.338637 of the period")) << r.out;
   EXPECT_TRUE(contains(r.out, "umbra entry             E ")) << r.out;
@@ -186,7 +186,7 @@ TEST(EvalShadowCli, WithoutAShadowTheOutputSaysSoAndHasNoShadowBlock) {
   for (const std::vector<std::string>& extra : {std::vector<std::string>{}, std::vector<std::string>{"--shadow", "none"}}) {
     const auto text = qbal(worked_point(extra));
     ASSERT_EQ(text.exit_code, 0) << text.err;
-    EXPECT_TRUE(contains(text.out, " · shadow: none\n")) << text.out;
+    EXPECT_TRUE(contains(text.out, "; shadow: none; ")) << text.out;
     EXPECT_FALSE(contains(text.out, "shadow fraction")) << text.out;
     std::vector<std::string> with_json = extra;
     with_json.push_back("--json");

@@ -150,8 +150,8 @@ TEST(OptimizeCli, BadInputExitsWithTwo) {
 TEST(OptimizeCli, TableNamesUnitsAndPolarity) {
   const auto run = qbal({"optimize", problems + "leo_paper.toml"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  for (const char* text : {"dipole: paper (m = +z)", "law set: paper", "C/kg", " km", " deg", "perigee_altitude_min",
-                           "verification: quadrature"})
+  for (const char* text : {"\nmodel: paper; dipole: paper (m = +z); shadow: none; objective: ", "sun longitude 0 deg",
+                           "C/kg", " km", " deg", "perigee_altitude_min", "verification: quadrature"})
     EXPECT_NE(run.out.find(text), std::string::npos) << text << "\n" << run.out;
   EXPECT_TRUE(run.err.empty()) << "a short run prints no progress: " << run.err;
 }

@@ -180,7 +180,7 @@ TEST(OutputDegreesCli, AnglesTypedInDegreesPrintAsTyped) {
 TEST_F(OutputRecordCli, OptimizeAndMapRecordsPrintTheTypedSunLongitude) {
   const CliRun table = qbal({"optimize", problem().string()});
   ASSERT_EQ(table.exit_code, 0) << table.err;
-  EXPECT_NE(table.out.find("sun longitude [30, 30] deg"), std::string::npos) << table.out;
+  EXPECT_NE(table.out.find("sun longitude 30 deg · "), std::string::npos) << table.out;
   const CliRun j = qbal({"optimize", problem().string(), "--json"});
   ASSERT_EQ(j.exit_code, 0) << j.err;
   EXPECT_EQ(j.out.find("29.99999"), std::string::npos) << j.out;
