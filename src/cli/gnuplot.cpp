@@ -12,6 +12,7 @@
 #include <sstream>
 #include <stdexcept>
 #include <string_view>
+#include <utility>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -37,6 +38,24 @@ bool gnuplot_available() {
     begin = end + 1;
   }
   return false;
+}
+
+std::string gnuplot_quote(std::string_view text) {
+  std::string out = "\"";
+  for (const char c : text) {
+    if (c == '\\' || c == '"') out += '\\';
+    if (c == '\n') out += "\\n";
+    else out += c;
+  }
+  return out + "\"";
+}
+
+std::string png_and_svg(const PictureFiles& files, std::string_view body) {
+  std::string script;
+  for (const auto& [terminal, path] : {std::pair{"pngcairo", &files.png}, std::pair{"svg", &files.svg}})
+    script += fmt::format("set terminal {} size {},{} font 'DejaVu Sans,{}' noenhanced\nset output {}\n{}", terminal,
+                          files.width_px, files.height_px, files.font_pt, gnuplot_quote(path->string()), body);
+  return script + "unset output\n";
 }
 
 void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs) {

@@ -3,9 +3,25 @@
 // gnuplot script; this runs it and checks that every promised output file was written.
 #include <filesystem>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace qbal::cli {
+
+// A gnuplot string literal (double-quoted, escaped; newlines become line breaks).
+std::string gnuplot_quote(std::string_view text);
+
+// Where a picture goes and how large it is: every picture is written as a PNG and an SVG alike.
+struct PictureFiles {
+  std::filesystem::path png, svg;
+  int width_px = 0, height_px = 0;
+  int font_pt = 12;
+};
+
+// The end of every picture's script: `body` (the plot commands, after the settings) drawn once
+// into the PNG and once into the SVG, with the same size and font. The body runs twice rather than
+// through replot, which repeats only the last plot command of a body that has several.
+std::string png_and_svg(const PictureFiles& files, std::string_view body);
 
 // True when a `gnuplot` executable is on PATH.
 bool gnuplot_available();

@@ -149,14 +149,6 @@ std::string plot_number(const std::optional<double>& value) {
   return value && std::isfinite(*value) ? fmt::format("{:.17g}", *value) : std::string("NaN");
 }
 
-std::string terminals_script(const std::string& png, const std::string& svg, int width, int height,
-                             const std::string& body) {
-  return fmt::format("set terminal pngcairo size {w},{h} font 'DejaVu Sans,12' noenhanced\nset output {png}\n{body}"
-                     "set terminal svg size {w},{h} font 'DejaVu Sans,12' noenhanced\nset output {svg}\n{body}unset output\n",
-                     fmt::arg("w", width), fmt::arg("h", height), fmt::arg("png", gnuplot_quote(png)),
-                     fmt::arg("svg", gnuplot_quote(svg)), fmt::arg("body", body));
-}
-
 std::string footnote(const Problem& problem, std::string_view method, std::string_view record_name) {
   return fmt::format("qbal {} | {} | everything in {}\n{}\n{}", QBAL_VERSION, describe_model(problem), record_name,
                      constants_text(problem.env), method);
@@ -353,9 +345,8 @@ unset multiplot
       fmt::arg("band", gnuplot_quote(fmt::format("{:g}% Clopper-Pearson interval", 100.0 * fraction_confidence))),
       fmt::arg("fraction", gnuplot_quote(fmt::format("feasible fraction ({} samples, seed {})",
                                                      study.sample.orbits.size(), study.sample.seed))));
-  const std::string png = outputs.picture(stem + ".png").string();
-  const std::string svg = outputs.picture(stem + ".svg").string();
-  outputs.render("set encoding utf8\n" + data + terminals_script(png, svg, limits_picture_width, limits_picture_height, body));
+  const PictureFiles files{outputs.picture(stem + ".png"), outputs.picture(stem + ".svg"), limits_picture_width, limits_picture_height};
+  outputs.render("set encoding utf8\n" + data + png_and_svg(files, body));
   return {{"files", {stem + ".png", stem + ".svg"}},
           {"width_px", limits_picture_width},
           {"height_px", limits_picture_height},
@@ -579,9 +570,8 @@ plot {q_max:.17g} with lines lw 2 dt 2 lc rgb '#444444' title {q_max_title}, \
                                           gnuplot_quote(fmt::format("{} value(s) not drawn: no orbit of the box there "
                                                                     "could be optimized (see the CSV)",
                                                                     refused)))));
-  const std::string png = outputs.picture(stem + ".png").string();
-  const std::string svg = outputs.picture(stem + ".svg").string();
-  outputs.render("set encoding utf8\n" + data + terminals_script(png, svg, sweep_picture_width, sweep_picture_height, body));
+  const PictureFiles files{outputs.picture(stem + ".png"), outputs.picture(stem + ".svg"), sweep_picture_width, sweep_picture_height};
+  outputs.render("set encoding utf8\n" + data + png_and_svg(files, body));
   return {{"files", {stem + ".png", stem + ".svg"}}, {"width_px", sweep_picture_width}, {"height_px", sweep_picture_height}};
 }
 

@@ -266,6 +266,36 @@ std::pair<double, double> colour_range(std::vector<double> peaks, double q_max) 
   return hi > lo * 1.0001 ? std::pair{lo, hi} : std::pair{lo / 3.0, lo * 3.0};
 }
 
+// Where the colour bar is labelled. gnuplot labels a log axis at powers of ten only, so a map whose
+// charges span less than a decade had a bare colour bar. The ticks are chosen here: at powers of
+// ten (every second or third one when there are many), else at 1, 2 and 5 times them, else at
+// every digit, the first of these that gives three ticks; failing all, at both ends and between.
+std::vector<double> colour_ticks(double lo, double hi) {
+  constexpr std::size_t most_ticks = 10;
+  const auto ticks_at = [&](std::initializer_list<double> mantissas) {
+    std::vector<double> ticks;
+    for (int k = static_cast<int>(std::floor(std::log10(lo))); k <= static_cast<int>(std::ceil(std::log10(hi))); ++k)
+      for (const double m : mantissas)
+        if (const double v = m * std::pow(10.0, k); v >= lo * (1 - 1e-12) && v <= hi * (1 + 1e-12)) ticks.push_back(v);
+    return ticks;
+  };
+  if (const auto decades = ticks_at({1}); decades.size() >= 3) {
+    const std::size_t stride = (decades.size() + most_ticks - 1) / most_ticks;
+    std::vector<double> ticks;
+    for (std::size_t k = 0; k < decades.size(); k += stride) ticks.push_back(decades[k]);
+    return ticks;
+  }
+  if (auto ticks = ticks_at({1, 2, 5}); ticks.size() >= 3) return ticks;
+  if (auto ticks = ticks_at({1, 2, 3, 4, 5, 6, 7, 8, 9}); ticks.size() >= 3) return ticks;
+  return {lo, std::sqrt(lo * hi), hi};
+}
+
+std::string gnuplot_tics(const std::vector<double>& ticks) {
+  std::string list;
+  for (const double v : ticks) list += fmt::format("{}\"{:.3g}\" {:.17g}", list.empty() ? "" : ", ", v, v);
+  return "(" + list + ")";
+}
+
 nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& stem, const Problem& problem,
                                   const MapResult& result) {
   const FeasibleMap& map = result.map;
@@ -280,6 +310,7 @@ nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& ste
       if (const auto peak = c.objective_peak_C_kg) peaks.push_back(*peak);
     }
   const auto [lo, hi] = colour_range(peaks, problem.constraints.q_max_C_kg);
+  const std::vector<double> ticks = colour_ticks(lo, hi);
   // Contour levels are log charges; gnuplot stops a contour at undefined (NaN) cells.
   const double log_of_zero = std::log10(std::numeric_limits<double>::min());
   const float undefined = std::numeric_limits<float>::quiet_NaN();
@@ -332,7 +363,7 @@ nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& ste
                                          ? "max(peak |q_h|, peak |q_g|), the larger single-element charge"
                                          : objective_symbol(problem.objective);
   const std::string title = fmt::format(
-      "{} over the {}\n{}; {}\nheld: {}", objective_name, describe_window(problem.window), describe_model(problem),
+      "{} over the {}\n{}\n{}\nheld: {}", objective_name, describe_window(problem.window), describe_model(problem),
       problem.name, result.held);
   const std::string footnote =
       fmt::format("qbal {} | R_c = {} m/s^2 | {} x {} cells{} | constants in {}.json", QBAL_VERSION,
@@ -341,8 +372,8 @@ nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& ste
                       ? fmt::format(" (picture drawn from {} x {} of them)", px.size(), py.size())
                       : std::string(),
                   stem);
-  const std::string png = gnuplot_quote(outputs.picture(stem + ".png").string());
-  const std::string svg = gnuplot_quote(outputs.picture(stem + ".svg").string());
+  const PictureFiles files{outputs.picture(stem + ".png"), outputs.picture(stem + ".svg"), picture_width,
+                           picture_height};
   const std::string script = fmt::format(
       R"(set encoding utf8
 set contour base
@@ -359,7 +390,7 @@ set xrange [{x0:.17g} - {dx:.17g} / 2:{x1:.17g} + {dx:.17g} / 2]
 set yrange [{y0:.17g} - {dy:.17g} / 2:{y1:.17g} + {dy:.17g} / 2]
 set logscale cb
 set cbrange [{lo:.17g}:{hi:.17g}]
-set format cb '%.1e'
+set cbtics {cbtics}
 set cblabel {cblabel}
 set palette defined (0 '#440154', 1 '#3b528b', 2 '#21918c', 3 '#5ec962', 4 '#fde725')
 set lmargin at screen 0.09
@@ -369,13 +400,6 @@ set bmargin at screen 0.22
 set key at screen 0.09, screen 0.125 left top vertical Left reverse nobox samplen 3 maxrows 4
 set tics out
 set label 1 {footnote} at screen 0.01, screen 0.02 font ',9'
-set terminal pngcairo size {w},{h} font 'DejaVu Sans,12' noenhanced
-set output {png}
-{plot}
-set terminal svg size {w},{h} font 'DejaVu Sans,12' noenhanced
-set output {svg}
-replot
-unset output
 )",
       fmt::arg("log_q_max", std::log10(q_max)), fmt::arg("levels", levels_file), fmt::arg("array", array),
       fmt::arg("x0", x0), fmt::arg("y0", y0), fmt::arg("x1", x1), fmt::arg("y1", y1), fmt::arg("dx", dx),
@@ -384,13 +408,13 @@ unset output
       fmt::arg("ylabel", gnuplot_quote(element_label(ye))), fmt::arg("lo", lo), fmt::arg("hi", hi),
       fmt::arg("cblabel", gnuplot_quote(fmt::format("{} (C/kg), log scale, clipped to the 0.5%..99.5% quantiles",
                                                     objective_symbol(problem.objective)))),
-      fmt::arg("footnote", gnuplot_quote(footnote)), fmt::arg("w", picture_width), fmt::arg("h", picture_height),
-      fmt::arg("png", png), fmt::arg("svg", svg), fmt::arg("plot", plot));
-  outputs.render(script);
+      fmt::arg("footnote", gnuplot_quote(footnote)), fmt::arg("cbtics", gnuplot_tics(ticks)));
+  outputs.render(script + png_and_svg(files, plot + "\n"));
   return {{"width_px", picture_width},
           {"height_px", picture_height},
           {"cells_drawn", {px.size(), py.size()}},
           {"colour_range_C_kg", {lo, hi}},
+          {"colour_ticks_C_kg", ticks},
           {"q_max_contour", contour}};
 }
 

@@ -221,14 +221,4 @@ std::vector<fs::path> StagedOutputs::commit() {
   return written;
 }
 
-std::string gnuplot_quote(std::string_view text) {
-  std::string out = "\"";
-  for (const char c : text) {
-    if (c == '\\' || c == '"') out += '\\';
-    if (c == '\n') out += "\\n";
-    else out += c;
-  }
-  return out + "\"";
-}
-
 }  // namespace qbal::cli

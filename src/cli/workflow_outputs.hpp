@@ -14,6 +14,7 @@
 #include <string_view>
 #include <vector>
 
+#include "gnuplot.hpp"
 #include "interrupt_cleanup.hpp"
 #include "qbal/problem.hpp"
 
@@ -104,7 +105,5 @@ class StagedOutputs {
   std::vector<std::unique_ptr<RemoveOnInterrupt>> interrupt_guards_;
 };
 
-// A gnuplot string literal (double-quoted, escaped; newlines become line breaks).
-std::string gnuplot_quote(std::string_view text);
 
 }  // namespace qbal::cli

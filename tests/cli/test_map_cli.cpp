@@ -5,7 +5,10 @@
 
 #include <cmath>
 #include <csignal>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
 
 #include "cli/signal_cli.hpp"
 #include "cli/workflow_cli.hpp"
@@ -126,6 +129,35 @@ TEST_F(MapCli, DrawsAPngAndAnSvgHeatmap) {
   const json record = json::parse(slurp(dir_ / "out" / "map_e_g_deg.json"));
   EXPECT_TRUE(record.at("picture").at("q_max_contour").get<bool>());
   EXPECT_EQ(files_in(dir_ / "out").size(), 4u);  // csv, json, png, svg and nothing left over
+}
+
+// A map whose charges span less than a decade: gnuplot labels a log colour bar at powers of ten
+// only, so the bar had no label at all. Its ticks are now chosen by qbal, recorded, and drawn.
+TEST_F(MapCli, TheColourBarIsLabelledWhenTheChargesSpanLessThanADecade) {
+  const fs::path out = dir_ / "narrow";
+  const CliRun run = qbal({"map", std::string(QBAL_SOURCE_DIR) + "/problems/leo_least_peak.toml", "--x", "h_deg",
+                           "--y", "g_deg", "--nx", "40", "--ny", "40", "--out", out.string()});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json picture = json::parse(slurp(out / "map_h_deg_g_deg.json")).at("picture");
+  const auto range = picture.at("colour_range_C_kg").get<std::vector<double>>();
+  ASSERT_LT(range.at(1), 10 * range.at(0)) << "this case is meant to span less than a decade";
+  const auto ticks = picture.at("colour_ticks_C_kg").get<std::vector<double>>();
+  EXPECT_GE(ticks.size(), 3u);
+  const std::string svg = slurp(out / "map_h_deg_g_deg.svg");
+  for (const double tick : ticks) {
+    EXPECT_GE(tick, range.at(0));
+    EXPECT_LE(tick, range.at(1));
+    EXPECT_NE(svg.find(fmt::format("<text>{:.3g}</text>", tick)), std::string::npos) << tick << " is not drawn";
+  }
+  // Many decades: powers of ten only, at most ten of them.
+  const CliRun wide = qbal({"map", problem().string(), "--x", "e", "--y", "g_deg", "--nx", "40", "--ny", "40", "--out",
+                            (dir_ / "wide").string()});
+  ASSERT_EQ(wide.exit_code, 0) << wide.err;
+  const auto wide_ticks =
+      json::parse(slurp(dir_ / "wide" / "map_e_g_deg.json")).at("picture").at("colour_ticks_C_kg").get<std::vector<double>>();
+  EXPECT_GE(wide_ticks.size(), 3u);
+  EXPECT_LE(wide_ticks.size(), 10u);
+  for (const double tick : wide_ticks) EXPECT_DOUBLE_EQ(std::pow(10.0, std::round(std::log10(tick))), tick);
 }
 
 TEST_F(MapCli, FailingGnuplotLeavesNoFile) {
