@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -13,8 +14,11 @@
 #include "commands.hpp"
 #include "output.hpp"
 #include "paper_cases.hpp"
+#include "qbal/charge_profile.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/evaluation.hpp"
+#include "qbal/objective.hpp"
+#include "shadow_output.hpp"
 #include "workflow_outputs.hpp"
 
 namespace qbal::cli {
@@ -94,6 +98,9 @@ constexpr int picture_width = 1000;
 constexpr int picture_height = 650;
 
 const char* charge_key(Balanced b) { return b == Balanced::node ? "q_h" : "q_g"; }
+const Charge& balanced_charge(const BalancingCharges& charges, Balanced b) {
+  return b == Balanced::node ? charges.q_h : charges.q_g;
+}
 
 std::string family_label(Element family, double value) {
   return family == Element::e ? fmt::format("e = {:g}", value)
@@ -112,7 +119,7 @@ std::optional<double> balancing_charge(const FigureSpec& spec, LawSet law_set, d
   rq.orbit = orbit_from_km_deg(edge[0], edge[1], edge[2], edge[3], edge[4]);
   rq.window = SunWindow::at(units::deg_to_rad(sun_longitude_deg));
   const Evaluation ev = evaluate(rq);
-  return (spec.balanced == Balanced::node ? ev.at_lo.q_h : ev.at_lo.q_g).q_C_kg;
+  return balanced_charge(ev.at_lo, spec.balanced).q_C_kg;
 }
 
 std::string column_name(const FigureSpec& spec, LawSet law_set, double family) {
@@ -160,6 +167,33 @@ std::string figure_csv(const FigureSpec& spec, const Environment& env) {
   return out;
 }
 
+// The footnote every picture carries: the qbal version and where its numbers are.
+std::string footnote_label(const std::filesystem::path& csv) {
+  return fmt::format("set label 1 {} at screen 0.01, screen 0.02 font ',8'\n",
+                     gnuplot_quote(fmt::format("qbal {} | data in {}; constants in figures.json", QBAL_VERSION,
+                                               csv.filename().string())));
+}
+
+// One picture as PNG and SVG: `settings` (axes, margins, labels), then `drawing` (plot commands,
+// or a whole multiplot), drawn once on each terminal.
+std::string picture_script(const std::string& settings, const std::string& drawing, int width, int height,
+                           const std::filesystem::path& png, const std::filesystem::path& svg) {
+  return fmt::format(
+      R"(reset
+set encoding utf8
+set datafile separator comma
+{settings}set terminal pngcairo size {w},{h} font 'DejaVu Sans,11' noenhanced
+set output {png}
+{drawing}
+set terminal svg size {w},{h} font 'DejaVu Sans,11' noenhanced
+set output {svg}
+{drawing}
+unset output
+)",
+      fmt::arg("settings", settings), fmt::arg("drawing", drawing), fmt::arg("w", width), fmt::arg("h", height),
+      fmt::arg("png", gnuplot_quote(png.string())), fmt::arg("svg", gnuplot_quote(svg.string())));
+}
+
 std::string figure_script(const FigureSpec& spec, const std::filesystem::path& csv, const std::filesystem::path& png,
                           const std::filesystem::path& svg) {
   std::string plot = "plot ";
@@ -176,11 +210,8 @@ std::string figure_script(const FigureSpec& spec, const std::filesystem::path& c
   const std::string title = fmt::format("Figure {}: {}\n{}, dipole {}", spec.number, spec.caption, setting_text(spec),
                                         describe_polarity(DipolePolarity::paper));
   const std::string ylabel = fmt::format("balancing charge {} (C/kg), signed", charge_key(spec.balanced));
-  return fmt::format(
-      R"(reset
-set encoding utf8
-set datafile separator comma
-set title {title} font ',11'
+  const std::string settings = fmt::format(
+      R"(set title {title} font ',11'
 set xlabel {xlabel}
 set ylabel {ylabel}
 set xrange [{lo:.17g}:{hi:.17g}]
@@ -193,22 +224,336 @@ set rmargin at screen 0.97
 set tmargin at screen 0.88
 set bmargin at screen 0.25
 set key at screen 0.5, screen 0.125 center center horizontal maxrows 2 samplen 3 width 2 box
-set label 1 {footnote} at screen 0.01, screen 0.02 font ',8'
-set terminal pngcairo size {w},{h} font 'DejaVu Sans,11' noenhanced
-set output {png}
-{plot}
-set terminal svg size {w},{h} font 'DejaVu Sans,11' noenhanced
-set output {svg}
-replot
-unset output
 )",
       fmt::arg("title", gnuplot_quote(title)), fmt::arg("xlabel", gnuplot_quote(element_label(spec.varied))),
       fmt::arg("ylabel", gnuplot_quote(ylabel)), fmt::arg("lo", spec.lo), fmt::arg("hi", spec.hi),
-      fmt::arg("xtics", spec.varied == Element::e ? "" : "set xtics 0, 45, 360"),
-      fmt::arg("footnote", gnuplot_quote(fmt::format("qbal {} | data in {}; constants in figures.json", QBAL_VERSION,
-                                                     csv.filename().string()))),
-      fmt::arg("w", picture_width), fmt::arg("h", picture_height), fmt::arg("png", gnuplot_quote(png.string())),
-      fmt::arg("svg", gnuplot_quote(svg.string())), fmt::arg("plot", plot));
+      fmt::arg("xtics", spec.varied == Element::e ? "" : "set xtics 0, 45, 360"));
+  return picture_script(settings + footnote_label(csv), plot, picture_width, picture_height, png, svg);
+}
+
+// ---------------------------------------------------------------------------------------------
+// qbal's own figures, not the paper's: what the Earth's shadow does to q_h and q_g over a year,
+// and the switched charge that holds h and g at once. Secular laws and the Earth's polarity, the
+// defaults of `qbal eval`, so that each curve is what `qbal eval` prints for its orbit.
+
+constexpr DipolePolarity own_figures_dipole = DipolePolarity::earth;
+
+Environment leo_environment() {
+  Environment env;
+  env.dipole = own_figures_dipole;
+  env.srp_accel_m_s2 = paper_leo.srp_accel_m_s2;
+  return env;
+}
+
+nlohmann::json orbit_record(const Orbit& orbit) {
+  return {{"a_km", units::m_to_km(orbit.a_m)},
+          {"e", orbit.e},
+          {"i_deg", units::rad_to_deg(orbit.i_rad)},
+          {"h_deg", units::rad_to_deg(orbit.h_rad)},
+          {"g_deg", units::rad_to_deg(orbit.g_rad)}};
+}
+
+std::string orbit_text(const Orbit& orbit) {
+  return fmt::format("a = {} km, e = {}, i = {} deg, h = {} deg, g = {} deg", units::m_to_km(orbit.a_m), orbit.e,
+                     units::rad_to_deg(orbit.i_rad), units::rad_to_deg(orbit.h_rad), units::rad_to_deg(orbit.g_rad));
+}
+
+// One of qbal's own figures: its file stem, the data and script it is drawn from, its record.
+struct OwnFigure {
+  std::string stem;
+  std::string csv;
+  std::function<std::string(const std::filesystem::path& csv, const std::filesystem::path& png,
+                            const std::filesystem::path& svg)>
+      script;
+  nlohmann::json record;
+};
+
+// The shadow year: the paper's LEO case at the worked point of docs/physics.md (e = 0.05,
+// h = 0.7 rad, g = 1.1 rad), th over a full year.
+constexpr std::array year_shadow_models{ShadowModel::none, ShadowModel::cylindrical, ShadowModel::conical};
+constexpr std::array year_charges{Balanced::node, Balanced::perigee};
+constexpr int year_picture_height = 1000;
+const char* const year_caption = "q_h and q_g over a year of sun longitude, with and without the Earth's shadow, at LEO";
+
+constexpr double year_e = 0.05, year_h_rad = 0.7, year_g_rad = 1.1;
+
+Orbit year_orbit() {
+  return {units::km_to_m(paper_leo.a_km), year_e, units::deg_to_rad(paper_leo.i_deg), year_h_rad, year_g_rad};
+}
+
+std::string year_setting_text() {
+  return fmt::format("{}, the paper's worked point: a = {:g} km, e = {:g}, i = {:g} deg, h = {:g} rad, g = {:g} rad, "
+                     "R_c = {:g} m/s^2",
+                     paper_leo.name, paper_leo.a_km, year_e, paper_leo.i_deg, year_h_rad, year_g_rad,
+                     paper_leo.srp_accel_m_s2);
+}
+
+std::vector<std::string_view> year_shadow_names() {
+  std::vector<std::string_view> names;
+  for (const ShadowModel model : year_shadow_models) names.push_back(to_string(model));
+  return names;
+}
+
+std::string year_column(Balanced charge, ShadowModel model) {
+  return fmt::format("{}_C_kg_shadow_{}", charge_key(charge), to_string(model));
+}
+
+// The constant balancing charges at each th, as `qbal eval --theta-deg th --shadow MODEL` forms
+// them (evaluate_shadow: the secular SRP rates over the lit arcs, none included).
+std::string year_csv(const Environment& env) {
+  EvaluationRequest rq;
+  rq.env = env;
+  rq.orbit = year_orbit();
+  std::string rows, status;
+  for (std::size_t k = 0; k < samples; ++k) {
+    const double th_deg = std::lerp(0.0, 360.0, static_cast<double>(k) / static_cast<double>(samples - 1));
+    rq.window = SunWindow::at(units::deg_to_rad(th_deg));
+    std::vector<ShadowEvaluation> by_model;
+    for (const ShadowModel model : year_shadow_models) by_model.push_back(evaluate_shadow(rq, model));
+    rows += fmt::format("{:.12g}", th_deg);
+    for (const Balanced charge : year_charges)
+      for (const ShadowEvaluation& s : by_model) {
+        const std::optional<double> q = balanced_charge(s.at_lo, charge).q_C_kg;
+        rows += q ? fmt::format(",{}", *q) : std::string(",");
+      }
+    for (std::size_t m = 1; m < by_model.size(); ++m) rows += fmt::format(",{}", by_model[m].srp.shadow_fraction);
+    rows += '\n';
+    // A charge's status is the same at every date and with every shadow (balance.hpp).
+    if (k == 0)
+      status = fmt::format("q_h {}, q_g {}", to_string(by_model[0].at_lo.q_h.status),
+                           to_string(by_model[0].at_lo.q_g.status));
+  }
+  std::string out = fmt::format(
+      "# qbal {}: {}\n"
+      "# {}\n"
+      "# in degrees: {}\n"
+      "# balancing charges, constant along the orbit, signed, C/kg: q_h holds the node, q_g the perigee; "
+      "shadow fraction: of the period (time)\n"
+      "# law set: secular (SRP over the lit arcs); dipole: {}; shadow models: {}\n"
+      "# status: {} (the same at every th; an undefined charge is an empty cell)\n"
+      "# constants: {}\n"
+      "th_deg",
+      QBAL_VERSION, year_caption, year_setting_text(), orbit_text(year_orbit()), describe_polarity(env.dipole),
+      fmt::join(year_shadow_names(), ", "), status,
+      environment_json(env).dump());
+  for (const Balanced charge : year_charges)
+    for (const ShadowModel model : year_shadow_models) out += "," + year_column(charge, model);
+  for (std::size_t m = 1; m < year_shadow_models.size(); ++m)
+    out += fmt::format(",shadow_fraction_{}", to_string(year_shadow_models[m]));
+  return out + '\n' + rows;
+}
+
+// Three panels on one th axis: q_h, q_g, and the shadow fraction that makes them differ.
+std::string year_script(const std::filesystem::path& csv, const std::filesystem::path& png,
+                        const std::filesystem::path& svg) {
+  constexpr std::array<const char*, 3> looks{"lw 2 dt 1 lc rgb '#1b9e77'", "lw 2 dt 1 lc rgb '#d95f02'",
+                                             "lw 2 dt 2 lc rgb '#7570b3'"};
+  const auto curves = [&](std::size_t first_column, std::size_t first_model) {
+    std::vector<std::string> parts;
+    for (std::size_t m = first_model; m < year_shadow_models.size(); ++m)
+      parts.push_back(fmt::format("{} using 1:{} with lines {} notitle", gnuplot_quote(csv.string()),
+                                  first_column + m - first_model, looks[m]));
+    return fmt::format("{}", fmt::join(parts, ", \\\n     "));
+  };
+  std::vector<std::string> keys;
+  for (std::size_t m = 0; m < year_shadow_models.size(); ++m)
+    keys.push_back(fmt::format("keyentry with lines {} title {}", looks[m],
+                               gnuplot_quote(fmt::format("shadow {}", to_string(year_shadow_models[m])))));
+  const std::size_t models = year_shadow_models.size();
+  const std::string title =
+      fmt::format("{}\n{}\nsecular laws (SRP over the lit arcs), dipole {}; conical dashed over cylindrical",
+                  year_caption, year_setting_text(), describe_polarity(own_figures_dipole));
+  const std::string settings = R"(set xrange [0:360]
+set xtics 0, 30, 360
+set grid
+set xzeroaxis lt -1 lw 0.5
+set lmargin at screen 0.12
+set rmargin at screen 0.97
+)";
+  const std::string drawing = fmt::format(
+      R"(set multiplot title {title} font ',11'
+{footnote}set tmargin at screen 0.88
+set bmargin at screen 0.64
+set format x ''
+set format y '%.1e'
+set ylabel 'q_h (C/kg), holds the node h'
+plot {q_h}
+unset label 1
+set tmargin at screen 0.61
+set bmargin at screen 0.37
+set ylabel 'q_g (C/kg), holds the perigee g'
+plot {q_g}
+set tmargin at screen 0.34
+set bmargin at screen 0.18
+set format x '%g'
+set format y '%.2f'
+set yrange [0:*]
+set xlabel 'sun true longitude th (deg)'
+set ylabel 'shadow fraction'
+set key at screen 0.5, screen 0.075 center center horizontal samplen 3 width 2 box
+plot {fraction}, \
+     {keys}
+unset multiplot)",
+      fmt::arg("title", gnuplot_quote(title)), fmt::arg("footnote", footnote_label(csv)), fmt::arg("q_h", curves(2, 0)),
+      fmt::arg("q_g", curves(2 + models, 0)), fmt::arg("fraction", curves(2 + 2 * models, 1)),
+      fmt::arg("keys", fmt::join(keys, ", \\\n     ")));
+  return picture_script(settings, drawing, picture_width, year_picture_height, png, svg);
+}
+
+OwnFigure year_figure() {
+  const Environment env = leo_environment();
+  return {"shadow_year", year_csv(env),
+          year_script,
+          {{"name", "shadow_year"},
+           {"caption", year_caption},
+           {"case", paper_leo.name},
+           {"orbit", orbit_record(year_orbit())},
+           {"orbit_source", year_setting_text()},
+           {"law_set", to_string(LawSet::secular)},
+           {"dipole", to_string(own_figures_dipole)},
+           {"shadow_models", year_shadow_names()},
+           {"varied", "th_deg"},
+           {"range", {0.0, 360.0}},
+           {"charges", "q_h and q_g, constant balancing charges per unit mass, signed, C/kg"},
+           {"environment", environment_json(env)}}};
+}
+
+// The hold profile: the least-peak switched charge holding h and g, at the optimum that
+// `qbal optimize problems/leo_hold_node_perigee.toml` reports (its digits as printed; seed 1, a and
+// e at their lower bounds), at the date of the problem's window (a full year) where its peak is
+// largest. The problem's settings: secular laws, the Earth's polarity, no shadow.
+const char* const hold_caption = "least-peak switched charge q(M) holding h and g at once, along one orbit";
+const char* const hold_problem = "problems/leo_hold_node_perigee.toml";
+const HeldSet hold_elements{Element::h, Element::g};
+
+Orbit hold_orbit() { return orbit_from_km_deg(6878.0, 0.001, 45.0, 181.3944447, 89.18341836); }
+
+ChargeProfile hold_profile(const Environment& env) {
+  const ChargeProfile p = peak_charge_profile(hold_orbit(), env, hold_elements, ChargeFamily::switched,
+                                              SunWindow::full_year(), ShadowModel::none);
+  if (p.status != ProfileStatus::ok)
+    throw InternalError(fmt::format("the hold profile of figure {} is {}: {}", hold_problem, to_string(p.status), p.reason));
+  return p;
+}
+
+std::vector<double> switches_deg(const ChargeProfile& p) {
+  std::vector<double> out;
+  for (const double m : p.switch_mean_anomalies_rad) out.push_back(units::rad_to_deg(m));
+  return out;
+}
+
+// Three lines, for the CSV preamble and the picture's title.
+std::array<std::string, 3> hold_setting_lines(const ChargeProfile& p) {
+  return {fmt::format("optimum of {}: {}", hold_problem, orbit_text(hold_orbit())),
+          fmt::format("R_c = {:g} m/s^2, th = {} deg (where the peak over the problem's window 0..360 deg is largest)",
+                      paper_leo.srp_accel_m_s2, degrees_shown(p.sun_longitude_rad)),
+          describe_model(LawSet::secular, own_figures_dipole, p.shadow, objective_key(Objective::switched(p.held)))};
+}
+
+// The corners of the step history q(M): each switch twice, the charge before it and after it,
+// each read from the profile (charge_C_kg) in the middle of its arc.
+std::string hold_csv(const ChargeProfile& p, const Environment& env) {
+  std::vector<double> edges_rad{0.0};
+  for (const double m : p.switch_mean_anomalies_rad) edges_rad.push_back(m);
+  edges_rad.push_back(units::two_pi);
+  std::string rows;
+  for (std::size_t k = 0; k + 1 < edges_rad.size(); ++k) {
+    const double q = p.charge_C_kg(0.5 * (edges_rad[k] + edges_rad[k + 1]));
+    for (const double m : {edges_rad[k], edges_rad[k + 1]}) rows += fmt::format("{},{}\n", units::rad_to_deg(m), q);
+  }
+  return fmt::format(
+      "# qbal {}: {}\n"
+      "# {}\n"
+      "# peak |q| = t* = {} C/kg; q at perigee {:+} C/kg; switches at M = {} deg; fraction of the period at +t*: {}\n"
+      "# rows: the corners of the step history, each switch twice (the charge before it, then after it)\n"
+      "# constants: {}\n"
+      "M_deg,q_C_kg\n{}",
+      QBAL_VERSION, hold_caption, fmt::join(hold_setting_lines(p), "\n# "), p.peak_C_kg, p.sign_at_perigee * p.peak_C_kg,
+      fmt::join(switches_deg(p), ", "), p.fraction_positive, environment_json(env).dump(), rows);
+}
+
+// The switches are dotted lines; an arc too narrow to see at this scale gets a label pointing at it.
+std::string hold_script(const ChargeProfile& p, const std::filesystem::path& csv, const std::filesystem::path& png,
+                        const std::filesystem::path& svg) {
+  constexpr double narrow_arc_deg = 3.6;  // 1% of the orbit: a few pixels wide
+  const std::vector<double> switches = switches_deg(p);
+  std::string marks;
+  for (const double m : switches)
+    marks += fmt::format("set arrow from {0:.17g}, graph 0 to {0:.17g}, graph 1 nohead dt 3 lw 1.5 lc rgb '#7570b3'\n", m);
+  int tag = 2;
+  for (std::size_t k = 0; k + 1 < switches.size(); ++k) {
+    const double lo = switches[k], hi = switches[k + 1];
+    if (hi - lo >= narrow_arc_deg) continue;
+    const double mid = 0.5 * (lo + hi), q = p.charge_C_kg(units::deg_to_rad(mid));
+    const bool room_right = mid + 100.0 < 360.0;  // the label is about 90 deg of M wide
+    marks += fmt::format(
+        "set label {tag} {text} at {x:.17g}, {y:.17g} {side} front\n"
+        "set arrow {tag} from {x:.17g}, {y:.17g} to {mid:.17g}, {q:.17g} head filled size screen 0.01, 20 lc rgb 'black'\n",
+        fmt::arg("tag", tag++),
+        fmt::arg("text", gnuplot_quote(fmt::format("{:+.6e} C/kg on\nM {:.4f}..{:.4f} deg", q, lo, hi))),
+        fmt::arg("x", room_right ? mid + 8.0 : mid - 8.0), fmt::arg("y", 0.5 * q), fmt::arg("side", room_right ? "left" : "right"),
+        fmt::arg("mid", mid), fmt::arg("q", q));
+  }
+  const std::string switches_text =
+      switches.empty() ? std::string("no switch: a constant charge")
+                       : fmt::format("switches at M = {:.4f} deg; +t* on {:.1f}% of the period", fmt::join(switches, ", "),
+                                     100.0 * p.fraction_positive);
+  const std::string title = fmt::format("{}\n{}", hold_caption, fmt::join(hold_setting_lines(p), "\n"));
+  const std::string settings = fmt::format(
+      R"(set title {title} font ',10'
+set xlabel 'mean anomaly M from perigee (deg)'
+set ylabel 'charge per unit mass q (C/kg)'
+set xrange [0:360]
+set xtics 0, 45, 360
+set yrange [{lo:.17g}:{hi:.17g}]
+set format y '%.2e'
+set grid
+set xzeroaxis lt -1 lw 0.5
+set lmargin at screen 0.12
+set rmargin at screen 0.97
+set tmargin at screen 0.82
+set bmargin at screen 0.29
+{marks}set key at screen 0.5, screen 0.13 center center vertical maxrows 3 samplen 3 width 2 box
+)",
+      fmt::arg("title", gnuplot_quote(title)), fmt::arg("lo", -1.3 * p.peak_C_kg), fmt::arg("hi", 1.3 * p.peak_C_kg),
+      fmt::arg("marks", marks));
+  const std::string drawing = fmt::format(
+      "plot {csv} using 1:2 with lines lw 2.5 lc rgb '#d95f02' title 'q(M), switched between +t* and -t*', \\\n"
+      "     {t} with lines lw 1 dt 2 lc rgb 'black' title {peak}, \\\n"
+      "     {minus_t} with lines lw 1 dt 2 lc rgb 'black' notitle, \\\n"
+      "     keyentry with lines dt 3 lw 1.5 lc rgb '#7570b3' title {switches}",
+      fmt::arg("csv", gnuplot_quote(csv.string())), fmt::arg("t", fmt::format("{:.17g}", p.peak_C_kg)),
+      fmt::arg("minus_t", fmt::format("{:.17g}", -p.peak_C_kg)),
+      fmt::arg("peak", gnuplot_quote(fmt::format("+-t* = +-{:.6e} C/kg, the least peak", p.peak_C_kg))),
+      fmt::arg("switches", gnuplot_quote(switches_text)));
+  return picture_script(settings + footnote_label(csv), drawing, picture_width, picture_height, png, svg);
+}
+
+OwnFigure hold_figure() {
+  const Environment env = leo_environment();
+  const ChargeProfile p = hold_profile(env);
+  return {"hold_profile", hold_csv(p, env),
+          [p](const std::filesystem::path& csv, const std::filesystem::path& png, const std::filesystem::path& svg) {
+            return hold_script(p, csv, png, svg);
+          },
+          {{"name", "hold_profile"},
+           {"caption", hold_caption},
+           {"problem", hold_problem},
+           {"orbit", orbit_record(hold_orbit())},
+           {"orbit_source", fmt::format("the optimum qbal optimize {} reports (seed 1), as printed", hold_problem)},
+           {"law_set", to_string(LawSet::secular)},
+           {"dipole", to_string(own_figures_dipole)},
+           {"shadow", to_string(p.shadow)},
+           {"held", p.held.to_string()},
+           {"charge", to_string(p.family)},
+           {"objective", objective_key(Objective::switched(p.held))},
+           {"window_deg", {0.0, 360.0}},
+           {"sun_longitude_deg", degrees_shown(p.sun_longitude_rad)},
+           {"peak_C_kg", p.peak_C_kg},
+           {"q_at_perigee_C_kg", p.sign_at_perigee * p.peak_C_kg},
+           {"switch_mean_anomalies_deg", switches_deg(p)},
+           {"fraction_positive", p.fraction_positive},
+           {"environment", environment_json(env)}}};
 }
 
 void run_figures(const std::string& out) {
@@ -247,11 +592,23 @@ void run_figures(const std::string& out) {
                                  {"environment", environment_json(env)},
                                  {"files", {stem + ".csv", stem + ".png", stem + ".svg"}}});
   }
+  record["qbal_figures"] = nlohmann::json::array();
+  for (const OwnFigure& figure : {year_figure(), hold_figure()}) {
+    outputs.add(figure.stem + ".csv", figure.csv);
+    const auto csv_path = outputs.scratch_file(figure.stem + ".csv", figure.csv);
+    script += figure.script(csv_path, outputs.picture(figure.stem + ".png"), outputs.picture(figure.stem + ".svg"));
+    nlohmann::json entry = figure.record;
+    entry["files"] = {figure.stem + ".csv", figure.stem + ".png", figure.stem + ".svg"};
+    record["qbal_figures"].push_back(entry);
+  }
   outputs.render(script);
   outputs.add("figures.json", record.dump(2) + "\n");
   const auto written = outputs.commit();
   fmt::print("qbal figures: the paper's Figures 1-16 (paper law set, solid; secular, dashed; dipole {})\n",
              describe_polarity(DipolePolarity::paper));
+  fmt::print("and qbal's own: q_h, q_g over a year with and without the shadow (shadow_year), the switched q(M) "
+             "holding h, g (hold_profile); secular, dipole {}\n",
+             describe_polarity(own_figures_dipole));
   fmt::print("wrote {} files in {}\n", written.size(), outputs.directory().string());
 }
 
@@ -264,8 +621,15 @@ void register_figures_command(CLI::App& app) {
       "Redraw the paper's Figures 1-16 (Mostafa et al. 2020, section 7): the balancing charge q_h (Figs. 1-10)\n"
       "or q_g (Figs. 11-16) against g, h or e for LEO (a 7100 km, R_c 9.2e-5 m/s^2) and GSO (a 42160 km,\n"
       "R_c 4.2e-5 m/s^2), i 45 deg, sun at th 0, with the paper's printed laws and polarity (m = +z), solid,\n"
-      "and the secular (time-averaged) laws dashed in the same colours. Writes figure_NN.csv, .png, .svg\n"
-      "and figures.json. Example:  qbal figures --out figures/");
+      "and the secular (time-averaged) laws dashed in the same colours. Writes figure_NN.csv, .png, .svg.\n"
+      "And two of qbal's own, with the secular laws and the Earth's polarity (m = -z):\n"
+      "  shadow_year: q_h and q_g against the sun's longitude th over a year (0..360 deg) at the paper's\n"
+      "    LEO worked point (e 0.05, h 0.7 rad, g 1.1 rad), with shadow none, cylindrical and conical, and\n"
+      "    the shadow fraction;\n"
+      "  hold_profile: the least-peak switched charge q(M) holding h and g at once along one orbit (mean\n"
+      "    anomaly M 0..360 deg, +-t* with the switches marked) at the optimum of\n"
+      "    problems/leo_hold_node_perigee.toml, at the sun longitude of its peak over the year.\n"
+      "Each as .csv, .png and .svg, all recorded in figures.json. Example:  qbal figures --out figures/");
   cmd->add_option("--out", *out, "directory for the outputs (default: the current directory)");
   cmd->callback([out] { run_figures(*out); });
 }

@@ -1,10 +1,15 @@
 // `qbal figures`: the paper's Figures 1-16 as CSV, PNG and SVG, their data checked against
-// `qbal eval --json` (the paper law set and polarity, and the secular overlay), pictures checked as
-// real PNG and SVG files, and a bad --out or a failing gnuplot leaving no file behind.
+// `qbal eval --json` (the paper law set and polarity, and the secular overlay); qbal's own two
+// (shadow_year: q_h, q_g over a year with and without the shadow, checked against `qbal eval
+// --shadow ... --json`; hold_profile: the switched q(M) holding h and g, checked against `qbal eval
+// --hold h,g`); pictures checked as real PNG and SVG files, and a bad --out or a failing gnuplot
+// leaving no file behind.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <sstream>
 
 #include "cli/workflow_cli.hpp"
 
@@ -13,7 +18,7 @@ namespace {
 using nlohmann::json;
 using namespace workflow_cli;
 
-// All figures are drawn once for the whole suite: one gnuplot run makes the 32 pictures.
+// All figures are drawn once for the whole suite: one gnuplot run makes the 36 pictures.
 class FiguresCli : public ::testing::Test {
  protected:
   static void SetUpTestSuite() {
@@ -26,6 +31,14 @@ class FiguresCli : public ::testing::Test {
   }
   static fs::path out() { return *dir_ / "figs"; }
   static std::string stem(int n) { return (n < 10 ? "figure_0" : "figure_") + std::to_string(n); }
+  // The record of one of qbal's own figures, by name.
+  static json own_record(const std::string& name) {
+    const json record = json::parse(slurp(out() / "figures.json"));
+    for (const json& figure : record.at("qbal_figures"))
+      if (figure.at("name") == name) return figure;
+    ADD_FAILURE() << "no figure " << name << " in figures.json";
+    return json::object();
+  }
 
   static ScratchDir* dir_;
   static CliRun* run_;
@@ -35,7 +48,7 @@ CliRun* FiguresCli::run_ = nullptr;
 
 TEST_F(FiguresCli, WritesSixteenFiguresWithTheirDataAndARecord) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
-  EXPECT_EQ(files_in(out()).size(), 16u * 3u + 1u);
+  EXPECT_EQ(files_in(out()).size(), 18u * 3u + 1u);
   for (int n = 1; n <= 16; ++n) {
     const auto [width, height] = png_size(out() / (stem(n) + ".png"));
     EXPECT_EQ(width, 1000u) << stem(n);
@@ -129,6 +142,163 @@ TEST_F(FiguresCli, PaperAndSecularCurvesDiffer) {
       }
     EXPECT_GT(largest_difference, 0.1 * largest_paper) << stem(n);
   }
+}
+
+TEST_F(FiguresCli, OwnFiguresArePicturesNamingTheirModel) {
+  ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  for (const auto& [name, height] : {std::pair{"shadow_year", 1000u}, std::pair{"hold_profile", 650u}}) {
+    const json record = own_record(name);
+    EXPECT_EQ(record.at("files"), json({std::string(name) + ".csv", std::string(name) + ".png", std::string(name) + ".svg"}));
+    EXPECT_EQ(record.at("dipole"), "earth") << name;
+    EXPECT_EQ(record.at("law_set"), "secular") << name;
+    EXPECT_EQ(png_size(out() / (std::string(name) + ".png")), std::pair(1000u, height)) << name;
+    expect_svg(out() / (std::string(name) + ".svg"), 1000, static_cast<int>(height));
+    const std::string csv = slurp(out() / (std::string(name) + ".csv"));
+    EXPECT_NE(csv.find("earth (m = -z)"), std::string::npos) << name;
+    EXPECT_NE(csv.find("shadow"), std::string::npos) << name;
+    EXPECT_NE(csv.find("C/kg"), std::string::npos) << name;
+    EXPECT_NE(csv.find("\"srp_accel_m_s2\":9.2e-05"), std::string::npos) << name;
+    for (const char* bad : {"nan", "inf"}) EXPECT_EQ(csv.find(bad), std::string::npos) << name << ": " << bad;
+  }
+}
+
+// The orbit of an own figure as `qbal eval` flags, its numbers as figures.json prints them.
+std::vector<std::string> orbit_flags(const json& orbit) {
+  std::vector<std::string> flags;
+  for (const auto& [key, flag] : {std::pair{"a_km", "--a-km"}, std::pair{"e", "--e"}, std::pair{"i_deg", "--i-deg"},
+                                  std::pair{"h_deg", "--h-deg"}, std::pair{"g_deg", "--g-deg"}}) {
+    flags.push_back(flag);
+    flags.push_back(orbit.at(key).dump());
+  }
+  return flags;
+}
+
+// shadow_year against `qbal eval --json` at several th: shadow none against eval's own balance
+// (evaluate, not the shadow path), cylindrical and conical against its shadow block.
+TEST_F(FiguresCli, ShadowYearAgreesWithEval) {
+  ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  const json record = own_record("shadow_year");
+  EXPECT_EQ(record.at("orbit").at("a_km"), 7100.0);
+  EXPECT_EQ(record.at("orbit").at("e"), 0.05);
+  EXPECT_NEAR(record.at("orbit").at("h_deg").get<double>(), 40.10704565915762, 1e-12);
+  const Csv csv = read_csv(out() / "shadow_year.csv");
+  ASSERT_EQ(csv.rows.size(), 361u);
+  ASSERT_EQ(csv.columns.size(), 9u);
+  EXPECT_NE(slurp(out() / "shadow_year.csv").find("# status: q_h ok, q_g ok"), std::string::npos);
+  for (const auto& row : csv.rows)
+    for (const std::string& cell : row) EXPECT_FALSE(cell.empty()) << row[0];  // every charge is defined here
+  // The tolerance of each column: 1e-10 of its largest value (a charge crosses zero in the year).
+  const auto scale = [&](std::size_t column) {
+    double largest = 0.0;
+    for (const auto& row : csv.rows) largest = std::max(largest, std::abs(std::stod(row[column])));
+    return largest;
+  };
+  for (const int th : {0, 100, 323}) {
+    const auto& row = csv.rows[static_cast<std::size_t>(th)];
+    EXPECT_EQ(std::stod(row[csv.column("th_deg")]), th);
+    std::vector<std::string> base{"eval", "--json", "--preset", "leo", "--theta-deg", std::to_string(th)};
+    const std::vector<std::string> orbit = orbit_flags(record.at("orbit"));
+    base.insert(base.end(), orbit.begin(), orbit.end());
+    for (const std::string model : {"none", "cylindrical", "conical"}) {
+      std::vector<std::string> args = base;
+      args.insert(args.end(), {"--shadow", model});
+      const CliRun ev = qbal(args);
+      ASSERT_EQ(ev.exit_code, 0) << ev.err;
+      const json result = json::parse(ev.out);
+      ASSERT_EQ(result.at("dipole"), "earth");
+      const json& charges = model == "none" ? result : result.at("shadow");
+      for (const std::string charge : {"q_h", "q_g"}) {
+        const std::size_t c = csv.column(charge + "_C_kg_shadow_" + model);
+        EXPECT_NEAR(std::stod(row[c]), charges.at(charge).get<double>(), 1e-10 * scale(c))
+            << "th " << th << " " << csv.columns[c];
+      }
+      if (model != "none") {
+        EXPECT_NEAR(std::stod(row[csv.column("shadow_fraction_" + model)]), charges.at("shadow_fraction").get<double>(),
+                    1e-12)
+            << "th " << th << " " << model;
+      }
+    }
+  }
+  // docs/shadow.md's worked point (m = +z there; the Earth's polarity flips every charge): at th = 0
+  // q_h is 2.480084e-5 C/kg lit and 8.145288e-5 with the cylindrical shadow, and over the year
+  // the cylindrical |q_h| peaks at 1.264793e-4 (th = 323.77 deg), the lit one at 2.742281e-5.
+  const auto& first = csv.rows[0];
+  EXPECT_NEAR(std::stod(first[csv.column("q_h_C_kg_shadow_none")]), -2.480084e-5, 1e-11);
+  EXPECT_NEAR(std::stod(first[csv.column("q_h_C_kg_shadow_cylindrical")]), -8.145288e-5, 1e-11);
+  EXPECT_NEAR(std::stod(first[csv.column("shadow_fraction_cylindrical")]), 0.338637, 1e-6);
+  EXPECT_NEAR(scale(csv.column("q_h_C_kg_shadow_cylindrical")), 1.264793e-4, 1e-3 * 1.264793e-4);
+  EXPECT_NEAR(scale(csv.column("q_h_C_kg_shadow_none")), 2.742281e-5, 1e-3 * 2.742281e-5);
+}
+
+// The text `qbal eval --hold` prints after `label` on its line, e.g. "0.0006876233 C/kg".
+std::string printed_after(const std::string& text, const std::string& label) {
+  const auto at = text.find(label);
+  EXPECT_NE(at, std::string::npos) << label << " in\n" << text;
+  if (at == std::string::npos) return "";
+  const auto begin = at + label.size();
+  return text.substr(begin, text.find('\n', begin) - begin);
+}
+
+std::vector<double> numbers_in(std::string text) {
+  std::replace(text.begin(), text.end(), ',', ' ');
+  std::istringstream in(text);
+  std::vector<double> out;
+  for (double x; in >> x;) out.push_back(x);
+  return out;
+}
+
+// hold_profile's corners against `qbal eval --hold h,g` of the same orbit over the problem's
+// window: the peak, the charge at perigee, the switches and the fraction at +t*.
+TEST_F(FiguresCli, HoldProfileAgreesWithEvalHold) {
+  ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  const json record = own_record("hold_profile");
+  EXPECT_EQ(record.at("held"), "h,g");
+  EXPECT_EQ(record.at("shadow"), "none");
+  const Csv csv = read_csv(out() / "hold_profile.csv");
+  ASSERT_EQ(csv.columns, (std::vector<std::string>{"M_deg", "q_C_kg"}));
+  ASSERT_GE(csv.rows.size(), 2u);
+  ASSERT_EQ(csv.rows.size() % 2, 0u);
+  EXPECT_EQ(std::stod(csv.rows.front()[0]), 0.0);
+  EXPECT_EQ(std::stod(csv.rows.back()[0]), 360.0);
+  const double peak = std::abs(std::stod(csv.rows[0][1]));
+  std::vector<double> switches;
+  for (std::size_t k = 0; k < csv.rows.size(); ++k) {
+    EXPECT_EQ(std::abs(std::stod(csv.rows[k][1])), peak) << "row " << k;  // bang-bang: +-t* only
+    if (k % 2 == 1 && k + 1 < csv.rows.size()) {
+      // A switch: the same M twice, the charge flipping across it, and constant within an arc.
+      EXPECT_EQ(csv.rows[k][0], csv.rows[k + 1][0]) << "row " << k;
+      EXPECT_EQ(std::stod(csv.rows[k][1]), -std::stod(csv.rows[k + 1][1])) << "row " << k;
+      switches.push_back(std::stod(csv.rows[k][0]));
+    }
+    if (k % 2 == 1) {
+      EXPECT_EQ(csv.rows[k][1], csv.rows[k - 1][1]) << "row " << k;
+    }
+  }
+  std::vector<std::string> args{"eval", "--srp-accel", "9.2e-5", "--theta-deg", "0:360", "--hold", "h,g"};
+  const std::vector<std::string> orbit = orbit_flags(record.at("orbit"));
+  args.insert(args.end(), orbit.begin(), orbit.end());
+  const CliRun ev = qbal(args);
+  ASSERT_EQ(ev.exit_code, 0) << ev.err;
+  ASSERT_NE(ev.out.find("dipole: earth"), std::string::npos) << ev.out;
+  const std::vector<double> printed_peak = numbers_in(printed_after(ev.out, "least peak |q|"));
+  ASSERT_EQ(printed_peak.size(), 1u);
+  EXPECT_NEAR(peak, printed_peak[0], 1e-7 * peak);
+  const std::string switch_line = printed_after(ev.out, "switches at M");
+  const std::vector<double> printed_switches = numbers_in(switch_line.substr(0, switch_line.find("deg")));
+  ASSERT_EQ(switches.size(), printed_switches.size()) << switch_line;
+  for (std::size_t k = 0; k < switches.size(); ++k) EXPECT_NEAR(switches[k], printed_switches[k], 5.1e-5) << k;
+  const std::vector<double> at_perigee = numbers_in(printed_after(switch_line, "(q = "));
+  ASSERT_FALSE(at_perigee.empty()) << switch_line;
+  EXPECT_NEAR(std::stod(csv.rows[0][1]), at_perigee[0], 1e-7 * peak);
+  const std::vector<double> fraction = numbers_in(printed_after(ev.out, "fraction of orbit at +t"));
+  ASSERT_EQ(fraction.size(), 1u);
+  EXPECT_NEAR(record.at("fraction_positive").get<double>(), fraction[0], 5.1e-7);
+  const std::vector<double> th = numbers_in(printed_after(ev.out, "with a switched charge (sun longitude"));
+  ASSERT_FALSE(th.empty());
+  EXPECT_NEAR(record.at("sun_longitude_deg").get<double>(), th[0], 5e-4 * th[0]);
+  // docs/charge_profiles.md: the optimum of problems/leo_hold_node_perigee.toml needs 6.876233e-4 C/kg.
+  EXPECT_NEAR(peak, 6.876233e-4, 5e-11);
+  EXPECT_EQ(record.at("peak_C_kg").get<double>(), peak);
 }
 
 TEST(FiguresCliFailures, BadOutOrFailingGnuplotLeaveNoFile) {
