@@ -178,20 +178,9 @@ std::string footnote_label(const std::filesystem::path& csv) {
 // or a whole multiplot), drawn once on each terminal.
 std::string picture_script(const std::string& settings, const std::string& drawing, int width, int height,
                            const std::filesystem::path& png, const std::filesystem::path& svg) {
-  return fmt::format(
-      R"(reset
-set encoding utf8
-set datafile separator comma
-{settings}set terminal pngcairo size {w},{h} font 'DejaVu Sans,11' noenhanced
-set output {png}
-{drawing}
-set terminal svg size {w},{h} font 'DejaVu Sans,11' noenhanced
-set output {svg}
-{drawing}
-unset output
-)",
-      fmt::arg("settings", settings), fmt::arg("drawing", drawing), fmt::arg("w", width), fmt::arg("h", height),
-      fmt::arg("png", gnuplot_quote(png.string())), fmt::arg("svg", gnuplot_quote(svg.string())));
+  constexpr int font_pt = 11;
+  return "reset\nset encoding utf8\nset datafile separator comma\n" + settings +
+         png_and_svg({png, svg, width, height, font_pt}, drawing + "\n");
 }
 
 std::string figure_script(const FigureSpec& spec, const std::filesystem::path& csv, const std::filesystem::path& png,
