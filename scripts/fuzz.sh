@@ -2,6 +2,7 @@
 # Runs qbal's libFuzzer targets (fuzz/) under ASan + UBSan, built by the `fuzz` preset (clang-16).
 #   bash scripts/fuzz.sh --seconds 60     each target for 60 s (what the test command runs in CI)
 #   bash scripts/fuzz.sh --runs 10000000  each target for 10 million executions (the long run)
+#   bash scripts/fuzz.sh --runs 10000000 problem_file cases_csv   only the targets named
 # Targets: the problem-file reader, the number and range parser, the cases-CSV reader and the
 # command-line parser. Corpora are seeded from problems/ and the TOML, CSV and command-line examples
 # of README.md and docs/, and kept in build/fuzz/corpus between runs. Every target runs, each
@@ -12,19 +13,24 @@ set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$here"
 
-usage() { echo "usage: bash scripts/fuzz.sh --seconds N | --runs N" >&2; exit 2; }
-[ $# -eq 2 ] || usage
+all_targets=(problem_file number_text cases_csv cli_args)
+usage() { echo "usage: bash scripts/fuzz.sh --seconds N | --runs N [TARGET...] (targets: ${all_targets[*]})" >&2; exit 2; }
+[ $# -ge 2 ] || usage
 case "$1" in
   --seconds) limit=(-max_total_time="$2") ;;
   --runs) limit=(-runs="$2") ;;
   *) usage ;;
 esac
 [[ "$2" =~ ^[1-9][0-9]*$ ]] || usage
+shift 2
+targets=("${@:-${all_targets[@]}}")
+for target in "${targets[@]}"; do
+  [[ " ${all_targets[*]} " == *" $target "* ]] || { echo "fuzz.sh: no target \"$target\"" >&2; usage; }
+done
 
 launcher=()
 command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 cmake --preset fuzz "${launcher[@]}" >/dev/null
-targets=(problem_file number_text cases_csv cli_args)
 cmake --build --preset fuzz --target "${targets[@]/#/fuzz_}"
 
 build=build/fuzz
@@ -37,7 +43,7 @@ doc_blocks() {
 }
 seed_corpora() {
   local target
-  for target in "${targets[@]}"; do mkdir -p "$build/corpus/$target"; done
+  for target in "${all_targets[@]}"; do mkdir -p "$build/corpus/$target"; done
   mkdir -p "$build/artifacts"
   cp problems/*.toml "$build/corpus/problem_file/"
   doc_blocks toml "$build/corpus/problem_file"
