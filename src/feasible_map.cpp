@@ -109,6 +109,14 @@ void validate(const MapAxis& axis, std::string_view field) {
   }
 }
 
+std::array<double, element_count> map_cell_point(const std::array<double, element_count>& reference, const MapAxis& x,
+                                                 std::size_t ix, const MapAxis& y, std::size_t iy) {
+  std::array<double, element_count> point = reference;
+  point[static_cast<std::size_t>(x.element)] = x.value(ix);
+  point[static_cast<std::size_t>(y.element)] = y.value(iy);
+  return point;
+}
+
 FeasibleMap feasible_map(const Problem& problem, const MapAxis& x, const MapAxis& y, const MapOptions& options) {
   validate(x, "x");
   validate(y, "y");
@@ -119,10 +127,8 @@ FeasibleMap feasible_map(const Problem& problem, const MapAxis& x, const MapAxis
   FeasibleMap map{x, y, reference_point(problem), {}};
   map.cells.resize(x.count * y.count);
   const auto evaluate_row = [&](std::size_t iy) {
-    std::array<double, element_count> point = map.reference;
-    point[static_cast<std::size_t>(y.element)] = y.value(iy);
     for (std::size_t ix = 0; ix < x.count; ++ix) {
-      point[static_cast<std::size_t>(x.element)] = x.value(ix);
+      const std::array<double, element_count> point = map_cell_point(map.reference, x, ix, y, iy);
       const std::size_t cell = iy * x.count + ix;
       map.cells[cell] =
           options.evaluate_cell ? options.evaluate_cell(cell, point) : point_feasibility(problem, orbit_at(point));

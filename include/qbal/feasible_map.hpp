@@ -81,6 +81,11 @@ struct MapOptions {
   CellEvaluator evaluate_cell;
 };
 
+// The five elements (SI) of cell (ix, iy) of a map about `reference`: the reference point with the
+// x and y axes at their values there.
+std::array<double, element_count> map_cell_point(const std::array<double, element_count>& reference, const MapAxis& x,
+                                                 std::size_t ix, const MapAxis& y, std::size_t iy);
+
 struct FeasibleMap {
   MapAxis x;
   MapAxis y;

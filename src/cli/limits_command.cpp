@@ -11,6 +11,7 @@
 #include <nlohmann/json.hpp>
 
 #include "commands.hpp"
+#include "mpi_world.hpp"
 #include "typed_option.hpp"
 #include "output.hpp"
 #include "progress.hpp"
@@ -635,6 +636,10 @@ void run_limits(const LimitsCommandOptions& opt) {
                      "exactly one: --q-max LO:HI (sweep the technology limit) or --sweep ELEMENT (trace the least peak "
                      "against an orbit element)");
   const Problem problem = load_problem(opt.file);
+  // Under mpirun rank 0 runs the study alone and writes it; the other ranks wait for its stop
+  // (a study is one optimize() run, or one per value of a sweep: not yet spread over ranks).
+  MpiWorld world;
+  if (world.serves([](std::size_t) -> std::string { throw InternalError("limits sends no row to a rank"); })) return;
   if (opt.q_max.empty()) run_element_sweep(opt, problem);
   else run_q_max_study(opt, problem);
 }

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "mpi_world.hpp"
 #include "typed_option.hpp"
 #include "progress.hpp"
 #include "qbal/errors.hpp"
@@ -59,31 +60,49 @@ std::vector<Element> rest_elements(const Problem& problem, const MapAxis& x, con
 
 std::array<double, element_count> elements_of(const Orbit& o) { return {o.a_m, o.e, o.i_rad, o.h_rad, o.g_rad}; }
 
-// Per cell, the least objective over the rest elements (optimizer.hpp), evaluated exactly there;
-// records the optimal rest elements of each cell in `optimal`.
+// A cell's elements at its optimum (SI): the cell's own coordinates on the axes, the rest minimized
+// over the problem's box (optimizer.hpp). Where no orbit of the cell clears the perigee floor there
+// is nothing to optimize (and the optimizer refuses such a box): the cell's point as it is,
+// infeasible at any value of the rest. Seeded, so every process that solves a cell finds the same.
+std::array<double, element_count> optimal_cell(const Problem& problem, const MapAxis& x, const MapAxis& y,
+                                              const std::array<double, element_count>& point) {
+  Problem sub = problem;
+  for (const Element axis : {x.element, y.element}) {
+    const double value = point[static_cast<std::size_t>(axis)];
+    sub.range(axis) = {value, value};
+  }
+  if (!box_reaches_perigee_limit(sub)) return point;
+  OptimizeOptions options;
+  options.pipeline = parse_pipeline(rest_pipeline);
+  std::array<double, element_count> best = elements_of(optimize(sub, options).orbit);
+  // The optimizer may nudge e or a onto the perigee limit; the cell keeps its own coordinates.
+  for (const Element axis : {x.element, y.element})
+    best[static_cast<std::size_t>(axis)] = point[static_cast<std::size_t>(axis)];
+  return best;
+}
+
+// Per cell, the exact evaluation at the cell's optimum, recorded in `optimal`: solved here, or,
+// when `solved_elsewhere` (by the other ranks of an MPI job), read from `optimal`.
 MapOptions::CellEvaluator optimizing_evaluator(const Problem& problem, const MapAxis& x, const MapAxis& y,
-                                               std::vector<std::array<double, element_count>>& optimal) {
-  return [&problem, x, y, &optimal](std::size_t cell, const std::array<double, element_count>& point) {
-    Problem sub = problem;
-    for (const Element axis : {x.element, y.element}) {
-      const double value = point[static_cast<std::size_t>(axis)];
-      sub.range(axis) = {value, value};
-    }
-    // Where no orbit of the cell clears the perigee floor there is nothing to optimize (and the
-    // optimizer refuses such a box): the cell is infeasible at any value of the rest.
-    if (!box_reaches_perigee_limit(sub)) {
-      optimal[cell] = point;
-      return point_feasibility(problem, orbit_at(point));
-    }
-    OptimizeOptions options;
-    options.pipeline = parse_pipeline(rest_pipeline);
-    std::array<double, element_count> best = elements_of(optimize(sub, options).orbit);
-    // The optimizer may nudge e or a onto the perigee limit; the cell keeps its own coordinates.
-    for (const Element axis : {x.element, y.element})
-      best[static_cast<std::size_t>(axis)] = point[static_cast<std::size_t>(axis)];
-    optimal[cell] = best;
-    return point_feasibility(problem, orbit_at(best));
+                                               std::vector<std::array<double, element_count>>& optimal,
+                                               bool solved_elsewhere) {
+  return [&problem, x, y, &optimal, solved_elsewhere](std::size_t cell, const std::array<double, element_count>& point) {
+    if (!solved_elsewhere) optimal[cell] = optimal_cell(problem, x, y, point);
+    return point_feasibility(problem, orbit_at(optimal[cell]));
   };
+}
+
+// A cell's optimum as the bytes an MPI rank sends: the five doubles bit for bit.
+std::string cell_bytes(const std::array<double, element_count>& elements) {
+  return {reinterpret_cast<const char*>(elements.data()), sizeof elements};
+}
+
+std::array<double, element_count> cell_from_bytes(std::string_view bytes) {
+  std::array<double, element_count> elements{};
+  if (bytes.size() != sizeof elements)
+    throw InternalError(fmt::format("a cell's optimum arrived as {} bytes, not {}", bytes.size(), sizeof elements));
+  std::memcpy(elements.data(), bytes.data(), sizeof elements);
+  return elements;
 }
 
 MapAxis make_axis(const Problem& problem, const std::string& key, int count, const std::string& range,
@@ -210,10 +229,7 @@ enum class CellMark { none, charge_undefined, below_surface, below_altitude_limi
 // The five elements of a cell (SI): the reference with the axes set, or the optimized ones.
 std::array<double, element_count> cell_elements(const MapResult& result, std::size_t ix, std::size_t iy) {
   if (!result.optimal.empty()) return result.optimal[iy * result.map.x.count + ix];
-  std::array<double, element_count> x = result.map.reference;
-  x[static_cast<std::size_t>(result.map.x.element)] = result.map.x.value(ix);
-  x[static_cast<std::size_t>(result.map.y.element)] = result.map.y.value(iy);
-  return x;
+  return map_cell_point(result.map.reference, result.map.x, ix, result.map.y, iy);
 }
 
 CellMark mark_of(const PointFeasibility& c, const Problem& problem, const std::array<double, element_count>& x) {
@@ -432,6 +448,14 @@ void run_map(const MapCommandOptions& opt) {
     if (result.optimized.empty())
       throw InputError("--optimize-rest", "given", "a problem with a free element besides the two axes");
   }
+  // Under mpirun rank 0 alone writes and prints; with --optimize-rest the other ranks solve its
+  // cells (docs/scale.md). Only once the input is checked: every rank refuses a bad one alike.
+  MpiWorld world;
+  const std::array<double, element_count> reference = reference_point(problem);
+  const SolveRow solve_cell = [&](std::size_t cell) {
+    return cell_bytes(optimal_cell(problem, x, y, map_cell_point(reference, x, cell % x.count, y, cell / x.count)));
+  };
+  if (world.serves(solve_cell)) return;
   StagedOutputs outputs(opt.out, "--out");
   const unsigned threads =
       opt.threads > 0 ? static_cast<unsigned>(opt.threads) : std::max(1u, std::thread::hardware_concurrency());
@@ -443,7 +467,24 @@ void run_map(const MapCommandOptions& opt) {
     options.on_cells_done = [&progress](std::size_t n) { progress.advance(n); };
     if (opt.optimize_rest) {
       result.optimal.resize(x.count * y.count);
-      options.evaluate_cell = optimizing_evaluator(problem, x, y, result.optimal);
+      const bool on_ranks = world.active();
+      if (on_ranks) {
+        world.run(
+            0, result.optimal.size(),
+            [&](std::size_t cell, std::string bytes) {
+              result.optimal[cell] = cell_from_bytes(bytes);
+              progress.advance(1);
+            },
+            [&](std::size_t cell) {
+              const auto point = map_cell_point(reference, x, cell % x.count, y, cell / x.count);
+              return fmt::format("the map cell {} = {}, {} = {}", element_key(x.element),
+                                 format_number(to_edge_units(x.element, point[static_cast<std::size_t>(x.element)])),
+                                 element_key(y.element),
+                                 format_number(to_edge_units(y.element, point[static_cast<std::size_t>(y.element)])));
+            });
+        options.on_cells_done = {};  // counted as the ranks delivered them
+      }
+      options.evaluate_cell = optimizing_evaluator(problem, x, y, result.optimal, on_ranks);
     }
     result.map = feasible_map(problem, x, y, options);
   }
@@ -537,7 +578,8 @@ void register_map_command(CLI::App& app) {
   cmd->add_flag("--optimize-rest", opt->optimize_rest,
                "minimize the objective over the free elements that are not axes, in every cell (the seeded\n"
                "LD_SLSQP multi-start of qbal optimize, about a millisecond a cell: use a coarser grid); their\n"
-               "optimal values become extra CSV columns <element>_opt");
+               "optimal values become extra CSV columns <element>_opt; under mpirun the other ranks solve the\n"
+               "cells (docs/scale.md)");
   cmd->add_flag("--no-picture", opt->no_picture, "write the CSV and JSON only (no gnuplot)");
   cmd->callback([opt] { run_map(*opt); });
 }

@@ -41,6 +41,12 @@ int launched_size() {
 
 bool MpiWorld::launched() { return launched_size() > 1; }
 
+bool MpiWorld::serves(const SolveRow& solve) {
+  if (!active() || rank_ == 0) return false;
+  serve(solve);
+  return true;
+}
+
 #if QBAL_MPI
 
 namespace {

@@ -33,6 +33,9 @@ class MpiWorld {
   void run(std::size_t first, std::size_t count, const DeliverRow& deliver, const DescribeRow& describe);
   // Ranks > 0: solves the rows rank 0 sends, until it says stop.
   void serve(const SolveRow& solve);
+  // For a verb whose rank 0 alone writes and prints: on the other ranks, serve(solve) and true (the
+  // verb then returns); false on rank 0 and without mpirun.
+  bool serves(const SolveRow& solve);
 
  private:
   int rank_ = 0;

@@ -1,5 +1,5 @@
-// qbal batch --optimize under mpirun: three ranks on this machine write the files of one process,
-// byte for byte; a rank killed mid-run ends the job, mpirun names the rank and the signal, and no
+// qbal batch --optimize, map --optimize-rest and limits under mpirun: three ranks on this machine
+// write the files of one process, byte for byte; a rank killed mid-run ends the job, mpirun names the rank and the signal, and no
 // output file is left; nor after SIGTERM to mpirun, once the next run has removed what a rank killed
 // before its handler ran had staged. Skipped where mpirun is missing or qbal was built without MPI.
 #include <gtest/gtest.h>
@@ -94,6 +94,39 @@ TEST_F(MpiCli, ThreeRanksWriteTheFilesOfOneProcess) {
   EXPECT_EQ(workflow_cli::count_of(ranks.out, "qbal batch: "), 1u) << ranks.out;
   EXPECT_NE(ranks.out.find("200 rows: 194 good, 6 bad"), std::string::npos) << ranks.out;
   farm_cli::expect_same_outputs(farm_cli::outputs(dir_ / "one"), dir_ / "mpi", "mpirun -np 3");
+}
+
+// map --optimize-rest spreads its cells over the ranks; limits runs on rank 0 alone. Either way the
+// files are those of one process, byte for byte, and rank 0 alone prints.
+TEST_F(MpiCli, MapOptimizeRestAndLimitsOnThreeRanksWriteTheFilesOfOneProcess) {
+  const std::string problem = std::string(QBAL_SOURCE_DIR) + "/problems/leo_least_peak.toml";
+  const std::vector<std::vector<std::string>> verbs{
+      {"map", problem, "--x", "e", "--y", "g_deg", "--nx", "6", "--ny", "5", "--optimize-rest"},
+      {"limits", problem, "--q-max", "1e-4:0.1", "--steps", "5", "--samples", "500"},
+      {"limits", problem, "--sweep", "e", "--steps", "3"}};
+  for (const std::vector<std::string>& verb : verbs) {
+    const std::string what = verb[0] + " " + verb[2];
+    std::vector<std::string> one = verb, ranks = verb;
+    one.insert(one.end(), {"--out", (dir_ / "one").string()});
+    ranks.insert(ranks.end(), {"--out", (dir_ / "mpi").string()});
+    fs::remove_all(dir_ / "one");
+    fs::remove_all(dir_ / "mpi");
+    const CliRun single = workflow_cli::qbal(one);
+    ASSERT_EQ(single.exit_code, 0) << what << ": " << single.err;
+    const CliRun job = workflow_cli::run(mpirun(3, ranks), mpi_env);
+    ASSERT_EQ(job.exit_code, 0) << what << ": " << job.err;
+    std::string expected = single.out;  // but for the directory it names
+    for (std::size_t at = expected.find((dir_ / "one").string()); at != std::string::npos;
+         at = expected.find((dir_ / "one").string(), at))
+      expected.replace(at, (dir_ / "one").string().size(), (dir_ / "mpi").string());
+    EXPECT_EQ(job.out, expected) << what << ": rank 0 alone prints, as one process would";
+    const std::vector<fs::path> files = workflow_cli::files_in(dir_ / "one");
+    ASSERT_FALSE(files.empty()) << what;
+    EXPECT_EQ(workflow_cli::files_in(dir_ / "mpi").size(), files.size()) << what;
+    for (const fs::path& file : files)
+      EXPECT_TRUE(workflow_cli::slurp(file) == workflow_cli::slurp(dir_ / "mpi" / file.filename()))
+          << what << ": " << file.filename() << " differs under mpirun -np 3";
+  }
 }
 
 TEST_F(MpiCli, AKilledRankEndsTheJobAndLeavesNoOutputOnceTheNextRunHasCleanedUp) {
