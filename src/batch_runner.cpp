@@ -64,7 +64,8 @@ constexpr std::string_view optimize_columns =
     "a_km,e,i_deg,h_deg,g_deg,model,dipole,srp_accel_m_s2,theta_lo_deg,theta_hi_deg,q_max_C_kg,"
     "objective,perigee_altitude_min_km,pipeline,seed,"
     "opt_a_km,opt_e,opt_i_deg,opt_h_deg,opt_g_deg,peak_q_h_C_kg,peak_q_g_C_kg,peak_q_C_kg,objective_C_kg,"
-    "feasible,usable,margin_C_kg,margin_rel,status,evaluations,quadrature_relative_difference,message,";
+    "feasible,usable,margin_C_kg,margin_rel,status,evaluations,quadrature_relative_difference,verification_status,"
+    "message,";
 
 void append_margin(CsvBuffer& out, const BatchRow& row) {
   const auto m = margin(row);
@@ -102,7 +103,7 @@ void append_optimized(CsvBuffer& out, const BatchRow& row) {
   append_margin(out, row);
   append_fields(out, to_string(s.status));
   fmt::format_to(fmt::appender(out), FMT_COMPILE("{},"), s.evaluations);
-  append_fields(out, s.verification.relative_difference, s.message);
+  append_fields(out, s.verification.relative_difference, verification_status(s.verification), s.message);
 }
 
 void append_results_csv_line(CsvBuffer& out, const BatchRow& row, BatchMode mode, bool with_name) {

@@ -101,6 +101,10 @@ struct Verification {
   std::string skipped;  // why none ran (a charge profile is the same under every law set); empty when one did
 };
 
+// "ran", or "skipped" where no referee ran (Verification::skipped says why): every output names a
+// verification's status in these words, so that an undefined relative_difference is explained.
+inline std::string_view verification_status(const Verification& v) { return v.skipped.empty() ? "ran" : "skipped"; }
+
 struct Summary {
   // How the run that gave the orbit ended; infeasible only when no usable orbit was found (the
   // perigee limit unmet, or the objective undefined), so a usable Summary is never "infeasible".

@@ -674,7 +674,7 @@ py::dict summary_dict(const Summary& s) {
   // As the CLI's JSON (summary_json.cpp): a charge profile has no referee, and says why.
   const bool verified = s.verification.skipped.empty();
   py::dict verification;
-  verification["status"] = verified ? "ran" : "skipped";
+  verification["status"] = std::string(verification_status(s.verification));
   verification["model"] = verified ? py::object(py::str(std::string(to_string(s.verification.law_set)))) : py::none();
   verification["objective_C_kg"] = optional_value(s.verification.objective_C_kg);
   verification["difference_C_kg"] = optional_value(s.verification.difference_C_kg);

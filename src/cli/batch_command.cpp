@@ -28,6 +28,7 @@
 #include "workflow_outputs.hpp"
 #include "workers.hpp"
 #include "progress.hpp"
+#include "summary_json.hpp"
 #include "qbal/batch.hpp"
 #include "qbal/errors.hpp"
 
@@ -170,6 +171,7 @@ ordered_json optimized_json(const BatchRow& row) {
   j["message"] = s.message;
   j["evaluations"] = s.evaluations;
   j["quadrature_relative_difference"] = json_or_null(s.verification.relative_difference);
+  j["verification"] = verification_json(s.verification);
   return j;
 }
 

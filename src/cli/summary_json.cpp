@@ -30,7 +30,7 @@ nlohmann::json constraints_json(const std::vector<ConstraintReport>& constraints
 
 nlohmann::json verification_json(const Verification& v) {
   const bool ran = v.skipped.empty();
-  return {{"status", ran ? "ran" : "skipped"},
+  return {{"status", verification_status(v)},
           {"model", ran ? nlohmann::json(to_string(v.law_set)) : nlohmann::json(nullptr)},
           {"objective_C_kg", json_or_null(v.objective_C_kg)},
           {"difference_C_kg", json_or_null(v.difference_C_kg)},

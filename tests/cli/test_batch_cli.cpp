@@ -351,6 +351,38 @@ TEST_F(BatchCli, OptimizeSolvesEachRowsBoxAndReportsTheOptimum) {
   EXPECT_NE(plain.err.find("perigee_altitude_min_km only with --optimize"), std::string::npos) << plain.err;
 }
 
+// A switched charge is a charge profile, the same under every law set: no quadrature re-check is
+// made, and the row says so where its relative difference is empty; a balance-law objective is
+// re-checked. results.json has the verification block of `qbal optimize --json`.
+TEST_F(BatchCli, OptimizeRowsSayWhetherTheQuadratureCheckRan) {
+  write(dir_ / "cases.csv",
+        "a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,objective\n"
+        "7100,0.02:0.1,45,40,63,30,larger_single_element_charge\n"
+        "7100,0.02:0.1,45,40,63,30,switched:h\n");
+  const fs::path out = dir_ / "out";
+  const CliRun r = qbal({"batch", (dir_ / "cases.csv").string(), "--optimize", "--workers", "1", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = read_results(out / "results.csv");
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0].at("verification_status"), "ran");
+  EXPECT_LT(number(rows[0].at("quadrature_relative_difference")), 1e-6);
+  EXPECT_EQ(rows[1].at("verification_status"), "skipped");
+  EXPECT_EQ(rows[1].at("quadrature_relative_difference"), "");
+  const nlohmann::json j = nlohmann::json::parse(slurp(out / "results.json"));
+  const nlohmann::json& ran = j.at("rows").at(0).at("verification");
+  EXPECT_EQ(ran.at("status"), "ran") << ran;
+  EXPECT_EQ(ran.at("model"), "quadrature") << ran;
+  EXPECT_EQ(ran.at("relative_difference").get<double>(), number(rows[0].at("quadrature_relative_difference")));
+  EXPECT_TRUE(ran.at("skipped").is_null()) << ran;
+  const nlohmann::json& skipped = j.at("rows").at(1).at("verification");
+  EXPECT_EQ(skipped.at("status"), "skipped") << skipped;
+  EXPECT_TRUE(skipped.at("model").is_null()) << skipped;
+  EXPECT_TRUE(skipped.at("relative_difference").is_null()) << skipped;
+  EXPECT_NE(skipped.at("skipped").get<std::string>().find("a charge profile is computed alike under every law set"),
+            std::string::npos)
+      << skipped;
+}
+
 // Headless Chromium: the DOM it builds and what it logs. At --v=0 Chromium logs script errors
 // (as CONSOLE lines) but not a file:// resource that failed to load; at --v=1 it also logs every
 // file it starts loading ("FileURLLoader::Start: URL"), so a page that loads anything besides

@@ -453,6 +453,41 @@ perigee_altitude_min_km = 300
   EXPECT_EQ(row.values.lo[2], row.values.hi[2]);
 }
 
+// A switched charge is a charge profile, which has no referee (it is the same under every law
+// set): its empty quadrature_relative_difference is explained by verification_status, skipped; a
+// balance-law objective is re-evaluated, and says ran beside the number.
+TEST(OptimizeMode, TheVerificationStatusSaysWhetherTheQuadratureCheckRan) {
+  const qbal::CasesFile cases = qbal::read_cases(
+      "a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,objective\n"
+      "7100,0.02:0.1,45,40,63,30,larger_single_element_charge\n"
+      "7100,0.02:0.1,45,40,63,30,switched:h\n",
+      "c.csv", qbal::BatchMode::optimize);
+  const BatchOptions options = full_year_options(1);
+  const std::vector<BatchRow> rows = qbal::run_batch(cases, options);
+  ASSERT_EQ(rows.size(), 2u);
+  ASSERT_TRUE(rows[0].good()) << rows[0].error;
+  ASSERT_TRUE(rows[1].good()) << rows[1].error;
+  const qbal::Verification& ran = rows[0].optimum->summary.verification;
+  const qbal::Verification& skipped = rows[1].optimum->summary.verification;
+  EXPECT_EQ(qbal::verification_status(ran), "ran");
+  ASSERT_TRUE(ran.relative_difference.has_value());
+  EXPECT_LT(*ran.relative_difference, 1e-6);
+  EXPECT_EQ(qbal::verification_status(skipped), "skipped");
+  EXPECT_FALSE(skipped.relative_difference.has_value());
+  EXPECT_FALSE(skipped.skipped.empty());
+
+  const std::string csv = csv_of(cases, options);
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_TRUE(header.ends_with(",status,evaluations,quadrature_relative_difference,verification_status,message,error"))
+      << header;
+  const std::size_t second = csv.find("\n3,");
+  ASSERT_NE(second, std::string::npos) << csv;
+  const std::string line_2 = csv.substr(header.size() + 1, second - header.size());
+  const std::string line_3 = csv.substr(second + 1);
+  EXPECT_NE(line_2.find(fmt::format(",{},ran,", *ran.relative_difference)), std::string::npos) << line_2;
+  EXPECT_NE(line_3.find(",,skipped,"), std::string::npos) << line_3;
+}
+
 TEST(OptimizeMode, BadProblemsGetTheReasonUnderTheColumnName) {
   const BatchOptions options = full_year_options(1);
   const auto error = [&](const std::string& row) {
