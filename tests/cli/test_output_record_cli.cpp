@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -92,6 +93,24 @@ TEST_F(OutputRecordCli, LimitsCsvTextAndPicturesNameShadowAndObjective) {
                             dir_ / "sweep", "limits_sweep_e");
 }
 
+// results.csv of a batch of one row: its three '#' lines exactly (the version as results.json
+// records it), then the header on line 4 and the row on line 5.
+void expect_batch_csv_preamble(const fs::path& out, const std::string& mode, const fs::path& cases,
+                               const std::string& defaults) {
+  const std::string version = json::parse(slurp(out / "results.json")).at("qbal_version");
+  std::istringstream in(slurp(out / "results.csv"));
+  std::vector<std::string> lines;
+  for (std::string line; std::getline(in, line);) lines.push_back(line);
+  ASSERT_EQ(lines.size(), 5u);
+  EXPECT_EQ(lines[0], "# qbal " + version + " batch (" + mode + " mode) of " + cases.string() +
+                          "; results.json records everything");
+  EXPECT_EQ(lines[1], "# defaults for rows without the column: " + defaults);
+  EXPECT_EQ(lines[2], "# charges C/kg, lengths km, angles deg, rates rad/s; an empty field is undefined");
+  EXPECT_TRUE(lines[3].starts_with("line,a_km,e,i_deg,h_deg,g_deg,model,dipole,srp_accel_m_s2,")) << lines[3];
+  EXPECT_TRUE(lines[3].ends_with(",error")) << lines[3];
+  EXPECT_TRUE(lines[4].starts_with("2,7100,")) << lines[4];
+}
+
 TEST_F(OutputRecordCli, BatchReportJsonAndCsvNameShadowAndObjective) {
   write(dir_ / "cases.csv", "a_km,e,i_deg,h_deg,g_deg\n7100,0.05,45,40,63\n");
   const fs::path out = dir_ / "out";
@@ -108,9 +127,9 @@ TEST_F(OutputRecordCli, BatchReportJsonAndCsvNameShadowAndObjective) {
   EXPECT_EQ(j.at("defaults").at("objective"), "larger_single_element_charge");
   EXPECT_EQ(j.at("rows").at(0).at("shadow"), "none");
   // The CSV's '#' lines come first; its header and rows follow unchanged.
-  const Csv csv = read_csv(out / "results.csv");
-  EXPECT_EQ(csv.columns.at(0), "line");
-  EXPECT_EQ(csv.rows.size(), 1u);
+  expect_batch_csv_preamble(out, "evaluate", dir_ / "cases.csv",
+                            "model: secular; dipole: earth (m = -z); shadow: none; objective: "
+                            "larger_single_element_charge; sun longitude 30 deg; q_max = 0.03 C/kg; R_c = 9.2e-05 m/s^2");
 }
 
 TEST_F(OutputRecordCli, BatchOptimizeNamesTheObjectiveAndEachRowsShadow) {
@@ -125,6 +144,9 @@ TEST_F(OutputRecordCli, BatchOptimizeNamesTheObjectiveAndEachRowsShadow) {
   EXPECT_EQ(j.at("defaults").at("objective"), "constant:h");
   EXPECT_EQ(j.at("rows").at(0).at("shadow"), "none");
   EXPECT_EQ(j.at("rows").at(0).at("objective"), "constant:h");
+  expect_batch_csv_preamble(out, "optimize", dir_ / "cases.csv",
+                            "model: secular; dipole: earth (m = -z); shadow: none; objective: constant:h; sun "
+                            "longitude 0 deg; q_max = 0.03 C/kg; R_c = 9.2e-05 m/s^2");
 }
 
 TEST(OutputHelpCli, OptimizeAndMapHelpSayWhatEachObjectiveGets) {
