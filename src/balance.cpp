@@ -94,10 +94,14 @@ PeakBalancingCharges peak_balancing_charges(const AveragedRates& rates, const Or
   PeakBalancingCharges out;
   out.q_h = checked_charge(s.h, raw.q_h, "peak |q_h|");
   out.q_g = checked_charge(s.g, raw.q_g, "peak |q_g|");
-  if (!out.q_h.q_C_kg) out.q = {std::nullopt, out.q_h.status};
-  else if (!out.q_g.q_C_kg) out.q = {std::nullopt, out.q_g.status};
-  else out.q = {std::max(*out.q_h.q_C_kg, *out.q_g.q_C_kg), ChargeStatus::ok};
+  out.q = larger_charge(out.q_h, out.q_g);
   return out;
+}
+
+Charge larger_charge(const Charge& q_h, const Charge& q_g) {
+  if (!q_h.q_C_kg) return {std::nullopt, q_h.status};
+  if (!q_g.q_C_kg) return {std::nullopt, q_g.status};
+  return {std::max(*q_h.q_C_kg, *q_g.q_C_kg), ChargeStatus::ok};
 }
 
 }  // namespace qbal

@@ -83,5 +83,7 @@ struct PeakBalancingCharges {
 };
 PeakBalancingCharges peak_balancing_charges(const AveragedRates& rates, const Orbit& orbit,
                                             const Environment& env, const SunWindow& window);
+// PeakBalancingCharges::q: the larger of q_h and q_g, or the status of the first undefined one.
+Charge larger_charge(const Charge& q_h, const Charge& q_g);
 
 }  // namespace qbal

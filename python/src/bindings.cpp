@@ -30,8 +30,7 @@
 #include "qbal/number_text.hpp"
 #include "qbal/optimizer.hpp"
 #include "qbal/problem.hpp"
-#include "qbal/shadow_peak.hpp"
-#include "qbal/srp_rates.hpp"
+#include "qbal/shadow_evaluation.hpp"
 
 namespace py = pybind11;
 
@@ -490,25 +489,14 @@ void write_secular_peaks(const EvaluateOutputs::Pointers& out, std::size_t k, co
             request.q_max_C_kg);
 }
 
-// With a shadow, as `qbal eval --shadow` computes it: the peaks over the window of shadow_peak.hpp,
-// and the shadow fraction at the window's first date (srp_rates.hpp). The statuses are the sunlit
-// balance's: a charge's status depends on the orbit and its Lorentz rate, never on SRP (balance.hpp).
+// With a shadow, as `qbal eval --shadow` computes it (shadow_evaluation.hpp): the peaks over the
+// window, and the shadow fraction at the window's first date.
 void write_shadow_peaks(const EvaluateOutputs::Pointers& out, std::size_t k, const Orbit& orbit,
                         const EvaluateSettings& settings) {
   const EvaluationRequest& request = settings.request;
-  PeakBalancingCharges peaks =
-      peak_balancing_charges(secular_rates(orbit, request.env), orbit, request.env, request.window);
-  const ShadowPeakCharges shadowed = shadow_peak_charges(orbit, request.env, request.window, settings.shadow);
-  for (const auto& [charge, peak] : {std::pair{&peaks.q_h, shadowed.q_h.q_C_kg}, std::pair{&peaks.q_g, shadowed.q_g.q_C_kg}}) {
-    if (!charge->q_C_kg) continue;
-    if (!std::isfinite(peak))
-      throw InternalError(fmt::format("the peak charge with the shadow is {} on a regular orbit; please report this input", peak));
-    charge->q_C_kg = peak;
-  }
-  if (peaks.q.q_C_kg) peaks.q.q_C_kg = std::max(*peaks.q_h.q_C_kg, *peaks.q_g.q_C_kg);
-  out.write(k, peaks, request.q_max_C_kg);
-  out.shadow_fraction[k] =
-      secular_srp_element_rates(orbit, request.env, request.window.lo_rad, settings.shadow).shadow_fraction;
+  const ShadowCharges shadowed = shadow_charges(orbit, request.env, request.window, settings.shadow);
+  out.write(k, shadowed.peak, request.q_max_C_kg);
+  out.shadow_fraction[k] = shadowed.srp.shadow_fraction;
 }
 
 // Orbits per chunk of a worker: the chunk's orbits and charges (160 kB) stay in L2.

@@ -65,37 +65,18 @@ std::optional<double> rate_or_empty(const ShadowEvaluation& s, Element x) {
   return rate;
 }
 
-// The peak of one charge, defined where the charge at the window's first date is (the status of
-// a charge is the same at every date: balance.hpp).
-std::optional<ShadowPeak> peak_or_empty(const Charge& at_lo, const ShadowPeak& peak) {
-  if (!at_lo.q_C_kg) return std::nullopt;
-  if (!std::isfinite(peak.q_C_kg))
-    throw InternalError(fmt::format("the peak charge with the shadow is {} on a regular orbit; please report this input",
-                                    peak.q_C_kg));
-  return peak;
-}
-
 }  // namespace
 
 ShadowEvaluation evaluate_shadow(const EvaluationRequest& rq, ShadowModel model) {
   ShadowEvaluation out;
-  out.model = model;
+  static_cast<ShadowCharges&>(out) = shadow_charges(rq.orbit, rq.env, rq.window, model);
   out.orbit = rq.orbit;
-  out.sun_longitude_rad = rq.window.lo_rad;
-  out.srp = secular_srp_element_rates(rq.orbit, rq.env, out.sun_longitude_rad, model);
   const EclipseGeometry geometry = locate_eclipse(rq.orbit, perifocal_frame(rq.orbit),
                                                   sun_direction(out.sun_longitude_rad, rq.env.obliquity_rad), rq.env,
                                                   model);
   for (const LightArc& arc : shadow_arcs(geometry))
     out.arcs.push_back({arc.light, boundary(rq.orbit, rq.env, arc.begin_E_rad), boundary(rq.orbit, rq.env, arc.end_E_rad)});
   out.tangencies = geometry.tangencies;
-  // The balance's own ratio and statuses (balance.hpp) with the secular Lorentz law, fed the
-  // shadowed SRP rates of this date as sun-linear rates read at th = 0 (cos 0 = 1, sin 0 = 0).
-  AveragedRates rates = secular_rates(rq.orbit, rq.env);
-  rates.srp_hdot = {out.srp.rates.h_rad_s, 0.0};
-  rates.srp_gdot = {out.srp.rates.g_rad_s, 0.0};
-  out.at_lo = balancing_charges(rates, rq.orbit, rq.env, 0.0);
-  out.peak = shadow_peak_charges(rq.orbit, rq.env, rq.window, model);
   return out;
 }
 
@@ -116,13 +97,12 @@ void print_shadow_block(const ShadowEvaluation& s) {
                rate ? drift_text(x, *rate) : std::string(to_string(rate_status(x, singular_places(s.orbit)))));
   }
   fmt::print("  balancing q (C/kg)      q_h {}, q_g {}\n", format_charge(s.at_lo.q_h), format_charge(s.at_lo.q_g));
-  for (const auto& [name, at_lo, peak] :
-       {std::tuple{"q_h", s.at_lo.q_h, s.peak.q_h}, std::tuple{"q_g", s.at_lo.q_g, s.peak.q_g}}) {
-    const std::optional<ShadowPeak> p = peak_or_empty(at_lo, peak);
-    if (p)
-      fmt::print("  peak |{}| over window  {:.6e} C/kg at th = {:.4f} deg (shadow fraction {:.6f})\n", name, p->q_C_kg,
-                 degrees_shown(p->theta_rad), p->shadow_fraction);
-    else fmt::print("  peak |{}| over window  {}\n", name, to_string(at_lo.status));
+  for (const auto& [name, peak, at] :
+       {std::tuple{"q_h", s.peak.q_h, s.peak_at.q_h}, std::tuple{"q_g", s.peak.q_g, s.peak_at.q_g}}) {
+    if (peak.q_C_kg)
+      fmt::print("  peak |{}| over window  {:.6e} C/kg at th = {:.4f} deg (shadow fraction {:.6f})\n", name,
+                 *peak.q_C_kg, degrees_shown(at.theta_rad), at.shadow_fraction);
+    else fmt::print("  peak |{}| over window  {}\n", name, to_string(peak.status));
   }
 }
 
@@ -142,13 +122,12 @@ nlohmann::json shadow_json(const ShadowEvaluation& s) {
     rate_status_json[key] = to_string(rate_status(x, singular_places(s.orbit)));
   }
   nlohmann::json peak;
-  for (const auto& [name, at_lo, raw] :
-       {std::tuple{"q_h", s.at_lo.q_h, s.peak.q_h}, std::tuple{"q_g", s.at_lo.q_g, s.peak.q_g}}) {
-    const std::optional<ShadowPeak> p = peak_or_empty(at_lo, raw);
-    peak[name] = p ? nlohmann::json{{"q", p->q_C_kg},
-                                    {"sun_longitude_deg", degrees_shown(p->theta_rad)},
-                                    {"shadow_fraction", p->shadow_fraction}}
-                   : nlohmann::json(nullptr);
+  for (const auto& [name, charge, at] :
+       {std::tuple{"q_h", s.peak.q_h, s.peak_at.q_h}, std::tuple{"q_g", s.peak.q_g, s.peak_at.q_g}}) {
+    peak[name] = charge.q_C_kg ? nlohmann::json{{"q", *charge.q_C_kg},
+                                                {"sun_longitude_deg", degrees_shown(at.theta_rad)},
+                                                {"shadow_fraction", at.shadow_fraction}}
+                               : nlohmann::json(nullptr);
   }
   return {{"model", to_string(s.model)},
           {"laws", "secular SRP over the lit arcs, secular Lorentz"},

@@ -1,18 +1,15 @@
 #pragma once
-// The shadow block of `qbal eval --shadow cylindrical|conical`: at the window's first date, the
-// shadow fraction, where the orbit enters and leaves the shadow, SRP's drift of all five elements
-// and the constant balancing charges with the shadow; over the window, the peaks of |q_h| and
-// |q_g| with the shadow. Always from the secular SRP laws over the lit arcs (srp_rates.hpp) and
-// the secular Lorentz law, whatever --model says of the sunlit table.
+// The shadow block of `qbal eval --shadow cylindrical|conical`: the charges of
+// qbal::shadow_charges (shadow_evaluation.hpp: SRP's drift of all five elements and the constant
+// balancing charges at the window's first date, the peaks of |q_h| and |q_g| over the window),
+// and where the orbit enters and leaves the shadow at that date. Always from the secular laws,
+// whatever --model says of the sunlit table.
 #include <nlohmann/json.hpp>
 #include <vector>
 
-#include "qbal/balance.hpp"
 #include "qbal/eclipse.hpp"
 #include "qbal/evaluation.hpp"
-#include "qbal/shadow.hpp"
-#include "qbal/shadow_peak.hpp"
-#include "qbal/srp_rates.hpp"
+#include "qbal/shadow_evaluation.hpp"
 
 namespace qbal::cli {
 
@@ -30,15 +27,10 @@ struct ShadowArc {
   ShadowBoundary exit;
 };
 
-struct ShadowEvaluation {
-  ShadowModel model = ShadowModel::none;
+struct ShadowEvaluation : ShadowCharges {
   Orbit orbit;
-  double sun_longitude_rad = 0.0;  // the window's first date
-  SrpElementRatesResult srp;       // rates and shadow fraction at that date
-  std::vector<ShadowArc> arcs;        // in orbit order; empty: always lit
-  int tangencies = 0;                 // grazing contacts (no arc)
-  BalancingCharges at_lo;             // constant q_h, q_g at that date, with statuses
-  ShadowPeakCharges peak;             // over the window; read only where at_lo's status is ok
+  std::vector<ShadowArc> arcs;  // at the window's first date, in orbit order; empty: always lit
+  int tangencies = 0;           // grazing contacts (no arc)
 };
 
 // Computes everything the block prints; the request must be valid (evaluate() validated it).
