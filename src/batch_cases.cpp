@@ -37,6 +37,7 @@ constexpr std::array<ColumnSpec, case_column_count> column_specs{{
     {CaseColumn::q_max_C_kg, problem_keys::q_max, q_max_allowed},
     {CaseColumn::model, "model", "\"secular\", \"paper\" or \"quadrature\""},
     {CaseColumn::dipole, "dipole", "\"earth\" or \"paper\""},
+    {CaseColumn::shadow, "shadow", "\"none\", \"cylindrical\" or \"conical\""},
     {CaseColumn::objective, "objective", "an objective key: switched:h+g, constant:h, larger_single_element_charge, ...", true},
     {CaseColumn::perigee_altitude_min_km, problem_keys::perigee_altitude_min, perigee_altitude_min_allowed, true},
     {CaseColumn::pipeline, problem_keys::pipeline, "\"auto\", \"ipopt\", an NLopt algorithm or GLOBAL+LOCAL", true},
@@ -103,6 +104,7 @@ struct ParsedCase {
   EvaluationRequest request;  // everything but the orbit
   OptimizeDefaults optimize;
   bool window_given = false;
+  ShadowModel shadow = ShadowModel::none;  // rows without the column are lit
 };
 
 void parse_fields(const CaseLayout& layout, BatchMode mode, std::span<const std::string_view> fields,
@@ -145,6 +147,13 @@ void parse_fields(const CaseLayout& layout, BatchMode mode, std::span<const std:
       case CaseColumn::q_max_C_kg: parsed.request.q_max_C_kg = parse_number(f, column); break;
       case CaseColumn::model: parsed.request.law_set = parse_law_set(f, "model"); break;
       case CaseColumn::dipole: parsed.request.env.dipole = parse_dipole_polarity(f, "dipole"); break;
+      case CaseColumn::shadow:
+        try {
+          parsed.shadow = parse_shadow_model(f, "shadow");
+        } catch (const InputError& refused) {
+          throw field_error(column, f, refused.allowed());  // "(empty)" for an empty field, as every column says
+        }
+        break;
       case CaseColumn::objective: parsed.optimize.objective = parse_objective(f, "objective"); break;
       case CaseColumn::perigee_altitude_min_km: parsed.optimize.perigee_altitude_min_km = parse_number(f, column); break;
       case CaseColumn::pipeline: parsed.optimize.pipeline = parse_pipeline(f); break;
@@ -163,6 +172,7 @@ Problem case_problem(const ParsedCase& parsed, const CaseValues& v, std::size_t 
   problem.source = problem.name;
   problem.law_set = rq.law_set;
   problem.env = rq.env;
+  problem.shadow = parsed.shadow;
   problem.window = rq.window;
   for (const ElementInfo& info : element_table) {
     const std::size_t k = index(info.element);
@@ -273,6 +283,7 @@ CaseRead read_case(const CaseLayout& layout, BatchMode mode, const CaseLine& row
       parsed.request.window = {units::deg_to_rad(out.values.theta_lo_deg), units::deg_to_rad(out.values.theta_hi_deg)};
     const CaseValues& v = out.values;
     out.request = parsed.request;
+    out.shadow = parsed.shadow;
     if (mode == BatchMode::evaluate) out.request.orbit = orbit_from_km_deg(v.lo[0], v.lo[1], v.lo[2], v.lo[3], v.lo[4]);
     else out.problem = case_problem(parsed, v, row.line);
   } catch (const InputError& e) {

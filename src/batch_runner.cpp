@@ -56,12 +56,13 @@ void append_fields(CsvBuffer& out, const Items&... items) {
 
 // results.csv columns after line (and name), up to the error.
 constexpr std::string_view evaluate_columns =
-    "a_km,e,i_deg,h_deg,g_deg,model,dipole,srp_accel_m_s2,theta_lo_deg,theta_hi_deg,q_max_C_kg,"
+    "a_km,e,i_deg,h_deg,g_deg,model,dipole,shadow,srp_accel_m_s2,theta_lo_deg,theta_hi_deg,q_max_C_kg,"
     "srp_hdot_rad_s,srp_gdot_rad_s,lorentz_hdot_rad_s_per_C_kg,lorentz_gdot_rad_s_per_C_kg,"
-    "q_h_C_kg,q_g_C_kg,peak_q_h_C_kg,peak_q_g_C_kg,peak_q_C_kg,feasible,margin_C_kg,margin_rel,"
+    "q_h_C_kg,q_g_C_kg,peak_q_h_C_kg,peak_q_g_C_kg,peak_q_C_kg,"
+    "shadow_fraction,shadow_peak_q_h_C_kg,shadow_peak_q_g_C_kg,shadow_peak_q_C_kg,feasible,margin_C_kg,margin_rel,"
     "q_h_status,q_g_status,";
 constexpr std::string_view optimize_columns =
-    "a_km,e,i_deg,h_deg,g_deg,model,dipole,srp_accel_m_s2,theta_lo_deg,theta_hi_deg,q_max_C_kg,"
+    "a_km,e,i_deg,h_deg,g_deg,model,dipole,shadow,srp_accel_m_s2,theta_lo_deg,theta_hi_deg,q_max_C_kg,"
     "objective,perigee_altitude_min_km,pipeline,seed,"
     "opt_a_km,opt_e,opt_i_deg,opt_h_deg,opt_g_deg,peak_q_h_C_kg,peak_q_g_C_kg,peak_q_C_kg,objective_C_kg,"
     "feasible,usable,margin_C_kg,margin_rel,status,evaluations,quadrature_relative_difference,verification_status,"
@@ -77,10 +78,16 @@ void append_evaluated(CsvBuffer& out, const BatchRow& row) {
   const EvaluationRequest& rq = ev.request;
   const CaseValues& v = row.values;
   for (const double x : v.lo) append_fields(out, x);
-  append_fields(out, to_string(rq.law_set), to_string(rq.env.dipole), rq.env.srp_accel_m_s2, v.theta_lo_deg,
-                v.theta_hi_deg, rq.q_max_C_kg, ev.srp_hdot_rad_s, ev.srp_gdot_rad_s, ev.lorentz_hdot_rad_s_per_C_kg,
-                ev.lorentz_gdot_rad_s_per_C_kg, ev.at_lo.q_h.q_C_kg, ev.at_lo.q_g.q_C_kg, ev.peak.q_h.q_C_kg,
-                ev.peak.q_g.q_C_kg, ev.peak.q.q_C_kg, ev.feasible ? "true" : "false");
+  append_fields(out, to_string(rq.law_set), to_string(rq.env.dipole), to_string(row.shadow_model()),
+                rq.env.srp_accel_m_s2, v.theta_lo_deg, v.theta_hi_deg, rq.q_max_C_kg, ev.srp_hdot_rad_s,
+                ev.srp_gdot_rad_s, ev.lorentz_hdot_rad_s_per_C_kg, ev.lorentz_gdot_rad_s_per_C_kg, ev.at_lo.q_h.q_C_kg,
+                ev.at_lo.q_g.q_C_kg, ev.peak.q_h.q_C_kg, ev.peak.q_g.q_C_kg, ev.peak.q.q_C_kg);
+  if (row.shadow)
+    append_fields(out, row.shadow->srp.shadow_fraction, row.shadow->peak.q_h.q_C_kg, row.shadow->peak.q_g.q_C_kg,
+                  row.shadow->peak.q.q_C_kg);
+  else
+    out.append(std::string_view(",,,,"));
+  append_fields(out, row.feasible() ? "true" : "false");
   append_margin(out, row);
   append_fields(out, to_string(ev.peak.q_h.status), to_string(ev.peak.q_g.status));
 }
@@ -93,7 +100,7 @@ void append_optimized(CsvBuffer& out, const BatchRow& row) {
     if (v.lo[k] == v.hi[k]) append_fields(out, v.lo[k]);
     else fmt::format_to(fmt::appender(out), FMT_COMPILE("{}:{},"), v.lo[k], v.hi[k]);
   }
-  append_fields(out, to_string(p.law_set), to_string(p.env.dipole), p.env.srp_accel_m_s2, v.theta_lo_deg,
+  append_fields(out, to_string(p.law_set), to_string(p.env.dipole), to_string(p.shadow), p.env.srp_accel_m_s2, v.theta_lo_deg,
                 v.theta_hi_deg, p.constraints.q_max_C_kg, objective_key(p.objective),
                 units::m_to_km(p.constraints.perigee_altitude_min_m), p.solver.pipeline.text);
   fmt::format_to(fmt::appender(out), FMT_COMPILE("{},"), s.seed);
@@ -264,8 +271,11 @@ BatchRow decode_row(std::string_view bytes) {
 }
 
 BatchRow evaluate_case(const CaseLayout& layout, const CaseLine& row, const BatchOptions& options) {
-  return run_case(layout, BatchMode::evaluate, row, options,
-                  [](const CaseRead& read, BatchRow& out) { out.evaluation = evaluate(read.request); });
+  return run_case(layout, BatchMode::evaluate, row, options, [](const CaseRead& read, BatchRow& out) {
+    out.evaluation = evaluate(read.request);
+    const EvaluationRequest& rq = read.request;
+    if (read.shadow != ShadowModel::none) out.shadow = shadow_charges(rq.orbit, rq.env, rq.window, read.shadow);
+  });
 }
 
 BatchRow optimize_case(const CaseLayout& layout, const CaseLine& row, const BatchOptions& options) {
@@ -276,6 +286,7 @@ BatchRow optimize_case(const CaseLayout& layout, const CaseLine& row, const Batc
 }
 
 std::optional<double> BatchRow::judged_peak_C_kg() const {
+  if (shadow) return shadow->peak.q.q_C_kg;
   if (evaluation) return evaluation->peak.q.q_C_kg;
   if (optimum) return least_peak_C_kg(optimum->summary);
   return std::nullopt;
@@ -287,7 +298,14 @@ double BatchRow::q_max_C_kg() const {
   throw InternalError("q_max of a bad batch row");
 }
 
+ShadowModel BatchRow::shadow_model() const {
+  if (optimum) return optimum->problem.shadow;
+  if (evaluation) return shadow ? shadow->model : ShadowModel::none;
+  throw InternalError("the shadow of a bad batch row");
+}
+
 bool BatchRow::feasible() const {
+  if (shadow) return shadow->peak.q.q_C_kg && *shadow->peak.q.q_C_kg <= evaluation->request.q_max_C_kg;
   if (evaluation) return evaluation->feasible;
   return optimum && optimum->summary.feasible;
 }

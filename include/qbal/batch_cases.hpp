@@ -13,6 +13,7 @@
 
 #include "qbal/evaluation.hpp"
 #include "qbal/problem.hpp"
+#include "qbal/shadow.hpp"
 
 namespace qbal {
 
@@ -37,13 +38,14 @@ enum class CaseColumn {
   q_max_C_kg,
   model,              // secular | paper | quadrature
   dipole,             // earth | paper
+  shadow,             // none | cylindrical | conical
   // Optimize mode only:
   objective,                // an objective key (objective.hpp): switched:h+g | constant:h | ...
   perigee_altitude_min_km,
   pipeline,                 // as Problem::solver.pipeline
   seed,
 };
-inline constexpr std::size_t case_column_count = 17;
+inline constexpr std::size_t case_column_count = 18;
 std::string_view column_key(CaseColumn column);
 
 // The header of a cases file: which column holds what.
@@ -95,6 +97,7 @@ struct CaseRead {
   std::string name;
   CaseValues values;
   EvaluationRequest request;       // evaluate mode: the row's orbit and settings
+  ShadowModel shadow = ShadowModel::none;  // evaluate mode; in optimize mode it is the problem's
   std::optional<Problem> problem;  // optimize mode: the row's problem, validated
   std::string error;               // a bad row's reason, naming the column; empty for a good row
 };

@@ -15,6 +15,7 @@
 #include "qbal/batch_cases.hpp"
 #include "qbal/evaluation.hpp"
 #include "qbal/optimizer.hpp"
+#include "qbal/shadow_evaluation.hpp"
 
 namespace qbal {
 
@@ -29,14 +30,16 @@ struct BatchRow {
   std::string name;
   CaseValues values;                              // meaningful when the row is good
   std::optional<Evaluation> evaluation;           // evaluate mode: exactly what qbal::evaluate returns
+  std::optional<ShadowCharges> shadow;            // evaluate mode with a shadow: what qbal::shadow_charges returns
   std::shared_ptr<const OptimizedCase> optimum;   // optimize mode
   std::string error;                              // a bad row's reason; empty for a good row
 
   bool good() const { return evaluation.has_value() || optimum != nullptr; }
-  // The charge the row is judged by (C/kg): the peak |q| over the window (evaluate mode), or the
-  // objective's peak at the optimum (optimize mode). Empty for a bad row, a singular orbit or an
-  // optimization without a usable orbit.
+  // The charge the row is judged by (C/kg): the peak |q| over the window (evaluate mode; with a
+  // shadow, shadow_charges' peak), or the objective's peak at the optimum (optimize mode). Empty
+  // for a bad row, a singular orbit or an optimization without a usable orbit.
   std::optional<double> judged_peak_C_kg() const;
+  ShadowModel shadow_model() const;  // a good row only
   double q_max_C_kg() const;  // the row's limit; a good row only
   bool feasible() const;      // judged peak defined and <= q_max
 };

@@ -71,9 +71,9 @@ Words words(BatchMode mode) {
   return {"peak |q| over the window", "peak undefined (e = 0, i = 0 or 180 deg, no authority)"};
 }
 
-// Batch rows have no shadow column and the defaults no flag: every row is always lit (a case's
-// Problem keeps the default shadow, and an evaluated row uses the sunlit laws of qbal eval).
-constexpr ShadowModel batch_shadow = ShadowModel::none;
+// Rows without a shadow column are lit (there is no flag for the default): an evaluated row has
+// the sunlit laws of qbal eval only, and a case's Problem the default shadow.
+constexpr ShadowModel default_shadow = ShadowModel::none;
 
 // The objective of rows without an objective column: --objective in optimize mode; in evaluate
 // mode every row is judged by the larger of the constant q_h and q_g.
@@ -85,7 +85,7 @@ std::string default_objective_key(const BatchOptions& options, BatchMode mode) {
 std::string describe_defaults(const BatchOptions& options, BatchMode mode) {
   const EvaluationRequest& d = options.defaults;
   return fmt::format("{}; {}; q_max = {} C/kg",
-                     describe_model(d.law_set, d.env.dipole, batch_shadow, default_objective_key(options, mode)),
+                     describe_model(d.law_set, d.env.dipole, default_shadow, default_objective_key(options, mode)),
                      describe_window(d.window), d.q_max_C_kg);
 }
 
@@ -123,7 +123,7 @@ ordered_json evaluated_json(const BatchRow& row) {
     j["orbit"][std::string(element_key(el))] = v.element(el);
   j["model"] = to_string(ev.request.law_set);
   j["dipole"] = to_string(ev.request.env.dipole);
-  j["shadow"] = to_string(batch_shadow);
+  j["shadow"] = to_string(row.shadow_model());
   j["srp_accel_m_s2"] = ev.request.env.srp_accel_m_s2;
   j["sun_longitude_deg"] = {v.theta_lo_deg, v.theta_hi_deg};
   j["q_max_C_kg"] = ev.request.q_max_C_kg;
@@ -133,7 +133,13 @@ ordered_json evaluated_json(const BatchRow& row) {
   j["q_h"] = charge_json(ev.at_lo.q_h);
   j["q_g"] = charge_json(ev.at_lo.q_g);
   j["peak"] = {{"q_h", charge_json(ev.peak.q_h)}, {"q_g", charge_json(ev.peak.q_g)}, {"q", charge_json(ev.peak.q)}};
-  j["feasible"] = ev.feasible;
+  // With a shadow (secular laws over the lit arcs, as qbal eval --shadow): the peaks the row is judged by.
+  j["shadow_peak"] = row.shadow ? ordered_json{{"shadow_fraction", row.shadow->srp.shadow_fraction},
+                                               {"q_h", charge_json(row.shadow->peak.q_h)},
+                                               {"q_g", charge_json(row.shadow->peak.q_g)},
+                                               {"q", charge_json(row.shadow->peak.q)}}
+                                : ordered_json(nullptr);
+  j["feasible"] = row.feasible();
   j.update(margin_json(row));
   j["status"] = {{"q_h", to_string(ev.peak.q_h.status)}, {"q_g", to_string(ev.peak.q_g.status)}};
   return j;
@@ -226,7 +232,7 @@ ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& optio
       {"defaults",
        {{"model", to_string(defaults.law_set)},
         {"dipole", to_string(defaults.env.dipole)},
-        {"shadow", to_string(batch_shadow)},
+        {"shadow", to_string(default_shadow)},
         {"objective", default_objective_key(options, cases.mode)},
         {"srp_accel_m_s2", defaults.env.srp_accel_m_s2},
         {"sun_longitude_deg", {degrees_shown(defaults.window.lo_rad), degrees_shown(defaults.window.hi_rad)}},
@@ -456,7 +462,7 @@ std::string defaults_table(const BatchOptions& options, const CasesFile& cases) 
       "</table>\n"
       "<p class=\"note\">The defaults hold for rows without the column; a column overrides them row by row "
       "(docs/batch.md).</p>\n",
-      given, html_escape(describe_model(d.law_set, d.env.dipole, batch_shadow, default_objective_key(options, cases.mode))),
+      given, html_escape(describe_model(d.law_set, d.env.dipole, default_shadow, default_objective_key(options, cases.mode))),
       d.env.srp_accel_m_s2,
       degrees_shown(d.window.lo_rad), degrees_shown(d.window.hi_rad), d.q_max_C_kg, optimize_rows);
 }
@@ -482,7 +488,7 @@ std::string worst_table(const BatchSummary& s, BatchMode mode, bool with_name) {
     PeakBalancingCharges peaks;
     if (row.evaluation) {
       model = to_string(row.evaluation->request.law_set);
-      peaks = row.evaluation->peak;
+      peaks = row.shadow ? row.shadow->peak : row.evaluation->peak;
     } else {
       const OptimizedCase& o = *row.optimum;
       orbit = o.summary.orbit_edge_units;
@@ -692,7 +698,7 @@ void register_batch_command(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "batch",
       "Evaluate many orbits: one per row of a CSV file (columns a_km, e, i_deg, h_deg, g_deg; optional name,\n"
-      "model, dipole, srp_accel_m_s2, sun_longitude_deg or theta_lo_deg + theta_hi_deg, q_max_C_kg; see\n"
+      "model, dipole, shadow, srp_accel_m_s2, sun_longitude_deg or theta_lo_deg + theta_hi_deg, q_max_C_kg; see\n"
       "docs/batch.md). Each row gives what `qbal eval` gives; a bad row is reported in its error column and\n"
       "the others go on. With --optimize each row is a problem whose elements may be free ranges LO:HI.\n"
       "Writes DIR/results.csv, DIR/results.json and DIR/report.html. Example:\n"

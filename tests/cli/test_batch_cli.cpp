@@ -143,6 +143,66 @@ TEST_F(BatchCli, EveryGoodRowEqualsQbalEvalForTheSameOrbit) {
   EXPECT_EQ(compared, 9u);
 }
 
+// A shadow column: every row records its shadow, and a shadowed row has the shadow fraction and
+// the peaks of `qbal eval --shadow` for the same orbit, by which it is judged.
+TEST_F(BatchCli, ShadowedRowsEqualQbalEvalWithTheShadow) {
+  write(dir_ / "cases.csv",
+        "name,a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,shadow\n"
+        "lit,7100,0.05,45,40,63,10:100,none\n"
+        "umbra,7100,0.05,45,40,63,10:100,cylindrical\n"
+        "penumbra,7100,0.05,45,40,63,10:100,conical\n"
+        "circular,7100,0,45,40,63,10:100,conical\n"
+        "typo,7100,0.05,45,40,63,10:100,cone\n");
+  const fs::path out = dir_ / "out";
+  const CliRun r = qbal({"batch", (dir_ / "cases.csv").string(), "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = read_results(out / "results.csv");
+  ASSERT_EQ(rows.size(), 5u);
+  const nlohmann::json j = nlohmann::json::parse(slurp(out / "results.json"));
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto& row = rows[k];
+    EXPECT_EQ(j["rows"][k]["shadow"], row.at("shadow")) << row.at("name");
+    if (row.at("shadow") == "none") {
+      for (const char* column : {"shadow_fraction", "shadow_peak_q_h_C_kg", "shadow_peak_q_g_C_kg", "shadow_peak_q_C_kg"})
+        EXPECT_EQ(row.at(column), "") << column;
+      EXPECT_TRUE(j["rows"][k]["shadow_peak"].is_null());
+      continue;
+    }
+    const CliRun ev = qbal({"eval", "--json", "--a-km", row.at("a_km"), "--e", row.at("e"), "--i-deg", row.at("i_deg"),
+                            "--h-deg", row.at("h_deg"), "--g-deg", row.at("g_deg"), "--srp-accel",
+                            row.at("srp_accel_m_s2"), "--theta-deg", "10:100", "--shadow", row.at("shadow")});
+    ASSERT_EQ(ev.exit_code, 0) << ev.err;
+    const nlohmann::json shadow = nlohmann::json::parse(ev.out).at("shadow");
+    EXPECT_EQ(shadow.at("shadow_fraction").get<double>(), number(row.at("shadow_fraction"))) << row.at("name");
+    EXPECT_GT(number(row.at("shadow_fraction")), 0.3) << row.at("name");
+    double larger = 0.0;
+    bool defined = true;
+    for (const std::string q : {"q_h", "q_g"}) {
+      const nlohmann::json& peak = shadow.at("peak").at(q);
+      const std::string column = "shadow_peak_" + q + "_C_kg";
+      if (peak.is_null()) {
+        EXPECT_EQ(row.at(column), "") << row.at("name") << " " << column;
+        defined = false;
+      } else {
+        EXPECT_EQ(peak.at("q").get<double>(), number(row.at(column))) << row.at("name") << " " << column;
+        larger = std::max(larger, peak.at("q").get<double>());
+      }
+    }
+    if (defined) {
+      EXPECT_EQ(number(row.at("shadow_peak_q_C_kg")), larger) << row.at("name");
+      EXPECT_LT(larger, number(row.at("peak_q_C_kg"))) << row.at("name") << ": SRP is off for a third of the orbit";
+      EXPECT_EQ(number(row.at("margin_C_kg")), number(row.at("q_max_C_kg")) - larger) << row.at("name");
+      EXPECT_EQ(row.at("feasible"), "true");
+    } else {
+      EXPECT_EQ(row.at("shadow_peak_q_C_kg"), "");
+      EXPECT_EQ(row.at("feasible"), "false");
+    }
+  }
+  EXPECT_EQ(rows[3].at("q_g_status"), "circular_orbit");
+  EXPECT_EQ(rows[4].at("error"), "shadow = cone is not allowed: \"none\" (always lit), \"cylindrical\" (umbra only) or "
+                                 "\"conical\" (umbra and penumbra)");
+}
+
 // The default window comes in radians; the rows that take it print its degrees as typed.
 TEST_F(BatchCli, TheDefaultWindowPrintsAsTyped) {
   const fs::path out = dir_ / "out", cases = dir_ / "no_window.csv";

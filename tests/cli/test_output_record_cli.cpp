@@ -106,7 +106,7 @@ void expect_batch_csv_preamble(const fs::path& out, const std::string& mode, con
                           "; results.json records everything");
   EXPECT_EQ(lines[1], "# defaults for rows without the column: " + defaults);
   EXPECT_EQ(lines[2], "# charges C/kg, lengths km, angles deg, rates rad/s; an empty field is undefined");
-  EXPECT_TRUE(lines[3].starts_with("line,a_km,e,i_deg,h_deg,g_deg,model,dipole,srp_accel_m_s2,")) << lines[3];
+  EXPECT_TRUE(lines[3].starts_with("line,a_km,e,i_deg,h_deg,g_deg,model,dipole,shadow,srp_accel_m_s2,")) << lines[3];
   EXPECT_TRUE(lines[3].ends_with(",error")) << lines[3];
   EXPECT_TRUE(lines[4].starts_with("2,7100,")) << lines[4];
 }

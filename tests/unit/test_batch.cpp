@@ -516,4 +516,46 @@ TEST(OptimizeMode, RangesAndOptimizeColumnsAreRefusedWhenEvaluating) {
             std::string::npos);
 }
 
+// A shadow column: a shadowed row is judged by qbal::shadow_charges' peak (as qbal eval --shadow),
+// a lit row by the sunlit evaluation, and a bad value is the row's error naming the column, the
+// value as typed ("(empty)" for none) and what is allowed. Optimize-mode rows give it to their problem.
+TEST(RunBatch, AShadowColumnSetsEachRowsShadow) {
+  const std::vector<BatchRow> rows = qbal::run_batch(
+      qbal::read_cases("a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,shadow\n"
+                       "7100,0.05,45,40,63,10:100,none\n"
+                       "7100,0.05,45,40,63,10:100,conical\n"
+                       "7100,0,45,40,63,10:100,cylindrical\n"
+                       "7100,0.05,45,40,63,10:100,Conical\n"
+                       "7100,0.05,45,40,63,10:100,\n",
+                       "c.csv"),
+      full_year_options(1));
+  ASSERT_EQ(rows.size(), 5u);
+  const qbal::SunWindow window{qbal::units::deg_to_rad(10.0), qbal::units::deg_to_rad(100.0)};
+  const qbal::Environment env{};
+  EXPECT_EQ(rows[0].shadow_model(), qbal::ShadowModel::none);
+  EXPECT_FALSE(rows[0].shadow.has_value());
+  EXPECT_EQ(rows[0].judged_peak_C_kg(), rows[0].evaluation->peak.q.q_C_kg);
+  EXPECT_EQ(rows[1].shadow_model(), qbal::ShadowModel::conical);
+  const qbal::ShadowCharges conical =
+      qbal::shadow_charges(qbal::orbit_from_km_deg(7100, 0.05, 45, 40, 63), env, window, qbal::ShadowModel::conical);
+  ASSERT_TRUE(conical.peak.q.q_C_kg.has_value());
+  EXPECT_EQ(rows[1].judged_peak_C_kg(), conical.peak.q.q_C_kg);
+  EXPECT_LT(*conical.peak.q.q_C_kg, *rows[0].judged_peak_C_kg()) << "SRP is off for a third of this orbit";
+  EXPECT_TRUE(rows[1].feasible());
+  EXPECT_EQ(rows[2].shadow_model(), qbal::ShadowModel::cylindrical);
+  EXPECT_FALSE(rows[2].judged_peak_C_kg().has_value()) << "q_g of a circular orbit";
+  EXPECT_FALSE(rows[2].feasible());
+  const std::string allowed =
+      " is not allowed: \"none\" (always lit), \"cylindrical\" (umbra only) or \"conical\" (umbra and penumbra)";
+  EXPECT_EQ(rows[3].error, "shadow = Conical" + allowed);
+  EXPECT_EQ(rows[4].error, "shadow = (empty)" + allowed);
+
+  const BatchRow optimized = only_row("a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,objective,shadow\n"
+                                      "7100,0.02:0.1,45,40,63,30,constant:h,cylindrical\n",
+                                      qbal::BatchMode::optimize, full_year_options(1));
+  ASSERT_TRUE(optimized.good()) << optimized.error;
+  EXPECT_EQ(optimized.optimum->problem.shadow, qbal::ShadowModel::cylindrical);
+  EXPECT_EQ(optimized.shadow_model(), qbal::ShadowModel::cylindrical);
+}
+
 }  // namespace
