@@ -453,6 +453,41 @@ perigee_altitude_min_km = 300
   EXPECT_EQ(row.values.lo[2], row.values.hi[2]);
 }
 
+// A switched charge is a charge profile, which has no referee (it is the same under every law
+// set): its empty quadrature_relative_difference is explained by verification_status, skipped; a
+// balance-law objective is re-evaluated, and says ran beside the number.
+TEST(OptimizeMode, TheVerificationStatusSaysWhetherTheQuadratureCheckRan) {
+  const qbal::CasesFile cases = qbal::read_cases(
+      "a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,objective\n"
+      "7100,0.02:0.1,45,40,63,30,larger_single_element_charge\n"
+      "7100,0.02:0.1,45,40,63,30,switched:h\n",
+      "c.csv", qbal::BatchMode::optimize);
+  const BatchOptions options = full_year_options(1);
+  const std::vector<BatchRow> rows = qbal::run_batch(cases, options);
+  ASSERT_EQ(rows.size(), 2u);
+  ASSERT_TRUE(rows[0].good()) << rows[0].error;
+  ASSERT_TRUE(rows[1].good()) << rows[1].error;
+  const qbal::Verification& ran = rows[0].optimum->summary.verification;
+  const qbal::Verification& skipped = rows[1].optimum->summary.verification;
+  EXPECT_EQ(qbal::verification_status(ran), "ran");
+  ASSERT_TRUE(ran.relative_difference.has_value());
+  EXPECT_LT(*ran.relative_difference, 1e-6);
+  EXPECT_EQ(qbal::verification_status(skipped), "skipped");
+  EXPECT_FALSE(skipped.relative_difference.has_value());
+  EXPECT_FALSE(skipped.skipped.empty());
+
+  const std::string csv = csv_of(cases, options);
+  const std::string header = csv.substr(0, csv.find('\n'));
+  EXPECT_TRUE(header.ends_with(",status,evaluations,quadrature_relative_difference,verification_status,message,error"))
+      << header;
+  const std::size_t second = csv.find("\n3,");
+  ASSERT_NE(second, std::string::npos) << csv;
+  const std::string line_2 = csv.substr(header.size() + 1, second - header.size());
+  const std::string line_3 = csv.substr(second + 1);
+  EXPECT_NE(line_2.find(fmt::format(",{},ran,", *ran.relative_difference)), std::string::npos) << line_2;
+  EXPECT_NE(line_3.find(",,skipped,"), std::string::npos) << line_3;
+}
+
 TEST(OptimizeMode, BadProblemsGetTheReasonUnderTheColumnName) {
   const BatchOptions options = full_year_options(1);
   const auto error = [&](const std::string& row) {
@@ -479,6 +514,48 @@ TEST(OptimizeMode, RangesAndOptimizeColumnsAreRefusedWhenEvaluating) {
   EXPECT_NE(input_error_message("a_km,e,i_deg,h_deg,g_deg,objective,seed\n")
                 .find("objective,seed only with --optimize (each row a problem to solve)"),
             std::string::npos);
+}
+
+// A shadow column: a shadowed row is judged by qbal::shadow_charges' peak (as qbal eval --shadow),
+// a lit row by the sunlit evaluation, and a bad value is the row's error naming the column, the
+// value as typed ("(empty)" for none) and what is allowed. Optimize-mode rows give it to their problem.
+TEST(RunBatch, AShadowColumnSetsEachRowsShadow) {
+  const std::vector<BatchRow> rows = qbal::run_batch(
+      qbal::read_cases("a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,shadow\n"
+                       "7100,0.05,45,40,63,10:100,none\n"
+                       "7100,0.05,45,40,63,10:100,conical\n"
+                       "7100,0,45,40,63,10:100,cylindrical\n"
+                       "7100,0.05,45,40,63,10:100,Conical\n"
+                       "7100,0.05,45,40,63,10:100,\n",
+                       "c.csv"),
+      full_year_options(1));
+  ASSERT_EQ(rows.size(), 5u);
+  const qbal::SunWindow window{qbal::units::deg_to_rad(10.0), qbal::units::deg_to_rad(100.0)};
+  const qbal::Environment env{};
+  EXPECT_EQ(rows[0].shadow_model(), qbal::ShadowModel::none);
+  EXPECT_FALSE(rows[0].shadow.has_value());
+  EXPECT_EQ(rows[0].judged_peak_C_kg(), rows[0].evaluation->peak.q.q_C_kg);
+  EXPECT_EQ(rows[1].shadow_model(), qbal::ShadowModel::conical);
+  const qbal::ShadowCharges conical =
+      qbal::shadow_charges(qbal::orbit_from_km_deg(7100, 0.05, 45, 40, 63), env, window, qbal::ShadowModel::conical);
+  ASSERT_TRUE(conical.peak.q.q_C_kg.has_value());
+  EXPECT_EQ(rows[1].judged_peak_C_kg(), conical.peak.q.q_C_kg);
+  EXPECT_LT(*conical.peak.q.q_C_kg, *rows[0].judged_peak_C_kg()) << "SRP is off for a third of this orbit";
+  EXPECT_TRUE(rows[1].feasible());
+  EXPECT_EQ(rows[2].shadow_model(), qbal::ShadowModel::cylindrical);
+  EXPECT_FALSE(rows[2].judged_peak_C_kg().has_value()) << "q_g of a circular orbit";
+  EXPECT_FALSE(rows[2].feasible());
+  const std::string allowed =
+      " is not allowed: \"none\" (always lit), \"cylindrical\" (umbra only) or \"conical\" (umbra and penumbra)";
+  EXPECT_EQ(rows[3].error, "shadow = Conical" + allowed);
+  EXPECT_EQ(rows[4].error, "shadow = (empty)" + allowed);
+
+  const BatchRow optimized = only_row("a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,objective,shadow\n"
+                                      "7100,0.02:0.1,45,40,63,30,constant:h,cylindrical\n",
+                                      qbal::BatchMode::optimize, full_year_options(1));
+  ASSERT_TRUE(optimized.good()) << optimized.error;
+  EXPECT_EQ(optimized.optimum->problem.shadow, qbal::ShadowModel::cylindrical);
+  EXPECT_EQ(optimized.shadow_model(), qbal::ShadowModel::cylindrical);
 }
 
 }  // namespace
