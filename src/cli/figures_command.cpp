@@ -179,8 +179,8 @@ std::string footnote_label(const std::filesystem::path& csv) {
 std::string picture_script(const std::string& settings, const std::string& drawing, int width, int height,
                            const std::filesystem::path& png, const std::filesystem::path& svg) {
   constexpr int font_pt = 11;
-  return "reset\nset encoding utf8\nset datafile separator comma\n" + settings +
-         png_and_svg({png, svg, width, height, font_pt}, drawing + "\n");
+  return png_and_svg({png, svg, width, height, font_pt}, "set encoding utf8\nset datafile separator comma\n" + settings,
+                     drawing + "\n");
 }
 
 std::string figure_script(const FigureSpec& spec, const std::filesystem::path& csv, const std::filesystem::path& png,

@@ -50,11 +50,12 @@ std::string gnuplot_quote(std::string_view text) {
   return out + "\"";
 }
 
-std::string png_and_svg(const PictureFiles& files, std::string_view body) {
+std::string png_and_svg(const PictureFiles& files, std::string_view settings, std::string_view body) {
   std::string script;
   for (const auto& [terminal, path] : {std::pair{"pngcairo", &files.png}, std::pair{"svg", &files.svg}})
-    script += fmt::format("set terminal {} size {},{} font 'DejaVu Sans,{}' noenhanced\nset output {}\n{}", terminal,
-                          files.width_px, files.height_px, files.font_pt, gnuplot_quote(path->string()), body);
+    script += fmt::format("reset\n{}set terminal {} size {},{} font 'DejaVu Sans,{}' noenhanced\nset output {}\n{}",
+                          settings, terminal, files.width_px, files.height_px, files.font_pt,
+                          gnuplot_quote(path->string()), body);
   return script + "unset output\n";
 }
 
@@ -82,7 +83,14 @@ void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs
   posix_spawn_file_actions_destroy(&actions);
   int status = 0;
   if (spawn_error == 0) {
-    const KillChildOnInterrupt kill_on_interrupt(pid);
+    {
+      // Waited for but not reaped while the handler may kill it: until waitpid below, the pid is
+      // gnuplot's (a zombie's) and cannot have been given to another process.
+      const KillChildOnInterrupt kill_on_interrupt(pid);
+      siginfo_t ended{};
+      while (::waitid(P_PID, static_cast<id_t>(pid), &ended, WEXITED | WNOWAIT) < 0 && errno == EINTR) {
+      }
+    }
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
   }

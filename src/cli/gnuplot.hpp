@@ -18,10 +18,11 @@ struct PictureFiles {
   int font_pt = 12;
 };
 
-// The end of every picture's script: `body` (the plot commands, after the settings) drawn once
-// into the PNG and once into the SVG, with the same size and font. The body runs twice rather than
-// through replot, which repeats only the last plot command of a body that has several.
-std::string png_and_svg(const PictureFiles& files, std::string_view body);
+// Every picture's script: `settings` (axes, labels, datablocks) then `body` (the plot commands),
+// drawn once into the PNG and once into the SVG, with the same size and font. Each pass starts from
+// `reset` and the settings: a body that changes settings (a multiplot's panels) would otherwise
+// draw the SVG with the last panel's, and replot repeats only a body's last plot command.
+std::string png_and_svg(const PictureFiles& files, std::string_view settings, std::string_view body);
 
 // True when a `gnuplot` executable is on PATH.
 bool gnuplot_available();

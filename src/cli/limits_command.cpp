@@ -347,7 +347,7 @@ unset multiplot
       fmt::arg("fraction", gnuplot_quote(fmt::format("feasible fraction ({} samples, seed {})",
                                                      study.sample.orbits.size(), study.sample.seed))));
   const PictureFiles files{outputs.picture(stem + ".png"), outputs.picture(stem + ".svg"), limits_picture_width, limits_picture_height};
-  outputs.render("set encoding utf8\n" + data + png_and_svg(files, body));
+  outputs.render(png_and_svg(files, "set encoding utf8\n" + data, body));
   return {{"files", {stem + ".png", stem + ".svg"}},
           {"width_px", limits_picture_width},
           {"height_px", limits_picture_height},
@@ -572,7 +572,7 @@ plot {q_max:.17g} with lines lw 2 dt 2 lc rgb '#444444' title {q_max_title}, \
                                                                     "could be optimized (see the CSV)",
                                                                     refused)))));
   const PictureFiles files{outputs.picture(stem + ".png"), outputs.picture(stem + ".svg"), sweep_picture_width, sweep_picture_height};
-  outputs.render("set encoding utf8\n" + data + png_and_svg(files, body));
+  outputs.render(png_and_svg(files, "set encoding utf8\n" + data, body));
   return {{"files", {stem + ".png", stem + ".svg"}}, {"width_px", sweep_picture_width}, {"height_px", sweep_picture_height}};
 }
 

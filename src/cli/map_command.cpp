@@ -271,7 +271,7 @@ std::string_view bytes_of(const std::vector<T>& v) {
 // Log colour range: the 0.5% and 99.5% quantiles of the positive peaks, so that a few cells next to
 // a singular place (where the charge grows without bound) do not wash out the rest of the map.
 std::pair<double, double> colour_range(std::vector<double> peaks, double q_max) {
-  std::erase_if(peaks, [](double v) { return !(v > 0.0); });
+  std::erase_if(peaks, [](double v) { return !(v > 0.0) || !std::isfinite(v); });
   if (peaks.empty()) return {q_max / 10.0, q_max * 10.0};
   const auto quantile = [&](double p) {
     auto it = peaks.begin() + static_cast<std::ptrdiff_t>(p * static_cast<double>(peaks.size() - 1));
@@ -306,9 +306,18 @@ std::vector<double> colour_ticks(double lo, double hi) {
   return {lo, std::sqrt(lo * hi), hi};
 }
 
+// The tick list for `set cbtics`, each labelled with three significant digits, or as many more as it
+// takes for neighbours to read differently (a range narrower than a part in a thousand).
 std::string gnuplot_tics(const std::vector<double>& ticks) {
+  int digits = 3;
+  const auto label = [&](double v) { return fmt::format("{:.{}g}", v, digits); };
+  for (std::size_t k = 1; k < ticks.size() && digits < 17; ++k)
+    if (label(ticks[k]) == label(ticks[k - 1])) {
+      ++digits;
+      k = 0;
+    }
   std::string list;
-  for (const double v : ticks) list += fmt::format("{}\"{:.3g}\" {:.17g}", list.empty() ? "" : ", ", v, v);
+  for (const double v : ticks) list += fmt::format("{}\"{}\" {:.17g}", list.empty() ? "" : ", ", label(v), v);
   return "(" + list + ")";
 }
 
@@ -425,7 +434,7 @@ set label 1 {footnote} at screen 0.01, screen 0.02 font ',9'
       fmt::arg("cblabel", gnuplot_quote(fmt::format("{} (C/kg), log scale, clipped to the 0.5%..99.5% quantiles",
                                                     objective_symbol(problem.objective)))),
       fmt::arg("footnote", gnuplot_quote(footnote)), fmt::arg("cbtics", gnuplot_tics(ticks)));
-  outputs.render(script + png_and_svg(files, plot + "\n"));
+  outputs.render(png_and_svg(files, script, plot + "\n"));
   return {{"width_px", picture_width},
           {"height_px", picture_height},
           {"cells_drawn", {px.size(), py.size()}},

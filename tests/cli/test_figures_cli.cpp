@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -159,6 +160,36 @@ TEST_F(FiguresCli, OwnFiguresArePicturesNamingTheirModel) {
     EXPECT_NE(csv.find("C/kg"), std::string::npos) << name;
     EXPECT_NE(csv.find("\"srp_accel_m_s2\":9.2e-05"), std::string::npos) << name;
     for (const char* bad : {"nan", "inf"}) EXPECT_EQ(csv.find(bad), std::string::npos) << name << ": " << bad;
+  }
+}
+
+// The SVG is drawn as the PNG is: its numeric tick labels span the figure's data. (Drawn twice from one
+// body, the year's SVG once kept the last panel's y range [0:*], which cut both charges' panels off
+// below zero, while the PNG was right.)
+TEST_F(FiguresCli, EachOwnSvgsAxesSpanItsData) {
+  ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  for (const std::string name : {"shadow_year", "hold_profile"}) {
+    const Csv csv = read_csv(out() / (name + ".csv"));
+    double lo = 0, hi = 0;
+    for (const auto& row : csv.rows)
+      for (std::size_t k = 1; k < row.size(); ++k)
+        if (!row[k].empty()) {
+          lo = std::min(lo, std::stod(row[k]));
+          hi = std::max(hi, std::stod(row[k]));
+        }
+    const std::string svg = slurp(out() / (name + ".svg"));
+    double label_lo = 0, label_hi = 0;
+    for (std::size_t at = svg.find("<text>"); at != std::string::npos; at = svg.find("<text>", at + 1)) {
+      const std::string text = svg.substr(at + 6, svg.find("</text>", at) - at - 6);
+      char* end = nullptr;
+      const double value = std::strtod(text.c_str(), &end);
+      if (!text.empty() && end == text.c_str() + text.size()) {
+        label_lo = std::min(label_lo, value);
+        label_hi = std::max(label_hi, value);
+      }
+    }
+    EXPECT_LE(label_lo, lo) << name << ": the SVG's axes stop above the data's least value";
+    EXPECT_GE(label_hi, hi) << name << ": the SVG's axes stop below the data's largest value";
   }
 }
 
