@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <array>
+#include <optional>
 #include <fmt/format.h>
 
 #include "qbal/errors.hpp"
@@ -22,6 +23,23 @@ std::string held_words(const HeldSet& held) {
     out += element_info(elements[k]).symbol;
   }
   return out;
+}
+
+// Why `objective` cannot hold what it holds, in the words of `spelling` (an objective key, or the
+// problem file's hold and charge); nullopt when it can.
+std::optional<std::string> held_set_refusal(const Objective& objective, ObjectiveSpelling spelling) {
+  if (objective.larger_single_element_charge) return std::nullopt;
+  if (objective.hold.empty()) return "a non-empty set of the elements a, e, i, h, g";
+  if (objective.charge == ChargeFamily::constant && objective.hold.size() != 1)
+    return spelling == ObjectiveSpelling::key
+               ? "exactly one element after \"constant:\" (a constant charge holds one element; \"switched:SET\" "
+                 "holds several)"
+               : "exactly one element with charge = \"constant\" (a constant charge holds one element; charge = "
+                 "\"switched\" holds several)";
+  if (holds_energy_momentum_triple(objective.hold))
+    return "a set without all of a, e and i: the co-rotating field conserves E - omega_E L_z for any charge "
+           "history, so their Lorentz rates are linearly dependent";
+  return std::nullopt;
 }
 
 std::string spelled(const Objective& objective, ObjectiveSpelling spelling) {
@@ -86,6 +104,7 @@ Objective parse_objective(std::string_view text, std::string_view field) {
   } catch (const InputError& e) {
     throw InputError(name, std::string(text), e.allowed());  // the whole key as typed, not only its SET
   }
+  if (const auto why = held_set_refusal(out, ObjectiveSpelling::key)) throw InputError(name, std::string(text), *why);
   return out;
 }
 
@@ -109,17 +128,8 @@ void validate(const Objective& objective, LawSet law_set, ShadowModel shadow) {
                      fmt::format("\"none\" with minimize \"{}\", the balance laws' comparison (with a shadow, "
                                  "compare hold = [\"h\"] and [\"g\"] with charge = \"constant\")",
                                  larger_single_element_charge_key));
-  if (!objective.larger_single_element_charge) {
-    if (objective.hold.empty()) throw InputError("hold", "", "a non-empty set of the elements a, e, i, h, g");
-    if (objective.charge == ChargeFamily::constant && objective.hold.size() != 1)
-      throw InputError("hold", objective.hold.to_string(),
-                       "exactly one element with charge = \"constant\" (a constant charge holds one element; "
-                       "charge = \"switched\" holds several)");
-    if (holds_energy_momentum_triple(objective.hold))
-      throw InputError("hold", objective.hold.to_string(),
-                       "a set without all of a, e and i: the co-rotating field conserves E - omega_E L_z for any "
-                       "charge history, so their Lorentz rates are linearly dependent");
-  }
+  if (const auto why = held_set_refusal(objective, ObjectiveSpelling::problem_file))
+    throw InputError("hold", objective.hold.to_string(), *why);
   if (law_set == LawSet::paper && !objective_on_balance_laws(objective, shadow))
     throw InputError("model", "paper",
                      fmt::format("the secular or quadrature law set for {} with shadow {}: the paper law set prints "

@@ -166,7 +166,7 @@ void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
   std::optional<ShadowEvaluation> shadow;
   if (shadow_model != ShadowModel::none) shadow = evaluate_shadow(rq, shadow_model);
   std::optional<ChargeProfile> profile;
-  if (!opt.hold.empty()) {
+  if (cmd.count("--hold") > 0) {  // given, even empty: an empty --hold is refused, not ignored
     if (opt.json) throw InputError("--hold", opt.hold, "text output only for now: drop --json");
     const HeldSet held = parse_held_set(opt.hold, "--hold");
     const ChargeFamily family = parse_charge_family(opt.charge, "--charge");

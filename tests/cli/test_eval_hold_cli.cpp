@@ -42,6 +42,8 @@ TEST(EvalHoldCli, ConstantAndUnholdable) {
 TEST(EvalHoldCli, RefusalsNameTheFlagAndPrintNothing) {
   for (const auto& extra : std::vector<std::vector<std::string>>{{"--hold", "h,g", "--charge", "constant"},
                                                                   {"--hold", "h,x"},
+                                                                  {"--hold", ""},  // was ignored
+                                                                  {"--hold", "h,"},
                                                                   {"--hold", "h", "--charge", "steady"},
                                                                   {"--hold", "h", "--json"}}) {
     const auto r = qbal(worked_point(extra));

@@ -5,6 +5,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "qbal/errors.hpp"
 #include "qbal/units.hpp"
@@ -123,6 +125,24 @@ TEST(Objective, KeysWithCommasOrSpacesAreRefused) {
     }
   }
   EXPECT_EQ(qbal::parse_objective("switched:h+g", "objective"), Objective{});
+}
+
+// A key's set is refused in a key's words, naming the key as typed (the problem file's hold and
+// charge were named before: "hold = h,g ... with charge = \"constant\"").
+TEST(Objective, AKeysHeldSetIsRefusedInAKeysWords) {
+  const std::vector<std::pair<const char*, const char*>> bad{
+      {"constant:h+g", "exactly one element after \"constant:\""}, {"switched:a+e+i", "a set without all of a, e and i"}};
+  for (const auto& [key, why] : bad) {
+    try {
+      qbal::parse_objective(key, "--objective");
+      ADD_FAILURE() << key << " was accepted";
+    } catch (const qbal::InputError& e) {
+      EXPECT_EQ(e.field(), "--objective");
+      EXPECT_EQ(e.value(), key);
+      EXPECT_TRUE(e.allowed().starts_with(why)) << e.allowed();
+      EXPECT_EQ(e.allowed().find("charge = "), std::string::npos) << e.allowed();
+    }
+  }
 }
 
 }  // namespace
