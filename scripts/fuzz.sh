@@ -23,9 +23,14 @@ case "$1" in
 esac
 [[ "$2" =~ ^[1-9][0-9]*$ ]] || usage
 shift 2
-targets=("${@:-${all_targets[@]}}")
+if [ $# -eq 0 ]; then targets=("${all_targets[@]}"); else targets=("$@"); fi
+declare -A chosen=()
 for target in "${targets[@]}"; do
-  [[ " ${all_targets[*]} " == *" $target "* ]] || { echo "fuzz.sh: no target \"$target\"" >&2; usage; }
+  known=0
+  for name in "${all_targets[@]}"; do [ "$target" = "$name" ] && known=1; done
+  [ "$known" -eq 1 ] || { echo "fuzz.sh: no target \"$target\"" >&2; usage; }
+  [ -z "${chosen[$target]:-}" ] || { echo "fuzz.sh: target \"$target\" named twice" >&2; usage; }
+  chosen[$target]=1
 done
 
 launcher=()

@@ -108,7 +108,6 @@ ProblemFileError::ProblemFileError(std::string file, std::size_t line, std::stri
 
 namespace {
 
-constexpr double infinity = std::numeric_limits<double>::infinity();
 constexpr double km3_to_m3 = 1e9;
 
 // A value as the user wrote it, for messages: numbers in qbal's shortest form, strings in double
