@@ -611,8 +611,8 @@ class RowFarms {
     };
   }
 
-  // The other ranks' part: solve what rank 0 sends.
-  void serve() { world_.serve(solve_); }
+  // How a row is solved, on whichever rank or worker it lands.
+  const SolveRow& solve() const { return solve_; }
 
  private:
   MpiWorld& world_;
@@ -633,12 +633,9 @@ void run_batch_command(const BatchCommandOptions& opt) {
   MpiWorld world;
   const unsigned workers = opt.workers != 0 ? opt.workers : std::max(1u, std::thread::hardware_concurrency());
   RowFarms farms(cases, options, opt.optimize ? workers : 1, world);
-  if (world.active() && world.rank() != 0) {
-    // Rank 0 alone writes and prints; in evaluate mode it runs every row on its own threads and
-    // sends the others nothing but the stop.
-    farms.serve();
-    return;
-  }
+  // Rank 0 alone writes and prints; in evaluate mode it runs every row on its own threads and
+  // sends the others nothing but the stop.
+  if (world.serves(farms.solve())) return;
   if (opt.optimize) options.farm = farms.farm();
   const fs::path dir = opt.out.empty() ? fs::path(fs::path(opt.cases).stem().string() + "-batch") : fs::path(opt.out);
   const bool with_name = cases.layout.has(CaseColumn::name);
