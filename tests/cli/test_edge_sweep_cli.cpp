@@ -6,18 +6,17 @@
 #include <gtest/gtest.h>
 #include <fmt/format.h>
 
-#include <cctype>
-#include <cmath>
-#include <limits>
 #include <string>
-#include <string_view>
 #include <vector>
 
+#include "cli/edge_values.hpp"
 #include "cli/workflow_cli.hpp"
 
 namespace {
 
 using namespace workflow_cli;
+using edge_values::edge_values;
+using edge_values::names_a_non_finite;
 
 struct Field {
   std::string flag;
@@ -27,19 +26,6 @@ struct Field {
 // The LEO preset (a 7100 km, i 45 deg, R_c 9.2e-5 m/s^2) at e 0.05, h 40, g 63 deg.
 const std::vector<std::pair<std::string, std::string>> base{{"--e", "0.05"}, {"--h-deg", "40"}, {"--g-deg", "63"}};
 
-std::vector<std::string> edge_values(const Field& field) {
-  constexpr double big = std::numeric_limits<double>::max();
-  std::vector<double> values{0.0, -0.0, 5e-324, -5e-324, 1e-300, -1e-300, 1e300, -1e300, big, -big};
-  for (const double b : field.bounds) {
-    values.push_back(b);
-    values.push_back(std::nextafter(b, -big));
-    values.push_back(std::nextafter(b, big));
-  }
-  std::vector<std::string> texts;
-  for (const double v : values) texts.push_back(fmt::format("{}", v));
-  return texts;
-}
-
 std::vector<std::string> eval_args(const std::string& flag, const std::string& value, const std::vector<std::string>& setting) {
   std::vector<std::string> args{"eval", "--preset", "leo"};
   for (const auto& [f, v] : base)
@@ -47,22 +33,6 @@ std::vector<std::string> eval_args(const std::string& flag, const std::string& v
   args.push_back(flag + "=" + value);  // '=' so that a negative value is not read as a flag
   args.insert(args.end(), setting.begin(), setting.end());
   return args;
-}
-
-
-// "nan", "inf" or "-inf" as a word of its own, in any case: a non-finite number printed. (Not
-// std::regex: GCC 12 under the sanitizers warns falsely inside <regex>, and the build uses -Werror.)
-bool names_a_non_finite(std::string_view text) {
-  std::string lower(text);
-  for (char& c : lower) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
-  const auto word_char = [](char c) { return std::isalpha(static_cast<unsigned char>(c)) != 0 || c == '_'; };
-  for (const std::string_view token : {std::string_view("nan"), std::string_view("inf")})
-    for (std::size_t at = lower.find(token); at != std::string::npos; at = lower.find(token, at + 1)) {
-      const bool starts = at == 0 || !word_char(lower[at - 1]);
-      const bool ends = at + token.size() == lower.size() || !word_char(lower[at + token.size()]);
-      if (starts && ends) return true;
-    }
-  return false;
 }
 
 TEST(EdgeSweepCli, EveryEvalFlagAtEveryEdgeEndsInAResultOrANamedRefusal) {
@@ -84,7 +54,7 @@ TEST(EdgeSweepCli, EveryEvalFlagAtEveryEdgeEndsInAResultOrANamedRefusal) {
       {"--shadow", "conical"}, {"--dipole", "paper"}};
   std::size_t results = 0, refusals = 0;
   for (const Field& field : fields)
-    for (const std::string& value : edge_values(field))
+    for (const std::string& value : edge_values(field.bounds))
       for (const auto& setting : settings) {
         const std::vector<std::string> args = eval_args(field.flag, value, setting);
         const CliRun run = qbal(args);
