@@ -228,7 +228,10 @@ struct Domain {
   }
 };
 
-constexpr Domain positive(std::string_view unit) { return {{.min = 0.0, .min_open = true}, unit}; }
+// A planet's mu and dipole strength within 20 decades of 1 in the file's units (the Earth's are
+// 398600 km^3/s^2 and 8e6 T km^3): their SI values stay finite, and so do the squared charges the
+// solvers minimize (mu or B0 near 1e-100 overflowed them, 1e300 km^3 overflowed the conversion).
+constexpr Domain planet_constant(std::string_view unit) { return {{.min = 1e-20, .max = 1e20}, unit}; }
 
 struct Interval {
   double lo;
@@ -317,12 +320,16 @@ struct EnvironmentKey {
 // R_c depends on the spacecraft, so a problem must state it; the rest default to the paper's values.
 constexpr std::array<EnvironmentKey, 6> environment_keys{{
     {"srp_accel_m_s2", true, {{.min = 0.0, .max = max_srp_accel_m_s2}, "m/s^2"}, 1.0, &Environment::srp_accel_m_s2},
-    {"mu_km3_s2", false, positive("km^3/s^2"), km3_to_m3, &Environment::mu_m3_s2},
-    {"dipole_T_km3", false, positive("T km^3"), km3_to_m3, &Environment::dipole_T_m3},
-    {"earth_rotation_rad_s", false, positive("rad/s"), 1.0, &Environment::earth_rotation_rad_s},
+    {"mu_km3_s2", false, planet_constant("km^3/s^2"), km3_to_m3, &Environment::mu_m3_s2},
+    {"dipole_T_km3", false, planet_constant("T km^3"), km3_to_m3, &Environment::dipole_T_m3},
+    // Rates near 1e200 rad/s overflowed the derivatives of the squared charges.
+    {"earth_rotation_rad_s", false, {{.min = 0.0, .min_open = true, .max = 1e20}, "rad/s"}, 1.0,
+     &Environment::earth_rotation_rad_s},
     {"obliquity_deg", false, {{.min = 0.0, .max = 90.0}, "deg"}, units::deg_to_rad(1.0),
      &Environment::obliquity_rad},
-    {"earth_radius_km", false, positive("km"), units::metres_per_km, &Environment::earth_radius_m},
+    // At most a_km's 1e9 km: the largest double in km overflowed the conversion to m.
+    {"earth_radius_km", false, {{.min = 0.0, .min_open = true, .max = 1e9}, "km"}, units::metres_per_km,
+     &Environment::earth_radius_m},
 }};
 constexpr std::string_view sun_longitude_key = problem_keys::sun_longitude;
 
