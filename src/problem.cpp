@@ -115,7 +115,13 @@ constexpr double km3_to_m3 = 1e9;
 // quotes, dates and times as TOML.
 std::string render(const toml::node& node) {
   if (const auto* integer = node.as_integer()) return std::to_string(integer->get());
-  if (const auto* floating = node.as_floating_point()) return format_number(floating->get());
+  if (const auto* floating = node.as_floating_point()) {
+    // A float with an integral value keeps its point, as typed: "seed = 1.0 is not allowed: a
+    // non-negative integer" would otherwise read "seed = 1".
+    std::string text = format_number(floating->get());
+    if (text.find_first_not_of("-0123456789") == std::string::npos) text += ".0";
+    return text;
+  }
   if (const auto* text = node.as_string()) return fmt::format("{:?}", text->get());
   if (const auto* array = node.as_array()) {
     std::vector<std::string> items;

@@ -183,4 +183,25 @@ TEST(EdgeSweepProblemCli, EveryNumericKeyOffTheAxesEndsInAMapOrARefusalAtItsLine
   EXPECT_GT(tally.refusals, 50u);
 }
 
+// The seed, the one integer key: the integer edges, and the floats of the sweep (all refused, a
+// float seed such as 1.0 included).
+TEST(EdgeSweepProblemCli, TheSeedAtEveryEdgeEndsInAResultOrARefusalAtItsLine) {
+  ScratchDir dir;
+  const std::string base = slurp(fs::path(QBAL_SOURCE_DIR) / "problems" / "leo_least_peak.toml");
+  const std::string file = (dir / "edge.toml").string();
+  const Key seed{"solver", "seed", {}};
+  std::vector<std::string> values = edge_values({});
+  constexpr auto max = std::numeric_limits<std::int64_t>::max();
+  values.insert(values.end(), {"1", "-1", fmt::format("{}", max), fmt::format("{}", max - 1),
+                               fmt::format("{}", std::numeric_limits<std::int64_t>::min()), "9223372036854775808", "1.0"});
+  Tally tally;
+  for (const std::string& value : values) {
+    std::size_t line = 0;
+    write(file, with_key(base, seed, value, line));
+    check(qbal({"optimize", file}), file, seed, line, value, echoed_as(value), "seed = " + value, tally);
+  }
+  EXPECT_GE(tally.results, 4u);  // 0, -0 (TOML's 0), 1, and the largest seeds
+  EXPECT_GE(tally.refusals, 8u);
+}
+
 }  // namespace
