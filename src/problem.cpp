@@ -250,12 +250,6 @@ std::optional<double> number_value(const toml::node& node) {
   return std::nullopt;
 }
 
-double read_number(const Document& doc, const Entry& entry, const Domain& domain) {
-  const auto x = number_value(*entry.node);
-  if (!x || !domain.contains(*x)) doc.reject(entry, domain.describe());
-  return *x;
-}
-
 // Any number, for the keys validate() judges.
 double read_any_number(const Document& doc, const Entry& entry, std::string_view allowed) {
   const auto x = number_value(*entry.node);
@@ -350,7 +344,12 @@ void read_environment(const Table& parent, Problem& problem, ValidatedEntries& e
   for (const auto& spec : environment_keys) {
     const auto entry = spec.required ? std::optional<Entry>(table.require(spec.key, spec.domain.describe()))
                                      : table.find(spec.key);
-    if (entry) problem.env.*spec.field = read_number(doc, *entry, spec.domain) * spec.to_si;
+    if (!entry) continue;
+    try {
+      set_environment_constant(problem.env, spec.key, read_any_number(doc, *entry, spec.domain.describe()));
+    } catch (const InputError& error) {
+      doc.reject(*entry, error.allowed());
+    }
   }
   if (const auto entry = table.find(sun_longitude_key)) {
     const Interval deg = read_number_or_range(doc, *entry, "a finite sun longitude (deg)");
@@ -470,6 +469,14 @@ std::string line_of(std::string_view text, std::size_t number) {
 }
 
 }  // namespace
+
+void set_environment_constant(Environment& env, std::string_view key, double value) {
+  const auto spec = std::find_if(environment_keys.begin(), environment_keys.end(),
+                                 [&](const EnvironmentKey& k) { return k.key == key; });
+  if (spec == environment_keys.end()) throw InternalError(fmt::format("no environment key {}", key));
+  if (!spec->domain.contains(value)) throw InputError(std::string(key), value, spec->domain.describe());
+  env.*spec->field = value * spec->to_si;
+}
 
 Problem parse_problem(std::string_view toml_text, std::string source) {
   toml::table root;

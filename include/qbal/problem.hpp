@@ -39,6 +39,13 @@ inline constexpr std::string_view charge = "charge";  // [objective]
 inline constexpr std::string_view q_max_allowed = "a finite charge > 0 (C/kg)";
 inline constexpr std::string_view perigee_altitude_min_allowed = "a finite altitude >= 0 (km)";
 
+// Sets the constant of `env` that a problem file's [environment] key `key` names (srp_accel_m_s2,
+// mu_km3_s2, dipole_T_km3, earth_rotation_rad_s, obliquity_deg, earth_radius_km), from `value` in
+// the key's units, converted to SI. The value is judged in those units, before the conversion, so
+// that every front (the problem file, qbal.Problem and qbal.evaluate) refuses the same values with
+// InputError naming the key and the value as given; InternalError for a key not in that list.
+void set_environment_constant(Environment& env, std::string_view key, double value);
+
 // [lo, hi] in SI (m or rad); lo == hi fixes the element.
 struct ElementRange {
   double lo = 0.0;
