@@ -130,10 +130,14 @@ ElementRange as_range(py::handle value, Element el) {
     const auto pair = value.cast<py::sequence>();
     if (pair.size() != 2)
       throw InputError(field, py::repr(value).cast<std::string>(), "a number or a pair (lo, hi)");
-    return {from_edge_units(el, as_number(pair[0], field)), from_edge_units(el, as_number(pair[1], field))};
+    const double lo = as_number(pair[0], field), hi = as_number(pair[1], field);
+    // Judged as given, before the conversion: 1e308 km would overflow to inf and be shown so.
+    validate_element_edge(el, lo, hi);
+    return {from_edge_units(el, lo), from_edge_units(el, hi)};
   }
-  const double v = from_edge_units(el, as_number(value, field));
-  return {v, v};
+  const double v = as_number(value, field);
+  validate_element_edge(el, v, v);
+  return {from_edge_units(el, v), from_edge_units(el, v)};
 }
 
 // One row per keyword: its name, its documentation (units included), whether qbal.evaluate takes
@@ -167,21 +171,23 @@ const std::array<Field, 21> fields{{
        p.env.dipole = parse_dipole_polarity(as_text(v, "dipole", "'earth' or 'paper'"), "dipole");
      }},
     {"srp_accel_m_s2", "SRP acceleration R_c (m/s^2); default 9.2e-5, the paper's LEO case (4.2e-5 at GSO)", true,
-     [](Problem& p, py::handle v) { p.env.srp_accel_m_s2 = as_number(v, "srp_accel_m_s2"); }},
+     [](Problem& p, py::handle v) { set_environment_constant(p.env, "srp_accel_m_s2", as_number(v, "srp_accel_m_s2")); }},
     {"sun_longitude_deg",
      "sun true longitude (deg): a number is one date, a pair (lo, hi) a window over which the peaks are "
      "taken exactly; default 0 in qbal.evaluate, (0, 360) (a whole year) in qbal.Problem",
      true, [](Problem& p, py::handle v) { p.window = as_window(v); }},
     {"mu_km3_s2", "Earth's GM (km^3/s^2); default 398600", true,
-     [](Problem& p, py::handle v) { p.env.mu_m3_s2 = as_number(v, "mu_km3_s2") * 1e9; }},
+     [](Problem& p, py::handle v) { set_environment_constant(p.env, "mu_km3_s2", as_number(v, "mu_km3_s2")); }},
     {"dipole_T_km3", "dipole strength B0 (T km^3); default 8e6", true,
-     [](Problem& p, py::handle v) { p.env.dipole_T_m3 = as_number(v, "dipole_T_km3") * 1e9; }},
+     [](Problem& p, py::handle v) { set_environment_constant(p.env, "dipole_T_km3", as_number(v, "dipole_T_km3")); }},
     {"earth_rotation_rad_s", "Earth's rotation rate omega_E (rad/s); default pi/43200", true,
-     [](Problem& p, py::handle v) { p.env.earth_rotation_rad_s = as_number(v, "earth_rotation_rad_s"); }},
+     [](Problem& p, py::handle v) {
+       set_environment_constant(p.env, "earth_rotation_rad_s", as_number(v, "earth_rotation_rad_s"));
+     }},
     {"obliquity_deg", "obliquity of the ecliptic (deg); default 23.439", true,
-     [](Problem& p, py::handle v) { p.env.obliquity_rad = units::deg_to_rad(as_number(v, "obliquity_deg")); }},
+     [](Problem& p, py::handle v) { set_environment_constant(p.env, "obliquity_deg", as_number(v, "obliquity_deg")); }},
     {"earth_radius_km", "Earth's radius (km), for the perigee altitude; default 6378.137", true,
-     [](Problem& p, py::handle v) { p.env.earth_radius_m = units::km_to_m(as_number(v, "earth_radius_km")); }},
+     [](Problem& p, py::handle v) { set_environment_constant(p.env, "earth_radius_km", as_number(v, "earth_radius_km")); }},
     {"shadow",
      "the Earth's shadow: 'none' (always lit, the paper's model; default), 'cylindrical' (SRP off in the umbra) or "
      "'conical' (umbra and penumbra, SRP scaled by the visible part of the sun's disk); in qbal.evaluate the "
@@ -339,6 +345,18 @@ struct ElementArrays {
       for (std::size_t j = 0; j < element_count; ++j) at[j] += i * strides[j][d];
     }
     return at;
+  }
+
+  // Checks orbit k's elements as given (km, deg), before the conversion to SI, which would show
+  // 1.7976931348623157e+308 deg as 1.7976931348623155e+308 and that many km as inf.
+  void validate_as_given(std::size_t k) const {
+    std::size_t column = 0;
+    const std::array<const char*, element_count> at = locate(k, column);
+    for (std::size_t j = 0; j < element_count; ++j) {
+      double v = 0.0;
+      std::memcpy(&v, at[j], sizeof(double));
+      validate_element_edge(all_elements[j], v, v);
+    }
   }
 
   // Orbits k0, k0 + 1, ... (C order) in SI, as many as `out` holds, read a row of the last axis
@@ -535,6 +553,11 @@ void evaluate_range(const ElementArrays& in, const EvaluateSettings& settings, s
   std::vector<PeakCharges> batch(orbits.size());
   std::unique_ptr<bool[]> plain(new bool[orbits.size()]);
   std::size_t k = begin;
+  // An orbit the screen of read() refused: its elements as given, then the orbit as a whole.
+  const auto validate_orbit = [&](std::size_t at, const Orbit& orbit) {
+    in.validate_as_given(at);
+    validate(orbit, request.env);
+  };
   try {
     for (std::size_t start = begin; start < end; start += chunk_size) {
       const std::size_t n = std::min(chunk_size, end - start);
@@ -542,18 +565,19 @@ void evaluate_range(const ElementArrays& in, const EvaluateSettings& settings, s
       in.read(start, chunk, std::span(plain.get(), n), request.env.earth_radius_m);
       if (settings.shadow != ShadowModel::none) {
         for (k = start; k < start + n; ++k) {
-          if (!plain[k - start]) validate(chunk[k - start], request.env);
+          if (!plain[k - start]) validate_orbit(k, chunk[k - start]);
           write_shadow_peaks(out, k, chunk[k - start], settings);
         }
       } else if (request.law_set == LawSet::secular) {
         for (k = start; k < start + n; ++k)
-          if (!plain[k - start]) validate(chunk[k - start], request.env);
+          if (!plain[k - start]) validate_orbit(k, chunk[k - start]);
         secular_peak_charges(chunk, request.env, request.window, std::span(batch.data(), n));
         for (k = start; k < start + n; ++k)
           write_secular_peaks(out, k, chunk[k - start], batch[k - start], request);
       } else {
         EvaluationRequest one = request;
         for (k = start; k < start + n; ++k) {
+          if (!plain[k - start]) in.validate_as_given(k);
           one.orbit = chunk[k - start];
           out.write(k, evaluate(one).peak, request.q_max_C_kg);
         }
