@@ -114,7 +114,13 @@ constexpr double km3_to_m3 = 1e9;
 // quotes, dates and times as TOML.
 std::string render(const toml::node& node) {
   if (const auto* integer = node.as_integer()) return std::to_string(integer->get());
-  if (const auto* floating = node.as_floating_point()) return format_number(floating->get());
+  if (const auto* floating = node.as_floating_point()) {
+    // A float with an integral value keeps its point, as typed: "seed = 1.0 is not allowed: a
+    // non-negative integer" would otherwise read "seed = 1".
+    std::string text = format_number(floating->get());
+    if (text.find_first_not_of("-0123456789") == std::string::npos) text += ".0";
+    return text;
+  }
   if (const auto* text = node.as_string()) return fmt::format("{:?}", text->get());
   if (const auto* array = node.as_array()) {
     std::vector<std::string> items;
@@ -227,7 +233,10 @@ struct Domain {
   }
 };
 
-constexpr Domain positive(std::string_view unit) { return {{.min = 0.0, .min_open = true}, unit}; }
+// A planet's mu and dipole strength within 20 decades of 1 in the file's units (the Earth's are
+// 398600 km^3/s^2 and 8e6 T km^3): their SI values stay finite, and so do the squared charges the
+// solvers minimize (mu or B0 near 1e-100 overflowed them, 1e300 km^3 overflowed the conversion).
+constexpr Domain planet_constant(std::string_view unit) { return {{.min = 1e-20, .max = 1e20}, unit}; }
 
 struct Interval {
   double lo;
@@ -238,12 +247,6 @@ std::optional<double> number_value(const toml::node& node) {
   if (const auto* integer = node.as_integer()) return static_cast<double>(integer->get());
   if (const auto* floating = node.as_floating_point()) return floating->get();
   return std::nullopt;
-}
-
-double read_number(const Document& doc, const Entry& entry, const Domain& domain) {
-  const auto x = number_value(*entry.node);
-  if (!x || !domain.contains(*x)) doc.reject(entry, domain.describe());
-  return *x;
 }
 
 // Any number, for the keys validate() judges.
@@ -316,12 +319,16 @@ struct EnvironmentKey {
 // R_c depends on the spacecraft, so a problem must state it; the rest default to the paper's values.
 constexpr std::array<EnvironmentKey, 6> environment_keys{{
     {"srp_accel_m_s2", true, {{.min = 0.0, .max = max_srp_accel_m_s2}, "m/s^2"}, 1.0, &Environment::srp_accel_m_s2},
-    {"mu_km3_s2", false, positive("km^3/s^2"), km3_to_m3, &Environment::mu_m3_s2},
-    {"dipole_T_km3", false, positive("T km^3"), km3_to_m3, &Environment::dipole_T_m3},
-    {"earth_rotation_rad_s", false, positive("rad/s"), 1.0, &Environment::earth_rotation_rad_s},
+    {"mu_km3_s2", false, planet_constant("km^3/s^2"), km3_to_m3, &Environment::mu_m3_s2},
+    {"dipole_T_km3", false, planet_constant("T km^3"), km3_to_m3, &Environment::dipole_T_m3},
+    // Rates near 1e200 rad/s overflowed the derivatives of the squared charges.
+    {"earth_rotation_rad_s", false, {{.min = 0.0, .min_open = true, .max = 1e20}, "rad/s"}, 1.0,
+     &Environment::earth_rotation_rad_s},
     {"obliquity_deg", false, {{.min = 0.0, .max = 90.0}, "deg"}, units::deg_to_rad(1.0),
      &Environment::obliquity_rad},
-    {"earth_radius_km", false, positive("km"), units::metres_per_km, &Environment::earth_radius_m},
+    // At most a_km's 1e9 km: the largest double in km overflowed the conversion to m.
+    {"earth_radius_km", false, {{.min = 0.0, .min_open = true, .max = 1e9}, "km"}, units::metres_per_km,
+     &Environment::earth_radius_m},
 }};
 constexpr std::string_view sun_longitude_key = problem_keys::sun_longitude;
 
@@ -336,7 +343,12 @@ void read_environment(const Table& parent, Problem& problem, ValidatedEntries& e
   for (const auto& spec : environment_keys) {
     const auto entry = spec.required ? std::optional<Entry>(table.require(spec.key, spec.domain.describe()))
                                      : table.find(spec.key);
-    if (entry) problem.env.*spec.field = read_number(doc, *entry, spec.domain) * spec.to_si;
+    if (!entry) continue;
+    try {
+      set_environment_constant(problem.env, spec.key, read_any_number(doc, *entry, spec.domain.describe()));
+    } catch (const InputError& error) {
+      doc.reject(*entry, error.allowed());
+    }
   }
   if (const auto entry = table.find(sun_longitude_key)) {
     const Interval deg = read_number_or_range(doc, *entry, "a finite sun longitude (deg)");
@@ -456,6 +468,14 @@ std::string line_of(std::string_view text, std::size_t number) {
 }
 
 }  // namespace
+
+void set_environment_constant(Environment& env, std::string_view key, double value) {
+  const auto spec = std::find_if(environment_keys.begin(), environment_keys.end(),
+                                 [&](const EnvironmentKey& k) { return k.key == key; });
+  if (spec == environment_keys.end()) throw InternalError(fmt::format("no environment key {}", key));
+  if (!spec->domain.contains(value)) throw InputError(std::string(key), value, spec->domain.describe());
+  env.*spec->field = value * spec->to_si;
+}
 
 Problem parse_problem(std::string_view toml_text, std::string source) {
   toml::table root;
