@@ -1,7 +1,9 @@
 #include "qbal/batch_cases.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <limits>
+#include <optional>
 #include <fmt/format.h>
 #include <span>
 #include <tuple>
@@ -9,6 +11,7 @@
 #include "qbal/elements.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/number_text.hpp"
+#include "qbal/peak.hpp"
 
 namespace qbal {
 
@@ -155,11 +158,27 @@ void parse_fields(const CaseLayout& layout, BatchMode mode, std::span<const std:
         }
         break;
       case CaseColumn::objective: parsed.optimize.objective = parse_objective(f, "objective"); break;
-      case CaseColumn::perigee_altitude_min_km: parsed.optimize.perigee_altitude_min_km = parse_number(f, column); break;
+      case CaseColumn::perigee_altitude_min_km:
+        // Checked in km as typed: past 1.8e305 km the conversion to m would overflow to inf.
+        parsed.optimize.perigee_altitude_min_km =
+            parse_number(f, column, [](double x) { return x >= 0.0 && std::isfinite(units::km_to_m(x)); });
+        break;
       case CaseColumn::pipeline: parsed.optimize.pipeline = parse_pipeline(f); break;
       case CaseColumn::seed: parsed.optimize.seed = parse_seed(f); break;
     }
   }
+  // The window is checked in degrees as typed, before the conversion to radians, so that the
+  // message shows the columns' text rather than its round trip through radians.
+  const auto field_of = [&](CaseColumn column) -> std::optional<std::string_view> {
+    const auto at = std::find(layout.columns.begin(), layout.columns.end(), column);
+    if (at == layout.columns.end()) return std::nullopt;
+    return fields[static_cast<std::size_t>(at - layout.columns.begin())];
+  };
+  const auto why = sun_window_refusal_deg(v.theta_lo_deg, v.theta_hi_deg);
+  if (!why) return;
+  if (const auto window = field_of(CaseColumn::sun_longitude_deg)) throw field_error(CaseColumn::sun_longitude_deg, *window, *why);
+  const auto lo = field_of(CaseColumn::theta_lo_deg), hi = field_of(CaseColumn::theta_hi_deg);
+  if (lo && hi) throw InputError("theta_lo_deg, theta_hi_deg", fmt::format("{}, {}", *lo, *hi), *why);
 }
 
 // The problem an optimize-mode row stands for, built directly and checked by validate(): every

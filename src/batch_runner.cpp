@@ -1,6 +1,7 @@
 #include "qbal/batch_runner.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <atomic>
 #include <cstring>
 #include <exception>
@@ -70,7 +71,7 @@ constexpr std::string_view optimize_columns =
 
 void append_margin(CsvBuffer& out, const BatchRow& row) {
   const auto m = margin(row);
-  append_fields(out, m ? std::optional(m->C_kg) : std::nullopt, m ? std::optional(m->relative) : std::nullopt);
+  append_fields(out, m ? std::optional(m->C_kg) : std::nullopt, m ? m->relative : std::nullopt);
 }
 
 void append_evaluated(CsvBuffer& out, const BatchRow& row) {
@@ -321,7 +322,8 @@ std::optional<Margin> margin(const BatchRow& row) {
   if (!peak) return std::nullopt;
   const double q_max = row.q_max_C_kg();
   const double m = q_max - *peak;
-  return Margin{m, m / q_max};
+  const double relative = m / q_max;
+  return Margin{m, std::isfinite(relative) ? std::optional(relative) : std::nullopt};
 }
 
 std::string results_csv_header(const CasesFile& cases) {

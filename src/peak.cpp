@@ -1,21 +1,30 @@
 #include "qbal/peak.hpp"
 
+#include <cmath>
 #include <fmt/format.h>
 
 #include "qbal/errors.hpp"
 
 namespace qbal {
 
+namespace {
+// Why [lo, hi] is no sun window, in a unit of which a full turn is `full_turn`; nullopt when it is one.
+std::optional<std::string> sun_window_refusal(double lo, double hi, double full_turn) {
+  if (!std::isfinite(lo) || !std::isfinite(hi)) return "finite angles (deg)";
+  if (lo > hi) return "a window [lo, hi] with lo <= hi (deg)";
+  if (hi - lo > full_turn * (1.0 + 1e-15)) return "a window of at most 360 deg";
+  return std::nullopt;
+}
+}  // namespace
+
 void validate(const SunWindow& w) {
-  const auto shown = [&] {
-    return fmt::format("[{}, {}]", units::rad_to_deg(w.lo_rad), units::rad_to_deg(w.hi_rad));
-  };
-  if (!std::isfinite(w.lo_rad) || !std::isfinite(w.hi_rad))
-    throw InputError("sun_longitude_deg", shown(), "finite angles (deg)");
-  if (w.lo_rad > w.hi_rad)
-    throw InputError("sun_longitude_deg", shown(), "a window [lo, hi] with lo <= hi (deg)");
-  if (w.hi_rad - w.lo_rad > units::two_pi * (1.0 + 1e-15))
-    throw InputError("sun_longitude_deg", shown(), "a window of at most 360 deg");
+  if (const auto why = sun_window_refusal(w.lo_rad, w.hi_rad, units::two_pi))
+    throw InputError("sun_longitude_deg",
+                     fmt::format("[{}, {}]", units::rad_to_deg(w.lo_rad), units::rad_to_deg(w.hi_rad)), *why);
+}
+
+std::optional<std::string> sun_window_refusal_deg(double lo_deg, double hi_deg) {
+  return sun_window_refusal(lo_deg, hi_deg, 360.0);
 }
 
 PreparedSunWindow prepare(const SunWindow& w) {

@@ -49,7 +49,7 @@ std::optional<double> peak_to_limit(const BatchRow& row);
 // Safety margin to the limit, q_max - judged peak (C/kg), and the same relative to q_max.
 struct Margin {
   double C_kg;
-  double relative;
+  std::optional<double> relative;  // empty where C_kg / q_max overflows (q_max near the smallest double)
 };
 std::optional<Margin> margin(const BatchRow& row);
 

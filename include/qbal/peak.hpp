@@ -1,4 +1,6 @@
 #pragma once
+#include <string>
+#include <optional>
 // Exact peak over a window of the sun's true longitude. SRP rates are x(th) = c cos th + s sin th
 // = A cos(th - phi) with A = hypot(c, s), so max |x| over [lo, hi] is A when the window holds a
 // peak phi + k pi of |x| (always so when hi - lo >= 180 deg), and otherwise the larger end value.
@@ -26,6 +28,9 @@ struct SunWindow {
 // Throws InputError (field sun_longitude_deg, in degrees) for non-finite ends, lo > hi, or a
 // window longer than 360 deg.
 void validate(const SunWindow& window);
+// The same check of a window's ends in degrees, for a front to make before converting what was
+// typed: why [lo_deg, hi_deg] is no sun window, or nullopt.
+std::optional<std::string> sun_window_refusal_deg(double lo_deg, double hi_deg);
 
 // A window made ready for the peaks of several rates over it: the sines and cosines of its ends
 // are computed once, and not at all for a window of half a year or more.

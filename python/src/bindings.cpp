@@ -29,6 +29,7 @@
 #include "qbal/limits_study.hpp"
 #include "qbal/number_text.hpp"
 #include "qbal/optimizer.hpp"
+#include "qbal/peak.hpp"
 #include "qbal/problem.hpp"
 #include "qbal/shadow_evaluation.hpp"
 
@@ -97,7 +98,11 @@ SunWindow as_window(py::handle value) {
   const auto pair = value.cast<py::sequence>();
   if (pair.size() != 2)
     throw InputError(std::string(field), py::repr(value).cast<std::string>(), "a number or a pair (lo, hi) in deg");
-  return {units::deg_to_rad(as_number(pair[0], field)), units::deg_to_rad(as_number(pair[1], field))};
+  const double lo_deg = as_number(pair[0], field), hi_deg = as_number(pair[1], field);
+  // Judged in degrees as passed, not after the round trip through radians.
+  if (const auto why = sun_window_refusal_deg(lo_deg, hi_deg))
+    throw InputError(std::string(field), fmt::format("{}:{}", lo_deg, hi_deg), *why);  // as ranges are shown
+  return {units::deg_to_rad(lo_deg), units::deg_to_rad(hi_deg)};
 }
 
 py::object optional_value(const std::optional<double>& value) {

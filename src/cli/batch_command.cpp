@@ -109,7 +109,7 @@ std::string read_cases_text(const std::string& path) {
 ordered_json margin_json(const BatchRow& row) {
   const auto m = margin(row);
   return {{"margin_C_kg", m ? ordered_json(m->C_kg) : ordered_json(nullptr)},
-          {"margin_rel", m ? ordered_json(m->relative) : ordered_json(nullptr)}};
+          {"margin_rel", m && m->relative ? ordered_json(*m->relative) : ordered_json(nullptr)}};
 }
 
 ordered_json charge_json(const Charge& c) { return json_or_null(c.q_C_kg); }
@@ -499,11 +499,12 @@ std::string worst_table(const BatchSummary& s, BatchMode mode, bool with_name) {
     }
     t += fmt::format(
         "<tr{}><td>{}</td>{}<td>{:.6g}</td><td>{:.6g}</td><td>{:.6g}</td><td>{:.6g}</td><td>{:.6g}</td><td class=\"text\">{}</td>{}"
-        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4g}</td><td>{:.3g}</td><td class=\"text\">{}</td></tr>\n",
+        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4g}</td><td>{}</td><td class=\"text\">{}</td></tr>\n",
         row.feasible() ? "" : " class=\"infeasible\"", row.line,
         with_name ? fmt::format("<td class=\"text\">{}</td>", html_escape(row.name)) : "", orbit[0], orbit[1],
         orbit[2], orbit[3], orbit[4], model, objective, shown(peaks.q_h.q_C_kg), shown(peaks.q_g.q_C_kg),
-        shown(peaks.q.q_C_kg), row.q_max_C_kg(), m.C_kg, m.relative, row.feasible() ? "yes" : "no");
+        shown(peaks.q.q_C_kg), row.q_max_C_kg(), m.C_kg,
+        m.relative ? fmt::format("{:.3g}", *m.relative) : "undefined (overflows)", row.feasible() ? "yes" : "no");
   }
   return t + "</table></div>\n";
 }

@@ -32,34 +32,12 @@ struct Column {
 
 constexpr double earth_radius_km = 6378.137;
 
-// Known failures, left for a fix in src/batch_cases.cpp and src/batch_runner.cpp (being edited
-// elsewhere), with the values they take out of the sweep:
-// - a window the library refuses is echoed in degrees after a round trip through radians and as
-//   "[lo, hi]", not as typed ("sun_longitude_deg = [0, 1.7976931348623155e+308]" for
-//   0:1.7976931348623157e+308; theta_lo_deg and theta_hi_deg alike);
-// - q_max_C_kg = 5e-324 gives margin_rel = -inf (margin / q_max overflows);
-// - perigee_altitude_min_km = +-1.7976931348623157e+308 is converted to m before validate(), which
-//   then echoes "inf".
-bool known_failure(const std::string& column, const std::string& value) {
-  constexpr double big = std::numeric_limits<double>::max();
-  const std::string huge = fmt::format("{}", big);
-  const bool window = column == "sun_longitude_deg" || column == "theta_lo_deg" || column == "theta_hi_deg";
-  if (window)
-    for (const std::string& refused :
-         {std::string("1e+300"), std::string("-1e+300"), huge, "-" + huge, std::string("-1e-300"),
-          fmt::format("{}", std::nextafter(360.0, big))})
-      if (value.find(refused) != std::string::npos) return true;
-  if (column == "q_max_C_kg") return value == "5e-324";
-  if (column == "perigee_altitude_min_km") return value == huge || value == "-" + huge;
-  return false;
-}
-
 struct Row {
   std::string name;  // "COLUMN=VALUE": the column swept and the value as typed
   std::map<std::string, std::string> fields;
 };
 
-// The rows of a sweep of `columns` over `base`, known failures left out.
+// The rows of a sweep of `columns` over `base`.
 std::vector<Row> sweep_rows(const std::map<std::string, std::string>& base, const std::vector<Column>& columns,
                             const std::vector<std::string>& extra_values = {}) {
   std::vector<Row> rows;
@@ -70,7 +48,6 @@ std::vector<Row> sweep_rows(const std::map<std::string, std::string>& base, cons
       std::vector<std::string> texts{v};
       if (c.takes_range) texts.insert(texts.end(), {c.range_lo + ":" + v, v + ":" + c.range_hi});
       for (const std::string& text : texts) {
-        if (known_failure(c.name, text)) continue;
         Row row{c.name + "=" + text, base};
         row.fields[c.name] = text;
         rows.push_back(std::move(row));
@@ -141,10 +118,11 @@ Tally run_sweep(const std::vector<Row>& rows, const std::vector<std::string>& fl
       continue;
     }
     ++tally.bad;
-    // The window's two columns report as the window; e against a is the perigee limit, named a_km.
-    const std::string named_column = column.starts_with("theta_") ? "sun_longitude_deg" : column;
+    // The window's two columns report together; e against a is the perigee limit, named a_km.
+    const std::string& named_column = column;
     bool named = error.starts_with(named_column + " = " + value + " is not allowed: ");
-    if (column.starts_with("theta_")) named = error.starts_with("sun_longitude_deg = [") && error.find(value) != std::string::npos;
+    if (column.starts_with("theta_"))
+      named = error.starts_with("theta_lo_deg, theta_hi_deg = ") && error.find(value) != std::string::npos;
     if (column == "e") named = named || error.starts_with("a_km = ");
     if (column == "a_km" || column == "e") named = named || error.starts_with("perigee_altitude_min_km = ");
     EXPECT_TRUE(named) << name << "\n" << error;
@@ -186,8 +164,8 @@ TEST(EdgeSweepBatchCli, TheWindowsTwoColumnsAtEveryEdgeAreAGoodRowOrABadRowNamin
   base["theta_lo_deg"] = "0";
   base["theta_hi_deg"] = "360";
   const Tally tally = run_sweep(sweep_rows(base, {{"theta_lo_deg", {0.0, 360.0}}, {"theta_hi_deg", {0.0, 360.0}}}), {});
-  // Every window these columns make that is refused is a known failure above, left out for now.
   EXPECT_GE(tally.good, 20u);
+  EXPECT_GE(tally.bad, 10u);
 }
 
 // A few rows a problem each: leo_least_peak.toml's box, the elements at either end of a range,

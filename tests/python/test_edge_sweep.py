@@ -52,21 +52,13 @@ EVALUATE_ARGUMENTS = {
 PERIGEE_RELATION = {"a_km", "e", "earth_radius_km", "perigee_altitude_min_km"}
 
 
-def window_known_failure(name, value):
-    """Known failure, left for a fix of validate(SunWindow) (src/peak.cpp), which judges the window
-    in radians and echoes it converted back: an end of +-1.7976931348623157e+308 deg is shown as
-    +-1.7976931348623155e+308 (the batch's window columns share it)."""
-    return name == "sun_longitude_deg" and isinstance(value, tuple) and BIG in map(abs, value)
-
-
 def evaluate_cases():
     for name, bounds in EVALUATE_ARGUMENTS.items():
         for value in edge_values(bounds):
             yield name, value
             if name == "sun_longitude_deg":
                 for window in ((0.0, value), (value, 360.0)):
-                    if not window_known_failure(name, window):
-                        yield name, window
+                    yield name, window
 
 
 def faults_of_result(result):
@@ -146,8 +138,7 @@ def problem_cases():
             yield name, value
             if ranged:
                 for pair in ((PROBLEM[name][0], value), (value, PROBLEM[name][1])):
-                    if not window_known_failure(name, pair):
-                        yield name, pair
+                    yield name, pair
 
 
 def test_every_problem_field_at_every_edge_builds_and_optimizes_or_raises_naming_it():

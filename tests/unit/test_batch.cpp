@@ -237,7 +237,7 @@ TEST(RunBatch, OptionalColumnsOverrideTheDefaultsRowByRow) {
   EXPECT_EQ(rows[1].evaluation->request.window.lo_rad, qbal::units::deg_to_rad(30.0));
   EXPECT_EQ(rows[1].evaluation->request.window.hi_rad, qbal::units::deg_to_rad(30.0));
   EXPECT_EQ(rows[2].error, "srp_accel_m_s2 = -1e-5 is not allowed: a number in [0, 1] (m/s^2)");
-  EXPECT_EQ(rows[3].error, "sun_longitude_deg = [0, 400] is not allowed: a window of at most 360 deg");
+  EXPECT_EQ(rows[3].error, "sun_longitude_deg = 0:400 is not allowed: a window of at most 360 deg");
   EXPECT_EQ(rows[4].error,
             "sun_longitude_deg = 0:x is not allowed: a sun longitude T or a window LO:HI in degrees, e.g. 0 or 0:360");
   EXPECT_EQ(rows[5].error, "q_max_C_kg = 0 is not allowed: a finite charge > 0 (C/kg)");
