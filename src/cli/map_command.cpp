@@ -165,8 +165,13 @@ std::vector<std::string> map_csv(const Problem& problem, const MapResult& result
   const std::size_t workers = std::min<std::size_t>(threads, map.y.count);
   std::vector<std::string> blocks(workers + 1);
   const auto format_block = [&](std::size_t w) {
+    const std::size_t first_row = w * map.y.count / workers, end_row = (w + 1) * map.y.count / workers;
+    // Reserved once: grown as it fills, the buffer was copied over and over into fresh pages, which
+    // took more time than formatting (a cell's line is about 120 bytes; more reserve is no harm).
+    constexpr std::size_t reserved_bytes_per_cell = 160;
     fmt::memory_buffer buffer;
-    for (std::size_t iy = w * map.y.count / workers; iy < (w + 1) * map.y.count / workers; ++iy) {
+    buffer.reserve((end_row - first_row) * map.x.count * (reserved_bytes_per_cell + 24 * result.optimized.size()));
+    for (std::size_t iy = first_row; iy < end_row; ++iy) {
       const std::string y = fmt::format("{:.12g},", to_edge_units(map.y.element, map.y.value(iy)));
       for (std::size_t ix = 0; ix < map.x.count; ++ix) {
         const PointFeasibility& c = map.at(ix, iy);
