@@ -8,6 +8,7 @@
 
 #include "commands.hpp"
 #include "interrupt_cleanup.hpp"
+#include "mpi_world.hpp"
 #include "output.hpp"
 #include "qbal/errors.hpp"
 
@@ -22,6 +23,12 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("qbal ") + QBAL_VERSION);
   qbal::cli::register_commands(app);
+  // Bad input is the same on every rank of an MPI job: rank 0 alone says so, not each rank again.
+  FILE* const bad_input_to = qbal::cli::MpiWorld::launched_rank() == 0 ? stderr : nullptr;
+  const auto refuse = [&](std::string_view message) {
+    if (bad_input_to != nullptr) fmt::print(bad_input_to, "qbal: error: {}\n", message);
+    return qbal::cli::exit_bad_input;
+  };
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -35,19 +42,16 @@ int main(int argc, char** argv) {
     std::string_view what = e.what();
     constexpr std::string_view prefix = "Could not convert: ";
     if (what.starts_with(prefix)) what.remove_prefix(prefix.size());
-    fmt::print(stderr, "qbal: error: {} is not allowed: a number (an integer where --help says INT; a flag takes no value)\n",
-               qbal::shown_as_typed(what));
-    return qbal::cli::exit_bad_input;
+    return refuse(fmt::format("{} is not allowed: a number (an integer where --help says INT; a flag takes no value)",
+                              qbal::shown_as_typed(what)));
   } catch (const CLI::ParseError& e) {
     // Point to the help of the subcommand the user was typing, which lists its options.
     const auto chosen = app.get_subcommands();
     // CLI11's message quotes the arguments it could not place: shown as every other error shows input.
-    fmt::print(stderr, "qbal: error: {} (see qbal {}--help)\n", qbal::shown_as_typed(e.what()),
-               chosen.empty() ? std::string() : chosen.front()->get_name() + " ");
-    return qbal::cli::exit_bad_input;
+    return refuse(fmt::format("{} (see qbal {}--help)", qbal::shown_as_typed(e.what()),
+                              chosen.empty() ? std::string() : chosen.front()->get_name() + " "));
   } catch (const qbal::InputError& e) {
-    fmt::print(stderr, "qbal: error: {}\n", e.what());
-    return qbal::cli::exit_bad_input;
+    return refuse(e.what());
   } catch (const std::exception& e) {
     fmt::print(stderr, "qbal: failure: {}\n", e.what());
     return qbal::cli::exit_failure;

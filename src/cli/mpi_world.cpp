@@ -1,5 +1,6 @@
 #include "mpi_world.hpp"
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cstdint>
@@ -27,19 +28,23 @@ namespace qbal::cli {
 
 namespace {
 
-// The world size mpirun gives its ranks; 1 when not started by mpirun.
-int launched_size() {
-  const char* text = std::getenv("OMPI_COMM_WORLD_SIZE");
-  if (text == nullptr) return 1;
-  int size = 1;
+// An integer that OpenMPI's mpirun gives its ranks in `variable`; `otherwise` when it is not set.
+int launch_variable(const char* variable, int otherwise) {
+  const char* text = std::getenv(variable);
+  if (text == nullptr) return otherwise;
+  int value = otherwise;
   const std::string_view view(text);
-  std::from_chars(view.data(), view.data() + view.size(), size);
-  return size;
+  std::from_chars(view.data(), view.data() + view.size(), value);
+  return value;
 }
+
+int launched_size() { return launch_variable("OMPI_COMM_WORLD_SIZE", 1); }
 
 }  // namespace
 
 bool MpiWorld::launched() { return launched_size() > 1; }
+
+int MpiWorld::launched_rank() { return launched() ? launch_variable("OMPI_COMM_WORLD_RANK", 0) : 0; }
 
 bool MpiWorld::serves(const SolveRow& solve) {
   if (!active() || rank_ == 0) return false;
@@ -125,10 +130,20 @@ void MpiWorld::run(std::size_t first, std::size_t count, const DeliverRow& deliv
 }
 
 void MpiWorld::serve(const SolveRow& solve) {
+  // Waited for with Iprobe and a sleep that grows while nothing comes: MPI's blocking receive spins,
+  // and a rank idle through a whole study (limits, or a map's own evaluation) took a core from rank 0.
+  // With two rows in flight the next one is usually there already, so the sleep costs no row.
+  constexpr auto first_wait = std::chrono::microseconds(50), longest_wait = std::chrono::microseconds(5000);
   for (;;) {
-    std::uint64_t index = 0;
     MPI_Status status;
-    PMPI_Recv(&index, 1, MPI_UINT64_T, 0, MPI_ANY_TAG, MPI_COMM_WORLD, &status);
+    for (auto wait = first_wait;; wait = std::min(2 * wait, longest_wait)) {
+      int arrived = 0;
+      PMPI_Iprobe(0, MPI_ANY_TAG, MPI_COMM_WORLD, &arrived, &status);
+      if (arrived != 0) break;
+      std::this_thread::sleep_for(wait);
+    }
+    std::uint64_t index = 0;
+    PMPI_Recv(&index, 1, MPI_UINT64_T, 0, status.MPI_TAG, MPI_COMM_WORLD, &status);
     if (status.MPI_TAG == tag_stop) return;
     const std::string bytes = reply(solve, static_cast<std::size_t>(index));
     PMPI_Send(bytes.data(), static_cast<int>(bytes.size()), MPI_BYTE, 0, tag_result, MPI_COMM_WORLD);

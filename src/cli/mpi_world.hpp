@@ -22,6 +22,8 @@ class MpiWorld {
 
   // Whether mpirun started this process as one of several ranks (before or without a world).
   static bool launched();
+  // Its rank as mpirun gave it (before or without a world); 0 when not started by mpirun.
+  static int launched_rank();
   bool active() const { return size_ > 1; }
   int rank() const { return rank_; }
 
