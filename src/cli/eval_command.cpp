@@ -144,6 +144,11 @@ void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
   if (opt.quadrature_average == "true") rq.quadrature.over = AnomalyAverage::true_anomaly;
   else if (opt.quadrature_average != "mean")
     throw InputError("--quadrature-average", opt.quadrature_average, "\"mean\" (time average) or \"true\" (true anomaly)");
+  // The other law sets are time averages by construction: the flag would change nothing, silently.
+  if (cmd.count("--quadrature-average") > 0 && rq.law_set != LawSet::quadrature)
+    throw InputError("--quadrature-average", opt.quadrature_average,
+                     fmt::format("only with --model quadrature (--model {} is a time average by construction)",
+                                 to_string(rq.law_set)));
   const double a_km = cmd.count("--a-km") ? opt.a_km : required(cmd, "--a-km", p ? preset->a_km : 0, p, "semi-major axis in km");
   const double i_deg = cmd.count("--i-deg") ? opt.i_deg : required(cmd, "--i-deg", p ? preset->i_deg : 0, p, "inclination in deg");
   rq.env.srp_accel_m_s2 = cmd.count("--srp-accel") ? opt.srp_accel

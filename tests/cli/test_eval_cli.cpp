@@ -223,6 +223,10 @@ TEST(EvalCli, BadInputNamesFieldValueAndWhatIsAllowed) {
   expect_bad_input({{"--srp-accel", "-1"}}, {"--srp-accel", "-1", "[0, 1]"});
   expect_bad_input({{"--model", "quadrature"}, {"--quadrature-average", "median"}},
                    {"--quadrature-average", "median", "\"mean\""});
+  // Was silently ignored with the other law sets.
+  expect_bad_input({{"--quadrature-average", "true"}}, {"--quadrature-average", "true", "only with --model quadrature"});
+  expect_bad_input({{"--model", "paper"}, {"--quadrature-average", "mean"}},
+                   {"--quadrature-average", "mean", "--model paper"});
 }
 
 TEST(EvalCli, MissingElementNamesTheFlag) {
