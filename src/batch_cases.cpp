@@ -284,13 +284,15 @@ CaseRead read_case(const CaseLayout& layout, BatchMode mode, const CaseLine& row
   CaseRead out;
   std::array<std::string_view, case_column_count> fields;
   const std::size_t count = split_fields(row.text, fields);
+  // The name first, where the row has its field: a row with too few or too many fields keeps it too.
+  const auto name_at = std::find(layout.columns.begin(), layout.columns.end(), CaseColumn::name);
+  if (const auto k = static_cast<std::size_t>(name_at - layout.columns.begin()); name_at != layout.columns.end() && k < count)
+    out.name = fields[k];
   if (count != layout.columns.size()) {
     out.error = fmt::format("wrong number of fields: {} found, the header has {} ({})", count,
                             layout.columns.size(), join_keys(layout.columns));
     return out;
   }
-  const auto name_at = std::find(layout.columns.begin(), layout.columns.end(), CaseColumn::name);
-  if (name_at != layout.columns.end()) out.name = fields[static_cast<std::size_t>(name_at - layout.columns.begin())];
   ParsedCase parsed{defaults, optimize, false};
   out.values.theta_lo_deg = degrees_shown(defaults.window.lo_rad);
   out.values.theta_hi_deg = degrees_shown(defaults.window.hi_rad);

@@ -134,9 +134,18 @@ void check_output_directory(const fs::path& directory, const std::string& flag) 
 }
 
 fs::path make_scratch_directory() {
-  std::string pattern = (fs::temp_directory_path() / "qbal-outputs-XXXXXX").string();
-  if (::mkdtemp(pattern.data()) == nullptr)
-    throw std::runtime_error(fmt::format("cannot create a scratch directory {}: {}", pattern, std::strerror(errno)));
+  // TMPDIR is input too: a missing or unwritable one is named, with what would do instead.
+  const auto refuse = [](const std::string& why) {
+    const char* tmpdir = std::getenv("TMPDIR");
+    return InputError("TMPDIR", tmpdir != nullptr ? tmpdir : "(unset: /tmp)",
+                      fmt::format("a writable directory for the pictures' scratch files ({}; --no-picture needs none)",
+                                  why));
+  };
+  std::error_code ec;
+  const fs::path base = fs::temp_directory_path(ec);
+  if (ec) throw refuse(ec.message());
+  std::string pattern = (base / "qbal-outputs-XXXXXX").string();
+  if (::mkdtemp(pattern.data()) == nullptr) throw refuse(std::strerror(errno));
   return pattern;
 }
 }  // namespace
@@ -144,14 +153,22 @@ fs::path make_scratch_directory() {
 StagedOutputs::StagedOutputs(fs::path directory, std::string flag) : directory_(std::move(directory)) {
   check_output_directory(directory_, flag);
   remove_stale_temporaries(directory_);
-  scratch_ = make_scratch_directory();
-  interrupt_guards_.push_back(std::make_unique<RemoveOnInterrupt>(scratch_));
 }
 
 StagedOutputs::~StagedOutputs() {
   std::error_code ec;
   for (const Staged& s : staged_) fs::remove(s.temporary, ec);
-  fs::remove_all(scratch_, ec);
+  if (!scratch_.empty()) fs::remove_all(scratch_, ec);
+}
+
+// Made when a picture or a scratch file first needs it: a run without pictures (map --no-picture)
+// needs no TMPDIR at all.
+const fs::path& StagedOutputs::scratch() {
+  if (scratch_.empty()) {
+    scratch_ = make_scratch_directory();
+    interrupt_guards_.push_back(std::make_unique<RemoveOnInterrupt>(scratch_));
+  }
+  return scratch_;
 }
 
 void StagedOutputs::stream(const std::string& name, const std::function<void(std::ostream&)>& write) {
@@ -163,7 +180,7 @@ void StagedOutputs::stream(const std::string& name, const std::function<void(std
 }
 
 fs::path StagedOutputs::scratch_file(const std::string& name, std::string_view bytes) {
-  const fs::path path = scratch_ / name;
+  const fs::path path = scratch() / name;
   interrupt_guards_.push_back(std::make_unique<RemoveOnInterrupt>(path));
   std::ofstream out(path, std::ios::binary | std::ios::trunc);
   out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
@@ -182,7 +199,7 @@ void StagedOutputs::add(const std::string& name, std::vector<std::string> parts)
 
 fs::path StagedOutputs::picture(const std::string& name) {
   pending_pictures_.push_back(name);
-  interrupt_guards_.push_back(std::make_unique<RemoveOnInterrupt>(scratch_ / name));
+  interrupt_guards_.push_back(std::make_unique<RemoveOnInterrupt>(scratch() / name));
   return scratch_ / name;
 }
 

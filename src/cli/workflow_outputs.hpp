@@ -90,8 +90,10 @@ class StagedOutputs {
   const std::filesystem::path& directory() const { return directory_; }
 
  private:
+  const std::filesystem::path& scratch();
+
   std::filesystem::path directory_;
-  std::filesystem::path scratch_;
+  std::filesystem::path scratch_;  // empty until scratch() makes it
   std::map<std::string, std::vector<std::string>> texts_;
   std::vector<std::string> pending_pictures_;
   std::vector<std::string> pictures_;

@@ -160,6 +160,25 @@ TEST_F(MapCli, TheColourBarIsLabelledWhenTheChargesSpanLessThanADecade) {
   for (const double tick : wide_ticks) EXPECT_DOUBLE_EQ(std::pow(10.0, std::round(std::log10(tick))), tick);
 }
 
+// Without pictures a map needs no TMPDIR (its scratch directory is for gnuplot's files alone).
+// Old code: exit 3, "filesystem error: temp_directory_path".
+TEST_F(MapCli, WithoutPicturesNoTmpdirIsNeeded) {
+  const CliRun run = qbal({"map", problem().string(), "--x", "e", "--y", "g_deg", "--nx", "5", "--ny", "5", "--out",
+                           (dir_ / "out").string(), "--no-picture"},
+                          {{"TMPDIR", (dir_ / "no such directory").string()}});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(files_in(dir_ / "out").size(), 2u);  // the CSV and the JSON
+  // With pictures it does, and a missing one is bad input naming TMPDIR, not an internal failure.
+  const std::string missing = (dir_ / "no such directory").string();
+  const CliRun pictures = qbal({"map", problem().string(), "--x", "e", "--y", "g_deg", "--nx", "5", "--ny", "5", "--out",
+                                (dir_ / "pictures").string()},
+                               {{"TMPDIR", missing}});
+  EXPECT_EQ(pictures.exit_code, 2) << pictures.err;
+  EXPECT_NE(pictures.err.find("TMPDIR = " + missing + " is not allowed: a writable directory"), std::string::npos)
+      << pictures.err;
+  EXPECT_TRUE(files_in(dir_ / "pictures").empty());
+}
+
 TEST_F(MapCli, FailingGnuplotLeavesNoFile) {
   make_failing_gnuplot(dir_ / "bin");
   const fs::path out = dir_ / "out";

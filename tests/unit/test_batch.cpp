@@ -191,6 +191,9 @@ TEST(RunBatch, MalformedRowsGetTheirReasonAndEveryGoodRowEqualsEvaluateInOrder) 
       ++bad;
       EXPECT_FALSE(row.good()) << kind.kind;
       EXPECT_EQ(row.error, kind.error) << kind.kind;
+      // Every bad row keeps its name (the first field), as docs/batch.md says; rows with the wrong
+      // number of fields lost it before.
+      EXPECT_EQ(row.name, kind.text.substr(0, kind.text.find(','))) << kind.kind;
       kinds_seen.push_back(kind.kind);
       continue;
     }
