@@ -165,6 +165,9 @@ StagedOutputs::~StagedOutputs() {
 // needs no TMPDIR at all.
 const fs::path& StagedOutputs::scratch() {
   if (scratch_.empty()) {
+    // An interrupt waits until the directory is registered for removal: between mkdtemp and the
+    // registration it left the directory behind (seen under ASan, whose slower run widens the gap).
+    const CommitSection registering;
     scratch_ = make_scratch_directory();
     interrupt_guards_.push_back(std::make_unique<RemoveOnInterrupt>(scratch_));
   }
