@@ -274,14 +274,8 @@ Problem problem_from_fields(const py::kwargs& values) {
     if (!values.contains(std::string(element_key(el))))
       throw InputError(std::string(element_key(el)), "missing", "a number, or a pair (lo, hi) for a free range");
   apply_fields(problem, values, false);
-  try {
-    validate(problem);
-  } catch (const InputError& error) {
-    // validate() names the problem file's keys [objective] hold and charge; here the one keyword
-    // objective holds both.
-    if (error.field() != problem_keys::hold && error.field() != problem_keys::charge) throw;
-    throw InputError("objective", objective_key(problem.objective), error.allowed());
-  }
+  // A held set the objective cannot hold is refused by parse_objective, in the key's words, before this.
+  validate(problem);
   return problem;
 }
 
