@@ -11,13 +11,10 @@ SunWindow parse_sun_window_deg(std::string_view text, std::string_view field) {
   const auto degrees = parse_number_or_range(text);
   if (!degrees)
     throw InputError(std::string(field), std::string(text), "a number T or a window LO:HI in degrees, e.g. 0 or 0:360");
-  const SunWindow w{units::deg_to_rad(degrees->first), units::deg_to_rad(degrees->second)};
-  try {
-    validate(w);
-  } catch (const InputError& e) {
-    throw InputError(std::string(field), std::string(text), e.allowed());  // the flag and the text the user typed
-  }
-  return w;
+  // Judged in degrees as typed, as batch rows and Python judge theirs: the flag and the text the user typed.
+  if (const auto why = sun_window_refusal_deg(degrees->first, degrees->second))
+    throw InputError(std::string(field), std::string(text), *why);
+  return {units::deg_to_rad(degrees->first), units::deg_to_rad(degrees->second)};
 }
 
 nlohmann::json json_or_null(const std::optional<double>& value) {
