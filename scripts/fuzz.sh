@@ -6,8 +6,9 @@
 # Targets: the problem-file reader, the number and range parser, the cases-CSV reader and the
 # command-line parser. Corpora are seeded from problems/ and the TOML, CSV and command-line examples
 # of README.md and docs/, and kept in build/fuzz/corpus between runs. Every target runs, each
-# within the same limit; a crash, a sanitizer report or an input slower than 1 s stops that target,
-# leaves the input in build/fuzz/artifacts/ and makes this script fail.
+# within the same limit, as many at once as there are cores; a crash, a sanitizer report or an
+# input slower than 1 s stops that target, leaves the input in build/fuzz/artifacts/ and makes
+# this script fail.
 set -euo pipefail
 
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -72,17 +73,35 @@ seed_corpora() {
 }
 seed_corpora
 
-status=0
-for target in "${targets[@]}"; do
-  log="$build/artifacts/fuzz_$target.log"
+# One target per core at a time: the CI's 60 s of each then take 60 s per core, not per target.
+parallel=$(nproc 2>/dev/null || echo 1)
+fuzz_target() {  # $1: target; its outcome goes to $build/artifacts/fuzz_$1.passed or .failed
+  local target=$1 log="$build/artifacts/fuzz_$1.log" runs
   if "$build/fuzz/fuzz_$target" "${limit[@]}" -timeout=1 -rss_limit_mb=2048 -print_final_stats=1 \
       -dict="fuzz/dict/$target.dict" -artifact_prefix="$build/artifacts/${target}_" \
       "$build/corpus/$target" >"$log" 2>&1; then
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
-    echo "fuzz_$target: $runs executions, 0 crashes, 0 sanitizer reports, 0 timeouts over 1 s"
+    echo "fuzz_$target: $runs executions, 0 crashes, 0 sanitizer reports, 0 timeouts over 1 s" \
+      >"$build/artifacts/fuzz_$target.passed"
   else
-    echo "fuzz_$target: FAILED (log: $log, inputs: $build/artifacts/${target}_*)" >&2
-    tail -n 30 "$log" >&2
+    { echo "fuzz_$target: FAILED (log: $log, inputs: $build/artifacts/${target}_*)"; tail -n 30 "$log"; } \
+      >"$build/artifacts/fuzz_$target.failed"
+  fi
+}
+running=0
+for target in "${targets[@]}"; do
+  rm -f "$build/artifacts/fuzz_$target".{passed,failed}
+  if [ "$running" -ge "$parallel" ]; then wait -n || true; running=$((running - 1)); fi
+  fuzz_target "$target" &
+  running=$((running + 1))
+done
+wait
+status=0
+for target in "${targets[@]}"; do
+  if [ -f "$build/artifacts/fuzz_$target.passed" ]; then
+    cat "$build/artifacts/fuzz_$target.passed"
+  else
+    cat "$build/artifacts/fuzz_$target.failed" >&2 2>/dev/null || echo "fuzz_$target: FAILED (no outcome)" >&2
     status=1
   fi
 done
