@@ -99,6 +99,14 @@ ChargeFamily parse_charge_family(std::string_view text, std::string_view field) 
   throw InputError(std::string(field), std::string(text), "\"constant\" or \"switched\"");
 }
 
+std::optional<std::string> charge_family_refusal(const HeldSet& held, ChargeFamily family, ChargeFamilyWords words) {
+  if (held.empty()) return "a non-empty set of the elements a, e, i, h, g";
+  if (family == ChargeFamily::constant && held.size() != 1)
+    return fmt::format("exactly one element {} (a constant charge holds one element; {} holds several)",
+                       words.with_constant, words.switched);
+  return std::nullopt;
+}
+
 std::string_view to_string(ProfileStatus status) {
   switch (status) {
     case ProfileStatus::ok: return "ok";
@@ -526,11 +534,8 @@ class ProfileSolver {
       : orbit_(orbit), env_(env), held_(held), family_(family), shadow_(shadow) {
     validate(env);
     validate(orbit, env);
-    if (held.empty()) throw InputError("hold", "(empty)", "at least one of a, e, i, h, g");
-    if (family == ChargeFamily::constant && held.size() != 1)
-      throw InputError("hold", held.to_string(),
-                       "exactly one element with charge = constant: a constant charge holds one element; "
-                       "use charge = switched to hold several");
+    if (const auto why = charge_family_refusal(held, family, problem_file_charge_words))
+      throw InputError("hold", held.empty() ? "(empty)" : held.to_string(), *why);
     const SingularPlaces places = singular_places(orbit);
     if (places.equatorial) {
       structural_.emplace(ProfileStatus::equatorial_orbit,

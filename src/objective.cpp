@@ -29,13 +29,10 @@ std::string held_words(const HeldSet& held) {
 // problem file's hold and charge); nullopt when it can.
 std::optional<std::string> held_set_refusal(const Objective& objective, ObjectiveSpelling spelling) {
   if (objective.larger_single_element_charge) return std::nullopt;
-  if (objective.hold.empty()) return "a non-empty set of the elements a, e, i, h, g";
-  if (objective.charge == ChargeFamily::constant && objective.hold.size() != 1)
-    return spelling == ObjectiveSpelling::key
-               ? "exactly one element after \"constant:\" (a constant charge holds one element; \"switched:SET\" "
-                 "holds several)"
-               : "exactly one element with charge = \"constant\" (a constant charge holds one element; charge = "
-                 "\"switched\" holds several)";
+  constexpr ChargeFamilyWords key_words{"after \"constant:\"", "\"switched:SET\""};
+  if (auto why = charge_family_refusal(objective.hold, objective.charge,
+                                       spelling == ObjectiveSpelling::key ? key_words : problem_file_charge_words))
+    return why;
   if (holds_energy_momentum_triple(objective.hold))
     return "a set without all of a, e and i: the co-rotating field conserves E - omega_E L_z for any charge "
            "history, so their Lorentz rates are linearly dependent";

@@ -65,6 +65,18 @@ std::string_view to_string(ChargeFamily family);
 // Throws InputError naming `field` for anything but "constant" or "switched".
 ChargeFamily parse_charge_family(std::string_view text, std::string_view field = "charge");
 
+// How a front writes the charge families in a refusal: `with_constant` ends "exactly one element ..."
+// (e.g. "with --charge constant"), `switched` names the family that holds several ("--charge switched").
+struct ChargeFamilyWords {
+  std::string_view with_constant;
+  std::string_view switched;
+};
+inline constexpr ChargeFamilyWords problem_file_charge_words{"with charge = \"constant\"", "charge = \"switched\""};
+
+// Why no charge of `family` can hold `held`, in `words`; nullopt when one can. The one rule every
+// front refuses by: a non-empty set, and exactly one element for a constant charge, which holds one.
+std::optional<std::string> charge_family_refusal(const HeldSet& held, ChargeFamily family, ChargeFamilyWords words);
+
 enum class ProfileStatus {
   ok,
   circular_orbit,    // e = 0: g and the mean anomaly (counted from perigee) are undefined

@@ -175,8 +175,8 @@ void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
     if (opt.json) throw InputError("--hold", opt.hold, "text output only for now: drop --json");
     const HeldSet held = parse_held_set(opt.hold, "--hold");
     const ChargeFamily family = parse_charge_family(opt.charge, "--charge");
-    if (family == ChargeFamily::constant && held.size() != 1)
-      throw InputError("--hold", opt.hold, "exactly one element with --charge constant; use --charge switched");
+    if (const auto why = charge_family_refusal(held, family, {"with --charge constant", "--charge switched"}))
+      throw InputError("--hold", opt.hold, *why);
     profile = peak_charge_profile(rq.orbit, rq.env, held, family, rq.window, shadow_model);
   }
   if (opt.json) print_json(ev, shadow);

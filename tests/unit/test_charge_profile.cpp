@@ -213,6 +213,27 @@ TEST(ChargeProfile, Refusals) {
                qbal::InputError);
 }
 
+// One rule for every front, each in its own words; the solver refuses by it too.
+TEST(ChargeProfile, ChargeFamilyRefusal) {
+  const qbal::ChargeFamilyWords cli{"with --charge constant", "--charge switched"};
+  EXPECT_EQ(qbal::charge_family_refusal({Element::h, Element::g}, ChargeFamily::switched, cli), std::nullopt);
+  EXPECT_EQ(qbal::charge_family_refusal({Element::g}, ChargeFamily::constant, cli), std::nullopt);
+  EXPECT_EQ(qbal::charge_family_refusal({Element::h, Element::g}, ChargeFamily::constant, cli),
+            "exactly one element with --charge constant (a constant charge holds one element; --charge switched "
+            "holds several)");
+  EXPECT_EQ(qbal::charge_family_refusal(HeldSet{}, ChargeFamily::switched, cli),
+            "a non-empty set of the elements a, e, i, h, g");
+  try {
+    at_worked_point({Element::h, Element::g}, ChargeFamily::constant);
+    ADD_FAILURE() << "a constant charge was asked to hold h and g";
+  } catch (const qbal::InputError& e) {
+    EXPECT_EQ(e.field(), "hold");
+    EXPECT_EQ(e.value(), "h,g");
+    EXPECT_EQ(e.allowed(), qbal::charge_family_refusal({Element::h, Element::g}, ChargeFamily::constant,
+                                                       qbal::problem_file_charge_words));
+  }
+}
+
 TEST(ChargeProfile, Names) {
   EXPECT_EQ(qbal::parse_held_set("h,g"), (HeldSet{Element::h, Element::g}));
   EXPECT_EQ(qbal::parse_held_set("g,a"), (HeldSet{Element::a, Element::g}));
