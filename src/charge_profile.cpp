@@ -139,9 +139,9 @@ using Eigen::VectorXd;
 
 constexpr int min_samples = 128;
 constexpr int max_samples = 4096;
-// A series is accepted when its upper half of harmonics is below this fraction of its largest
-// coefficient: the rates are analytic in E, so the coefficients fall geometrically and those
-// aliased beyond the table are far smaller still.
+// A series is accepted when its upper half of harmonics is below this fraction of its scale
+// (coefficient_scales): the rates are analytic in E, so the coefficients fall geometrically and
+// those aliased beyond the table are far smaller still.
 constexpr double series_tail = 1e-14;
 // Certificate bounds of a switched solve: the target, met by most solves, and what the solver
 // accepts. Where the held equations nearly cancel (|<sign(u.Gamma) Gamma>| far below the rates'
@@ -204,17 +204,32 @@ void fit_coefficients(RateSeries& series) {
   }
 }
 
-bool converged(const RateSeries& series) {
+// The size each element's series is judged against: its own largest coefficient, but no less than
+// the largest of all five in common units (a's rate over a, the others' as they are). Where a's
+// rate is rounding noise (it is proportional to omega_E, which may be tiny against the mean motion)
+// a tail measured against itself could never fall; against the rates that made the noise it does.
+std::array<double, element_count> coefficient_scales(const RateSeries& series, double a_m) {
+  const auto unit = [&](Element x) { return x == Element::a ? a_m : 1.0; };
+  std::array<double, element_count> scale{};
+  double common = 0.0;
   for (const Element x : all_elements) {
     const std::vector<double>& cc = series.cos_coeff[index(x)];
     const std::vector<double>& sc = series.sin_coeff[index(x)];
-    double largest = 0.0, tail = 0.0;
-    for (std::size_t m = 0; m < cc.size(); ++m) {
-      const double size = std::abs(cc[m]) + std::abs(sc[m]);
-      largest = std::max(largest, size);
-      if (2 * m > cc.size()) tail = std::max(tail, size);
-    }
-    if (!(tail <= series_tail * largest)) return false;
+    for (std::size_t m = 0; m < cc.size(); ++m)
+      scale[index(x)] = std::max(scale[index(x)], std::abs(cc[m]) + std::abs(sc[m]));
+    common = std::max(common, scale[index(x)] / unit(x));
+  }
+  for (const Element x : all_elements) scale[index(x)] = std::max(scale[index(x)], common * unit(x));
+  return scale;
+}
+
+bool converged(const RateSeries& series, const std::array<double, element_count>& scale) {
+  for (const Element x : all_elements) {
+    const std::vector<double>& cc = series.cos_coeff[index(x)];
+    const std::vector<double>& sc = series.sin_coeff[index(x)];
+    double tail = 0.0;
+    for (std::size_t m = cc.size() / 2 + 1; m < cc.size(); ++m) tail = std::max(tail, std::abs(cc[m]) + std::abs(sc[m]));
+    if (!(tail <= series_tail * scale[index(x)])) return false;
   }
   return true;
 }
@@ -244,7 +259,8 @@ RateSeries rate_series(const Orbit& orbit, const Environment& env) {
     series.samples = n;
     series.harmonics = n / 2;
     fit_coefficients(series);
-    if (converged(series)) {
+    const std::array<double, element_count> scale = coefficient_scales(series, orbit.a_m);
+    if (converged(series, scale)) {
       // Keep only the harmonics that matter to double precision: at small e the coefficients
       // fall so fast that most of the table's are zero in all but the last digits, and every
       // evaluation of phi pays for each harmonic kept.
@@ -252,10 +268,8 @@ RateSeries rate_series(const Orbit& orbit, const Environment& env) {
       for (const Element x : all_elements) {
         const std::vector<double>& cc = series.cos_coeff[index(x)];
         const std::vector<double>& sc = series.sin_coeff[index(x)];
-        double largest = 0.0;
-        for (std::size_t m = 0; m < cc.size(); ++m) largest = std::max(largest, std::abs(cc[m]) + std::abs(sc[m]));
         for (std::size_t m = cc.size(); m-- > needed;)
-          if (std::abs(cc[m]) + std::abs(sc[m]) > 1e-17 * largest) {
+          if (std::abs(cc[m]) + std::abs(sc[m]) > 1e-17 * scale[index(x)]) {
             needed = m;
             break;
           }
@@ -535,7 +549,7 @@ class ProfileSolver {
     validate(env);
     validate(orbit, env);
     if (const auto why = charge_family_refusal(held, family, problem_file_charge_words))
-      throw InputError("hold", held.empty() ? "(empty)" : held.to_string(), *why);
+      throw InputError("hold", held.to_string(), *why);
     const SingularPlaces places = singular_places(orbit);
     if (places.equatorial) {
       structural_.emplace(ProfileStatus::equatorial_orbit,

@@ -129,18 +129,6 @@ void check(const CliRun& run, const std::string& file, const Key& key, std::size
   EXPECT_FALSE(names_a_non_finite(run.err)) << what << "\n" << run.err;
 }
 
-// Known failure, left for a fix in src/charge_profile.cpp: where the Earth's rotation is slow
-// against the mean motion (omega_E / n below about 1e-3), the Lorentz rate of a, which is
-// proportional to omega_E, is rounding noise, its Fourier series never meets the tail test and the
-// switched profile stops with exit 3 ("the rates per unit charge of this orbit need more than 4096
-// samples per orbit"). These values are left out of the map sweep until then.
-bool charge_profile_known_failure(const std::string& command, const Key& key, const std::string& value) {
-  if (command != "map") return false;
-  if (key.name == "earth_rotation_rad_s") return value == "5e-324" || value == "1e-300";
-  if (key.name == "mu_km3_s2") return value == "1e+20" || value == "9.999999999999998e+19";
-  return false;
-}
-
 void sweep(const std::string& problem, const std::vector<Key>& keys, const std::vector<std::string>& command_after,
            const std::string& command, Tally& tally) {
   ScratchDir dir;
@@ -150,7 +138,6 @@ void sweep(const std::string& problem, const std::vector<Key>& keys, const std::
     for (const Form form : {Form::single, Form::range_lo, Form::range_hi}) {
       if (form != Form::single && !key.takes_range) continue;
       for (const std::string& value : edge_values(key.bounds)) {
-        if (charge_profile_known_failure(command, key, value)) continue;
         const std::string text = written(key, form, value);
         std::size_t line = 0;
         write(file, with_key(base, key, text, line));
