@@ -72,7 +72,7 @@ std::string join_keys(std::span<const CaseColumn> columns) {
 }
 
 InputError field_error(CaseColumn column, std::string_view field, std::string_view allowed) {
-  return InputError(std::string(spec(column).key), field.empty() ? "(empty)" : std::string(field), std::string(allowed));
+  return InputError(std::string(spec(column).key), std::string(field), std::string(allowed));
 }
 
 double parse_number(std::string_view field, CaseColumn column, std::string_view allowed) {
@@ -151,11 +151,7 @@ void parse_fields(const CaseLayout& layout, BatchMode mode, std::span<const std:
       case CaseColumn::model: parsed.request.law_set = parse_law_set(f, "model"); break;
       case CaseColumn::dipole: parsed.request.env.dipole = parse_dipole_polarity(f, "dipole"); break;
       case CaseColumn::shadow:
-        try {
-          parsed.shadow = parse_shadow_model(f, "shadow");
-        } catch (const InputError& refused) {
-          throw field_error(column, f, refused.allowed());  // "(empty)" for an empty field, as every column says
-        }
+        parsed.shadow = parse_shadow_model(f, "shadow");
         break;
       case CaseColumn::objective: parsed.optimize.objective = parse_objective(f, "objective"); break;
       case CaseColumn::perigee_altitude_min_km:

@@ -45,7 +45,8 @@ std::string shown_as_typed(std::string_view text) {
 
 InputError::InputError(std::string field, std::string value, std::string allowed)
     : std::invalid_argument(
-          fmt::format("{} = {} is not allowed: {}", shown_as_typed(field), shown_as_typed(value), allowed)),
+          fmt::format("{} = {} is not allowed: {}", shown_as_typed(field),
+                      value.empty() ? "(empty)" : shown_as_typed(value), allowed)),
       field_(std::move(field)),
       value_(std::move(value)),
       allowed_(std::move(allowed)) {}

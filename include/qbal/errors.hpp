@@ -18,7 +18,8 @@ std::string shown_as_typed(std::string_view text);
 // Thrown for input outside the domain of the laws (non-finite numbers, e >= 1, perigee under
 // the Earth's surface, an unknown law-set name, ...). Never thrown for a singular but valid
 // orbit: those are reported as a ChargeStatus instead.
-// The message shows `value` through shown_as_typed(); value() is the text as given.
+// The message shows `value` through shown_as_typed(), an empty one as "(empty)" (so that
+// "--hold = (empty)" reads as what was typed); value() is the text as given.
 class InputError : public std::invalid_argument {
  public:
   InputError(std::string field, std::string value, std::string allowed);

@@ -47,4 +47,11 @@ TEST(ShownAsTyped, InputErrorShowsTheValueThatWayAndKeepsItAsGiven) {
   EXPECT_NE(std::string(e.what()).find("1e3\\x00junk"), std::string::npos);
 }
 
+// "--hold =  is not allowed" hid what was typed; every front now shows the empty text alike.
+TEST(ShownAsTyped, AnEmptyValueIsShownAsEmptyAndKeptEmpty) {
+  const qbal::InputError e("--hold", "", "a non-empty set of the elements a, e, i, h, g");
+  EXPECT_EQ(e.value(), "");
+  EXPECT_EQ(std::string(e.what()), "--hold = (empty) is not allowed: a non-empty set of the elements a, e, i, h, g");
+}
+
 }  // namespace
