@@ -20,6 +20,10 @@ function(qbal_add_test_dir dir label)
       QBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
       QBAL_BUILT_WITH_MPI=$<BOOL:${QBAL_MPI_ENABLED}>)
     add_dependencies(${target} qbal_cli)
+    # tests/unit/test_cli_*.cpp test the command-line front's library, one header each.
+    if(name MATCHES "^test_cli_")
+      target_link_libraries(${target} PRIVATE qbal_cli_commands)
+    endif()
     gtest_discover_tests(${target} PROPERTIES LABELS ${label} DISCOVERY_TIMEOUT 60)
     # A second label cannot go through PROPERTIES (it spreads "unit;slow" into LABELS unit and a
     # stray "slow"); a script run after the discovered tests are defined sets both on each of them.

@@ -32,16 +32,18 @@ nlohmann::json environment_json(const Environment& env) {
 }
 
 std::string format_optional(const std::optional<double>& value) {
-  return value ? fmt::format("{:.6e}", *value) : std::string("undefined");
+  // + 0.0 turns -0 into +0: no output shows -0.000000e+00.
+  return value ? fmt::format("{:.6e}", *value + 0.0) : std::string("undefined");
 }
 
 std::string format_charge(const Charge& charge) {
-  return charge.q_C_kg ? fmt::format("{:.6e}", *charge.q_C_kg) : std::string(to_string(charge.status));
+  return charge.q_C_kg ? format_optional(charge.q_C_kg) : std::string(to_string(charge.status));
 }
 
 std::string drift_text(Element x, double rate_si) {
   constexpr double seconds_per_day = 86400.0;
   constexpr double seconds_per_year = 365.25 * seconds_per_day;
+  rate_si += 0.0;  // -0 shown as 0
   switch (x) {
     case Element::a: return fmt::format("{:.6e} m/s   ({:.6g} m/day)", rate_si, rate_si * seconds_per_day);
     case Element::e: return fmt::format("{:.6e} 1/s   ({:.6g} 1/yr)", rate_si, rate_si * seconds_per_year);

@@ -102,7 +102,9 @@ ElementRange parse_edge_range(std::string_view text, Element element, std::strin
   const std::string unit(element_info(element).unit);
   throw InputError(std::string(field), std::string(text),
                    fmt::format("a range LO:HI of {}{}, e.g. {}", element_key(element), unit.empty() ? "" : " in " + unit,
-                               element == Element::e ? "0.01:0.1" : "0:90"));
+                               element == Element::a   ? "6878:7378"
+                               : element == Element::e ? "0.01:0.1"
+                                                       : "0:90"));
 }
 
 ElementRange varied_range(const Problem& problem, Element element, const std::string& key, std::string_view key_flag,

@@ -254,9 +254,8 @@ TEST_F(BatchCli, AFailedWriteLeavesNoPartialResultsAndKeepsTheEarlierOnes) {
   EXPECT_EQ(r.exit_code, 3) << r.err;
   EXPECT_NE(r.err.find("results.csv failed"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(out / "results.csv"), "earlier complete results\n");
-  std::vector<std::string> left;
-  for (const auto& entry : fs::directory_iterator(out)) left.push_back(entry.path().filename().string());
-  EXPECT_EQ(left, std::vector<std::string>{"results.csv"}) << "no temporary or later file is left behind";
+  EXPECT_EQ(workflow_cli::names_in(out), std::vector<std::string>{"results.csv"})
+      << "no temporary or later file is left behind";
   // The same batch without the limit succeeds, so the limit was the cause.
   EXPECT_EQ(qbal({"batch", (dir_ / "big.csv").string(), "--out", out.string()}).exit_code, 0);
   EXPECT_EQ(read_results(out / "results.csv").size(), 3000u);
@@ -279,10 +278,7 @@ TEST_F(BatchCli, AFailureWhileWritingTheReportLeavesTheEarlierResultsAsTheyWere)
   EXPECT_NE(r.err.find("report.html"), std::string::npos) << r.err;
   EXPECT_EQ(slurp(out / "results.csv"), csv);
   EXPECT_EQ(slurp(out / "results.json"), json);
-  std::vector<std::string> left;
-  for (const auto& entry : fs::directory_iterator(out)) left.push_back(entry.path().filename().string());
-  std::sort(left.begin(), left.end());
-  EXPECT_EQ(left, (std::vector<std::string>{"report.html", "results.csv", "results.json"}))
+  EXPECT_EQ(workflow_cli::names_in(out), (std::vector<std::string>{"report.html", "results.csv", "results.json"}))
       << "no temporary file is left behind";
   // Without the obstacle the same batch commits all three.
   fs::remove_all(out / "report.html");

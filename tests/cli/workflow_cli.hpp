@@ -225,6 +225,14 @@ inline void expect_svg(const fs::path& path, int width, int height) {
   EXPECT_EQ(count_of(text, "<g ") + count_of(text, "<g>") + count_of(text, "<g\n"), count_of(text, "</g>")) << path;
 }
 
+// The names in `dir` (not below it), sorted.
+inline std::vector<std::string> names_in(const fs::path& dir) {
+  std::vector<std::string> names;
+  for (const auto& entry : fs::directory_iterator(dir)) names.push_back(entry.path().filename().string());
+  std::sort(names.begin(), names.end());
+  return names;
+}
+
 inline std::vector<fs::path> files_in(const fs::path& dir) {
   std::vector<fs::path> out;
   if (fs::exists(dir))

@@ -1,0 +1,55 @@
+// What every verb prints with (src/cli/output.hpp): sun windows read in degrees, charges and
+// drifts with their units, nothing shown as -0.
+#include "output.hpp"
+
+#include <gtest/gtest.h>
+
+#include <optional>
+#include <string>
+
+#include "qbal/errors.hpp"
+#include "qbal/units.hpp"
+
+namespace {
+
+using qbal::Element;
+
+TEST(CliOutput, ASunWindowIsReadInDegreesAndRefusedUnderItsFlag) {
+  const qbal::SunWindow year = qbal::cli::parse_sun_window_deg("0:360", "--theta-deg");
+  EXPECT_DOUBLE_EQ(year.lo_rad, 0.0);
+  EXPECT_DOUBLE_EQ(year.hi_rad, qbal::units::two_pi);
+  const qbal::SunWindow date = qbal::cli::parse_sun_window_deg("90", "--theta-deg");
+  EXPECT_DOUBLE_EQ(date.lo_rad, qbal::units::two_pi / 4);
+  EXPECT_EQ(date.lo_rad, date.hi_rad);
+  for (const char* bad : {"", "abc", "10:5", "nan", "0:1e400"}) {
+    try {
+      qbal::cli::parse_sun_window_deg(bad, "--theta-deg");
+      ADD_FAILURE() << bad << " was read";
+    } catch (const qbal::InputError& e) {
+      EXPECT_EQ(e.field(), "--theta-deg") << bad;
+      EXPECT_EQ(e.value(), bad);
+    }
+  }
+}
+
+TEST(CliOutput, DriftsCarryTheirSiUnitAndTheUnitADesignerReads) {
+  EXPECT_EQ(qbal::cli::drift_text(Element::a, -5.686371e-3), "-5.686371e-03 m/s   (-491.302 m/day)");
+  EXPECT_EQ(qbal::cli::drift_text(Element::e, 1e-10), "1.000000e-10 1/s   (0.00315576 1/yr)");
+  EXPECT_EQ(qbal::cli::drift_text(Element::h, 5.293764e-10), "5.293764e-10 rad/s (0.957175 deg/yr)");
+}
+
+TEST(CliOutput, NegativeZeroIsShownAsZero) {
+  EXPECT_EQ(qbal::cli::drift_text(Element::g, -0.0), "0.000000e+00 rad/s (0 deg/yr)");
+  EXPECT_EQ(qbal::cli::format_optional(-0.0), "0.000000e+00");
+}
+
+TEST(CliOutput, AnAbsentValueIsNamedNotPrintedAsANumber) {
+  EXPECT_EQ(qbal::cli::format_optional(std::nullopt), "undefined");
+  EXPECT_TRUE(qbal::cli::json_or_null(std::nullopt).is_null());
+  EXPECT_EQ(qbal::cli::json_or_null(2.5).get<double>(), 2.5);
+  EXPECT_EQ(qbal::cli::format_charge({std::nullopt, qbal::ChargeStatus::circular_orbit}), "circular_orbit");
+  EXPECT_EQ(qbal::cli::format_charge({-0.0, qbal::ChargeStatus::ok}), "0.000000e+00");
+  EXPECT_EQ(qbal::cli::format_charge({2.48e-5, qbal::ChargeStatus::ok}), "2.480000e-05");
+}
+
+}  // namespace
