@@ -204,22 +204,40 @@ void fit_coefficients(RateSeries& series) {
   }
 }
 
-// The size each element's series is judged against: its own largest coefficient, but no less than
-// the largest of all five in common units (a's rate over a, the others' as they are). Where a's
-// rate is rounding noise (it is proportional to omega_E, which may be tiny against the mean motion)
-// a tail measured against itself could never fall; against the rates that made the noise it does.
+// Where a's Lorentz rate (proportional to omega_E) is below this fraction of the rates it is
+// computed from, it is rounding noise, about 2 eps of them (F . v cancels v x B exactly, a sum in
+// floating point does not): the series of a is then set to zero, so that a held a reads as
+// unholdable (no_authority, dependent_rates) rather than solved against noise.
+constexpr double a_rate_noise_floor = 1e3 * std::numeric_limits<double>::epsilon();
+
+double largest_coefficient(const RateSeries& series, Element x) {
+  const std::vector<double>& cc = series.cos_coeff[index(x)];
+  const std::vector<double>& sc = series.sin_coeff[index(x)];
+  double out = 0.0;
+  for (std::size_t m = 0; m < cc.size(); ++m) out = std::max(out, std::abs(cc[m]) + std::abs(sc[m]));
+  return out;
+}
+
+// The size of the rates a's is computed from, in a's units: a times e's or i's, which carry no
+// 1/e or 1/sin i factor.
+double a_rate_reference(const RateSeries& series, double a_m) {
+  return a_m * std::max(largest_coefficient(series, Element::e), largest_coefficient(series, Element::i));
+}
+
+// Sets a's series to zero where its own size is below the noise floor of the rates it comes from.
+void drop_noise_of_a(RateSeries& series, double a_m) {
+  if (largest_coefficient(series, Element::a) > a_rate_noise_floor * a_rate_reference(series, a_m)) return;
+  for (auto* part : {&series.values, &series.cos_coeff, &series.sin_coeff})
+    std::fill((*part)[index(Element::a)].begin(), (*part)[index(Element::a)].end(), 0.0);
+}
+
+// Each element's largest coefficient, the size its series is judged against; a's no less than
+// a_rate_reference: where omega_E / n is tiny, a's rate is mostly rounding noise of that size, and
+// a tail measured against a's own size could never fall.
 std::array<double, element_count> coefficient_scales(const RateSeries& series, double a_m) {
-  const auto unit = [&](Element x) { return x == Element::a ? a_m : 1.0; };
   std::array<double, element_count> scale{};
-  double common = 0.0;
-  for (const Element x : all_elements) {
-    const std::vector<double>& cc = series.cos_coeff[index(x)];
-    const std::vector<double>& sc = series.sin_coeff[index(x)];
-    for (std::size_t m = 0; m < cc.size(); ++m)
-      scale[index(x)] = std::max(scale[index(x)], std::abs(cc[m]) + std::abs(sc[m]));
-    common = std::max(common, scale[index(x)] / unit(x));
-  }
-  for (const Element x : all_elements) scale[index(x)] = std::max(scale[index(x)], common * unit(x));
+  for (const Element x : all_elements) scale[index(x)] = largest_coefficient(series, x);
+  scale[index(Element::a)] = std::max(scale[index(Element::a)], a_rate_reference(series, a_m));
   return scale;
 }
 
@@ -259,6 +277,7 @@ RateSeries rate_series(const Orbit& orbit, const Environment& env) {
     series.samples = n;
     series.harmonics = n / 2;
     fit_coefficients(series);
+    drop_noise_of_a(series, orbit.a_m);
     const std::array<double, element_count> scale = coefficient_scales(series, orbit.a_m);
     if (converged(series, scale)) {
       // Keep only the harmonics that matter to double precision: at small e the coefficients

@@ -38,8 +38,10 @@ TEST(FiguresCliSlow, HoldProfileIsTheBundledProblemsOptimum) {
   for (const char* key : {"a_km", "e", "i_deg"})
     EXPECT_NEAR(optimum.at("orbit").at(key).get<double>(), drawn.at(key).get<double>(), 1e-8 * drawn.at(key).get<double>())
         << key;
+  // The minimum is flat: its place moves ~1e-6 deg with changes of the peak in its last digits (the
+  // peak itself is held to 1e-9 below).
   for (const char* key : {"h_deg", "g_deg"})
-    EXPECT_NEAR(optimum.at("orbit").at(key).get<double>(), drawn.at(key).get<double>(), 1e-6) << key;
+    EXPECT_NEAR(optimum.at("orbit").at(key).get<double>(), drawn.at(key).get<double>(), 1e-5) << key;
   const double peak = hold.at("peak_C_kg").get<double>();
   EXPECT_NEAR(optimum.at("objective").at("value_C_kg").get<double>(), peak, 1e-9 * peak);
 }

@@ -213,6 +213,21 @@ TEST(ChargeProfile, Refusals) {
                qbal::InputError);
 }
 
+// a's Lorentz rate is proportional to omega_E: where the Earth barely turns it is rounding noise.
+// The series then converges (it stopped with "more than 4096 samples" before), the other elements
+// are held as ever, and a held a is unholdable instead of solved against noise.
+TEST(ChargeProfile, WhereTheEarthBarelyTurnsARateOfNoiseIsNotHeld) {
+  qbal::Environment still = paper_env();
+  still.earth_rotation_rad_s = 1e-300;
+  const auto hg = qbal::solve_charge_profile(worked_orbit, still, {Element::h, Element::g}, ChargeFamily::switched, 0.0);
+  EXPECT_EQ(hg.status, ProfileStatus::ok) << hg.reason;
+  EXPECT_EQ(hg.lorentz_rates[Element::a], 0.0) << "a's Lorentz rate is noise, dropped";
+  EXPECT_EQ(qbal::solve_charge_profile(worked_orbit, still, {Element::a, Element::h}, ChargeFamily::switched, 0.0).status,
+            ProfileStatus::dependent_rates);
+  EXPECT_EQ(qbal::solve_charge_profile(worked_orbit, still, {Element::a}, ChargeFamily::constant, 0.0).status,
+            ProfileStatus::no_authority);
+}
+
 // One rule for every front, each in its own words; the solver refuses by it too.
 TEST(ChargeProfile, ChargeFamilyRefusal) {
   const qbal::ChargeFamilyWords cli{"with --charge constant", "--charge switched"};
@@ -229,8 +244,8 @@ TEST(ChargeProfile, ChargeFamilyRefusal) {
   } catch (const qbal::InputError& e) {
     EXPECT_EQ(e.field(), "hold");
     EXPECT_EQ(e.value(), "h,g");
-    EXPECT_EQ(e.allowed(), qbal::charge_family_refusal({Element::h, Element::g}, ChargeFamily::constant,
-                                                       qbal::problem_file_charge_words));
+    EXPECT_EQ(e.allowed(), "exactly one element with charge = \"constant\" (a constant charge holds one element; "
+                           "charge = \"switched\" holds several)");
   }
 }
 
