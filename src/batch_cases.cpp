@@ -12,6 +12,7 @@
 #include "qbal/errors.hpp"
 #include "qbal/number_text.hpp"
 #include "qbal/peak.hpp"
+#include "qbal/shadow_evaluation.hpp"
 
 namespace qbal {
 
@@ -301,8 +302,14 @@ CaseRead read_case(const CaseLayout& layout, BatchMode mode, const CaseLine& row
     const CaseValues& v = out.values;
     out.request = parsed.request;
     out.shadow = parsed.shadow;
-    if (mode == BatchMode::evaluate) out.request.orbit = orbit_from_km_deg(v.lo[0], v.lo[1], v.lo[2], v.lo[3], v.lo[4]);
-    else out.problem = case_problem(parsed, v, row.line);
+    if (mode == BatchMode::evaluate) {
+      if (const auto why = shadow_charges_refusal(out.request.law_set, out.shadow,
+                                                  fmt::format("shadow = {}", to_string(out.shadow))))
+        throw InputError("model", std::string(to_string(out.request.law_set)), *why);
+      out.request.orbit = orbit_from_km_deg(v.lo[0], v.lo[1], v.lo[2], v.lo[3], v.lo[4]);
+    } else {
+      out.problem = case_problem(parsed, v, row.line);
+    }
   } catch (const InputError& e) {
     out.error = e.what();
   }

@@ -5,7 +5,12 @@
 // (shadow_peak.hpp). Always the secular SRP laws over the lit arcs (srp_rates.hpp) and the secular
 // Lorentz law.
 #include "qbal/balance.hpp"
+#include <optional>
+#include <string>
+#include <string_view>
+
 #include "qbal/environment.hpp"
+#include "qbal/law_set.hpp"
 #include "qbal/orbit.hpp"
 #include "qbal/peak.hpp"
 #include "qbal/shadow.hpp"
@@ -25,6 +30,12 @@ struct ShadowCharges {
   PeakBalancingCharges peak;
   ShadowPeakCharges peak_at;  // where each peak lies (th, shadow fraction); read where peak's charge is defined
 };
+
+// Why the charges of one orbit with `shadow` cannot be asked under `law_set`, the shadow written as
+// the front spells it (e.g. "--shadow cylindrical"); nullopt when they can. They are the secular
+// laws' only: a row or an eval that gave them beside another law set's verdict would judge one
+// orbit by two models. Every front (eval, batch rows, qbal.evaluate) refuses by this rule.
+std::optional<std::string> shadow_charges_refusal(LawSet law_set, ShadowModel shadow, std::string_view shadow_spelled);
 
 // The orbit, environment and window must be valid (validate()); throws InternalError for a peak
 // that is not finite on a regular orbit.

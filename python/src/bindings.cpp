@@ -300,12 +300,9 @@ EvaluateSettings settings_from(const py::dict& settings) {
   validate(request.env);
   validate(request.window);
   validate_q_max(request.q_max_C_kg);
-  // The shadow-aware peaks (shadow_peak.hpp) exist for the secular laws only, as in `qbal eval --shadow`.
-  if (out.shadow != ShadowModel::none && request.law_set != LawSet::secular)
-    throw InputError(std::string(problem_keys::model), std::string(to_string(request.law_set)),
-                     fmt::format("'secular' with shadow='{}': the charges with a shadow are the secular SRP laws "
-                                 "over the lit arcs and the secular Lorentz law",
-                                 to_string(out.shadow)));
+  if (const auto why = shadow_charges_refusal(request.law_set, out.shadow,
+                                              fmt::format("shadow='{}'", to_string(out.shadow))))
+    throw InputError(std::string(problem_keys::model), std::string(to_string(request.law_set)), *why);
   return out;
 }
 

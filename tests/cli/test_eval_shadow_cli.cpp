@@ -4,6 +4,7 @@
 
 #include <Eigen/Geometry>
 #include <cmath>
+#include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
@@ -142,6 +143,21 @@ TEST(EvalShadowCli, UnknownModelIsRefusedByName) {
   EXPECT_TRUE(r.out.empty()) << r.out;
   for (const char* part : {"--shadow", "bogus", "none", "cylindrical", "conical"})
     EXPECT_TRUE(contains(r.err, part)) << part << ": " << r.err;
+}
+
+// The shadow block is the secular laws': beside another law set's table it would judge the orbit by
+// two models, so that is refused as batch rows and qbal.evaluate refuse it.
+TEST(EvalShadowCli, AShadowWithAnotherLawSetThanTheSecularIsRefusedNamingTheModel) {
+  for (const char* model : {"quadrature", "paper"}) {
+    const auto r = qbal(worked_point({"--model", model, "--shadow", "cylindrical"}));
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_TRUE(r.out.empty()) << r.out;
+    EXPECT_TRUE(contains(r.err, fmt::format("--model = {} is not allowed: secular with --shadow cylindrical: the "
+                                            "charges with a shadow are the secular SRP laws over the lit arcs",
+                                            model)))
+        << r.err;
+  }
+  EXPECT_EQ(qbal(worked_point({"--model", "quadrature", "--shadow", "none"})).exit_code, 0);
 }
 
 TEST(EvalShadowCli, SingularOrbitsPrintTheirStatus) {

@@ -120,7 +120,10 @@ def test_evaluate_refuses_a_shadow_with_other_laws_than_the_secular():
     with pytest.raises(qbal.InputError) as caught:
         qbal.evaluate(*elements(LEO), model="quadrature", shadow="conical")
     error = caught.value
-    assert (error.field, error.value) == ("model", "quadrature") and "'secular'" in error.allowed
+    assert (error.field, error.value) == ("model", "quadrature")
+    # The rule and words of `qbal eval --shadow` and batch rows, in Python's spelling of the shadow.
+    assert error.allowed == ("secular with shadow='conical': the charges with a shadow are the secular SRP laws "
+                             "over the lit arcs and the secular Lorentz law")
     with pytest.raises(qbal.InputError) as caught:
         qbal.evaluate(*elements(LEO), shadow="penumbra")
     assert caught.value.field == "shadow" and "cylindrical" in caught.value.allowed

@@ -561,4 +561,29 @@ TEST(RunBatch, AShadowColumnSetsEachRowsShadow) {
   EXPECT_EQ(optimized.shadow_model(), qbal::ShadowModel::cylindrical);
 }
 
+// The shadowed charges of one orbit are the secular laws': a row of another law set with a shadow
+// is refused (it was judged by the secular peak whatever its model said). Optimize-mode rows keep
+// it: a problem's quadrature laws integrate arc by arc with the shadow.
+TEST(RunBatch, AShadowedRowOfAnotherLawSetThanTheSecularIsRefusedNamingTheModel) {
+  const std::vector<BatchRow> rows = qbal::run_batch(
+      qbal::read_cases("a_km,e,i_deg,h_deg,g_deg,model,shadow\n"
+                       "7100,0.05,45,40,63,quadrature,cylindrical\n"
+                       "7100,0.05,45,40,63,paper,conical\n"
+                       "7100,0.05,45,40,63,quadrature,none\n"
+                       "7100,0.05,45,40,63,secular,conical\n",
+                       "c.csv"),
+      full_year_options(1));
+  ASSERT_EQ(rows.size(), 4u);
+  EXPECT_EQ(rows[0].error, "model = quadrature is not allowed: secular with shadow = cylindrical: the charges with a "
+                           "shadow are the secular SRP laws over the lit arcs and the secular Lorentz law");
+  EXPECT_EQ(rows[1].error, "model = paper is not allowed: secular with shadow = conical: the charges with a shadow are "
+                           "the secular SRP laws over the lit arcs and the secular Lorentz law");
+  EXPECT_TRUE(rows[2].good()) << rows[2].error;
+  EXPECT_TRUE(rows[3].good()) << rows[3].error;
+  const BatchRow optimized = only_row("a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,objective,model,shadow\n"
+                                      "7100,0.02:0.1,45,40,63,30,constant:h,quadrature,cylindrical\n",
+                                      qbal::BatchMode::optimize, full_year_options(1));
+  EXPECT_TRUE(optimized.good()) << optimized.error;
+}
+
 }  // namespace

@@ -17,6 +17,14 @@ using qbal::ShadowModel;
 const qbal::Environment env{};
 const qbal::SunWindow spring{qbal::units::deg_to_rad(10.0), qbal::units::deg_to_rad(100.0)};
 
+TEST(ShadowCharges, AreAskedUnderTheSecularLawsOnly) {
+  EXPECT_EQ(qbal::shadow_charges_refusal(qbal::LawSet::secular, ShadowModel::conical, "--shadow conical"), std::nullopt);
+  EXPECT_EQ(qbal::shadow_charges_refusal(qbal::LawSet::paper, ShadowModel::none, "--shadow none"), std::nullopt);
+  EXPECT_EQ(qbal::shadow_charges_refusal(qbal::LawSet::quadrature, ShadowModel::cylindrical, "--shadow cylindrical"),
+            "secular with --shadow cylindrical: the charges with a shadow are the secular SRP laws over the lit arcs "
+            "and the secular Lorentz law");
+}
+
 TEST(ShadowCharges, PeaksAreTheWindowPeaksAndQIsTheLargerOfThem) {
   const qbal::Orbit orbit = qbal::orbit_from_km_deg(7100, 0.05, 45, 40, 63);
   for (const ShadowModel model : {ShadowModel::cylindrical, ShadowModel::conical}) {
