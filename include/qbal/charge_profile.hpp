@@ -73,8 +73,10 @@ struct ChargeFamilyWords {
 };
 inline constexpr ChargeFamilyWords problem_file_charge_words{"with charge = \"constant\"", "charge = \"switched\""};
 
-// Why no charge of `family` can hold `held`, in `words`; nullopt when one can. The one rule every
-// front refuses by: a non-empty set, and exactly one element for a constant charge, which holds one.
+// Why no charge of `family` can hold `held`, in `words`; nullopt when one can: a non-empty set, and
+// exactly one element for a constant charge, which holds one. Every front and the solver refuse a
+// family's set by this rule (an objective also refuses a, e and i together, which the solver
+// reports as a status of the orbit).
 std::optional<std::string> charge_family_refusal(const HeldSet& held, ChargeFamily family, ChargeFamilyWords words);
 
 enum class ProfileStatus {

@@ -32,7 +32,7 @@ nlohmann::json environment_json(const Environment& env) {
 }
 
 std::string format_optional(const std::optional<double>& value) {
-  // + 0.0 turns -0 into +0: no output shows -0.000000e+00.
+  // + 0.0 turns -0 into +0: a charge or drift printed here never reads -0.000000e+00.
   return value ? fmt::format("{:.6e}", *value + 0.0) : std::string("undefined");
 }
 

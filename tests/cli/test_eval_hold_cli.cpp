@@ -53,6 +53,8 @@ TEST(EvalHoldCli, RefusalsNameTheFlagAndPrintNothing) {
               std::string::npos)
         << r.err;
   }
+  const auto empty = qbal(worked_point({"--hold", ""}));
+  EXPECT_NE(empty.err.find("--hold = (empty) is not allowed: "), std::string::npos) << empty.err;
   const auto constant = qbal(worked_point({"--hold", "h,g", "--charge", "constant"}));
   EXPECT_NE(constant.err.find("--hold = h,g is not allowed: exactly one element with --charge constant (a constant "
                               "charge holds one element; --charge switched holds several)"),

@@ -49,9 +49,9 @@ TEST(ShownAsTyped, InputErrorShowsTheValueThatWayAndKeepsItAsGiven) {
 
 // "--hold =  is not allowed" hid what was typed; every front now shows the empty text alike.
 TEST(ShownAsTyped, AnEmptyValueIsShownAsEmptyAndKeptEmpty) {
-  const qbal::InputError e("--hold", "", "a non-empty set of the elements a, e, i, h, g");
+  const qbal::InputError e("shadow", "", "\"none\", \"cylindrical\" or \"conical\"");
   EXPECT_EQ(e.value(), "");
-  EXPECT_EQ(std::string(e.what()), "--hold = (empty) is not allowed: a non-empty set of the elements a, e, i, h, g");
+  EXPECT_EQ(std::string(e.what()), "shadow = (empty) is not allowed: \"none\", \"cylindrical\" or \"conical\"");
 }
 
 }  // namespace
