@@ -24,6 +24,11 @@ case "$1" in
 esac
 [[ "$2" =~ ^[1-9][0-9]*$ ]] || usage
 shift 2
+# One target per core at a time: the CI's 60 s of each then take 60 s per core, not per target.
+# FUZZ_JOBS overrides the count (nproc counts hyperthreads and ignores a container's CPU quota,
+# and a fuzzer short of a core may trip the 1 s timeout).
+parallel=${FUZZ_JOBS:-$(nproc 2>/dev/null || echo 1)}
+[[ "$parallel" =~ ^[1-9][0-9]*$ ]] || { echo "fuzz.sh: FUZZ_JOBS=\"$parallel\" is not a positive integer" >&2; exit 2; }
 if [ $# -eq 0 ]; then targets=("${all_targets[@]}"); else targets=("$@"); fi
 declare -A chosen=()
 for target in "${targets[@]}"; do
@@ -73,8 +78,9 @@ seed_corpora() {
 }
 seed_corpora
 
-# One target per core at a time: the CI's 60 s of each then take 60 s per core, not per target.
-parallel=$(nproc 2>/dev/null || echo 1)
+# An interrupted or failed script leaves no fuzzer running.
+trap 'kill $(jobs -p) 2>/dev/null || true' EXIT
+trap 'exit 130' INT TERM
 fuzz_target() {  # $1: target; its outcome goes to $build/artifacts/fuzz_$1.passed or .failed
   local target=$1 log="$build/artifacts/fuzz_$1.log" runs
   if "$build/fuzz/fuzz_$target" "${limit[@]}" -timeout=1 -rss_limit_mb=2048 -print_final_stats=1 \
@@ -84,7 +90,7 @@ fuzz_target() {  # $1: target; its outcome goes to $build/artifacts/fuzz_$1.pass
     echo "fuzz_$target: $runs executions, 0 crashes, 0 sanitizer reports, 0 timeouts over 1 s" \
       >"$build/artifacts/fuzz_$target.passed"
   else
-    { echo "fuzz_$target: FAILED (log: $log, inputs: $build/artifacts/${target}_*)"; tail -n 30 "$log"; } \
+    { echo "fuzz_$target: FAILED (log: $log; an input that failed: $build/artifacts/${target}_*)"; tail -n 30 "$log"; } \
       >"$build/artifacts/fuzz_$target.failed"
   fi
 }
