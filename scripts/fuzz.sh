@@ -78,20 +78,26 @@ seed_corpora() {
 }
 seed_corpora
 
-# An interrupted or failed script leaves no fuzzer running.
+# An interrupted or failed script leaves no fuzzer running: on its way out the script ends each
+# target's subshell, which ends its fuzzer (a subshell does not pass a signal on by itself).
 trap 'kill $(jobs -p) 2>/dev/null || true' EXIT
-trap 'exit 130' INT TERM
+trap 'exit 130' INT
+trap 'exit 143' TERM
 fuzz_target() {  # $1: target; its outcome goes to $build/artifacts/fuzz_$1.passed or .failed
-  local target=$1 log="$build/artifacts/fuzz_$1.log" runs
-  if "$build/fuzz/fuzz_$target" "${limit[@]}" -timeout=1 -rss_limit_mb=2048 -print_final_stats=1 \
-      -dict="fuzz/dict/$target.dict" -artifact_prefix="$build/artifacts/${target}_" \
-      "$build/corpus/$target" >"$log" 2>&1; then
+  local target=$1 log="$build/artifacts/fuzz_$1.log" runs fuzzer status=0
+  "$build/fuzz/fuzz_$target" "${limit[@]}" -timeout=1 -rss_limit_mb=2048 -print_final_stats=1 \
+    -dict="fuzz/dict/$target.dict" -artifact_prefix="$build/artifacts/${target}_" \
+    "$build/corpus/$target" >"$log" 2>&1 &
+  fuzzer=$!
+  trap 'kill "$fuzzer" 2>/dev/null; exit 143' TERM
+  wait "$fuzzer" || status=$?
+  if [ "$status" -eq 0 ]; then
     runs=$(grep -o 'stat::number_of_executed_units: *[0-9]*' "$log" | grep -o '[0-9]*$' || echo "?")
     echo "fuzz_$target: $runs executions, 0 crashes, 0 sanitizer reports, 0 timeouts over 1 s" \
       >"$build/artifacts/fuzz_$target.passed"
   else
-    { echo "fuzz_$target: FAILED (log: $log; an input that failed: $build/artifacts/${target}_*)"; tail -n 30 "$log"; } \
-      >"$build/artifacts/fuzz_$target.failed"
+    { echo "fuzz_$target: FAILED, exit status $status (log: $log; an input that failed: $build/artifacts/${target}_*)"
+      tail -n 30 "$log"; } >"$build/artifacts/fuzz_$target.failed"
   fi
 }
 running=0
