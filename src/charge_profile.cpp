@@ -205,9 +205,10 @@ void fit_coefficients(RateSeries& series) {
 }
 
 // Where a's Lorentz rate (proportional to omega_E) is below this fraction of the rates it is
-// computed from, it is rounding noise, about 2 eps of them (F . v cancels v x B exactly, a sum in
-// floating point does not): the series of a is then set to zero, so that a held a reads as
-// unholdable (no_authority, dependent_rates) rather than solved against noise.
+// computed from, it cannot be told from their rounding, about 2 eps of them (F . v cancels v x B
+// exactly, a sum in floating point does not): the series of a is then set to zero, so that a held
+// a reads as unholdable (no_authority, dependent_rates) rather than solved against noise. At the
+// Earth's rotation only orbits within a hair of circular and equatorial come near it.
 constexpr double a_rate_noise_floor = 1e3 * std::numeric_limits<double>::epsilon();
 
 double largest_coefficient(const RateSeries& series, Element x) {
@@ -224,11 +225,8 @@ double a_rate_reference(const RateSeries& series, double a_m) {
   return a_m * std::max(largest_coefficient(series, Element::e), largest_coefficient(series, Element::i));
 }
 
-// Sets a's series to zero where its own size is below the noise floor of the rates it comes from.
-void drop_noise_of_a(RateSeries& series, double a_m) {
-  if (largest_coefficient(series, Element::a) > a_rate_noise_floor * a_rate_reference(series, a_m)) return;
-  for (auto* part : {&series.values, &series.cos_coeff, &series.sin_coeff})
-    std::fill((*part)[index(Element::a)].begin(), (*part)[index(Element::a)].end(), 0.0);
+bool a_rate_is_noise(const RateSeries& series, double a_m) {
+  return !(largest_coefficient(series, Element::a) > a_rate_noise_floor * a_rate_reference(series, a_m));
 }
 
 // Each element's largest coefficient, the size its series is judged against; a's no less than
@@ -241,8 +239,10 @@ std::array<double, element_count> coefficient_scales(const RateSeries& series, d
   return scale;
 }
 
-bool converged(const RateSeries& series, const std::array<double, element_count>& scale) {
+// `a_is_noise`: a's series is to be set to zero, so its tail does not count.
+bool converged(const RateSeries& series, const std::array<double, element_count>& scale, bool a_is_noise) {
   for (const Element x : all_elements) {
+    if (a_is_noise && x == Element::a) continue;
     const std::vector<double>& cc = series.cos_coeff[index(x)];
     const std::vector<double>& sc = series.sin_coeff[index(x)];
     double tail = 0.0;
@@ -277,9 +277,13 @@ RateSeries rate_series(const Orbit& orbit, const Environment& env) {
     series.samples = n;
     series.harmonics = n / 2;
     fit_coefficients(series);
-    drop_noise_of_a(series, orbit.a_m);
+    const bool a_is_noise = a_rate_is_noise(series, orbit.a_m);
     const std::array<double, element_count> scale = coefficient_scales(series, orbit.a_m);
-    if (converged(series, scale)) {
+    if (converged(series, scale, a_is_noise)) {
+      // Only now: the samples of a level are the next level's even ones.
+      if (a_is_noise)
+        for (auto* part : {&series.values, &series.cos_coeff, &series.sin_coeff})
+          std::fill((*part)[index(Element::a)].begin(), (*part)[index(Element::a)].end(), 0.0);
       // Keep only the harmonics that matter to double precision: at small e the coefficients
       // fall so fast that most of the table's are zero in all but the last digits, and every
       // evaluation of phi pays for each harmonic kept.
