@@ -305,7 +305,8 @@ CaseRead read_case(const CaseLayout& layout, BatchMode mode, const CaseLine& row
     if (mode == BatchMode::evaluate) {
       if (const auto why = shadow_charges_refusal(out.request.law_set, out.shadow,
                                                   fmt::format("shadow = {}", to_string(out.shadow))))
-        throw InputError("model", std::string(to_string(out.request.law_set)), *why);
+        throw InputError(layout.has(CaseColumn::model) ? "model" : "law set of rows without a model column",
+                         std::string(to_string(out.request.law_set)), *why);
       out.request.orbit = orbit_from_km_deg(v.lo[0], v.lo[1], v.lo[2], v.lo[3], v.lo[4]);
     } else {
       out.problem = case_problem(parsed, v, row.line);

@@ -4,11 +4,11 @@
 // arcs and the constant balancing charges q_h, q_g; over the window, the peaks of |q_h| and |q_g|
 // (shadow_peak.hpp). Always the secular SRP laws over the lit arcs (srp_rates.hpp) and the secular
 // Lorentz law.
-#include "qbal/balance.hpp"
 #include <optional>
 #include <string>
 #include <string_view>
 
+#include "qbal/balance.hpp"
 #include "qbal/environment.hpp"
 #include "qbal/law_set.hpp"
 #include "qbal/orbit.hpp"

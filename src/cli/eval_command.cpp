@@ -226,7 +226,8 @@ void register_eval_command(CLI::App& app) {
                   "off in the umbra, r . S < 0 and |r x S| < R_E) | conical (umbra and penumbra: SRP scaled by the\n"
                   "visible part of the solar disk). Not none: adds a block with the shadow fraction, the entry and\n"
                   "exit anomalies, SRP's drift of a, e, i, h, g, the balancing charges and their peaks with the\n"
-                  "shadow (secular laws); with --hold, the profile is solved with the shadow");
+                  "shadow (secular laws: with another --model it is refused); with --hold, the profile is solved\n"
+                  "with the shadow");
   cmd->callback([cmd, opt] { run_eval(*cmd, *opt); });
 }
 

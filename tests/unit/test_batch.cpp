@@ -580,6 +580,14 @@ TEST(RunBatch, AShadowedRowOfAnotherLawSetThanTheSecularIsRefusedNamingTheModel)
                            "the secular SRP laws over the lit arcs and the secular Lorentz law");
   EXPECT_TRUE(rows[2].good()) << rows[2].error;
   EXPECT_TRUE(rows[3].good()) << rows[3].error;
+  // Without a model column the law set is the batch's (qbal batch --model), and so named.
+  BatchOptions quadrature = full_year_options(1);
+  quadrature.defaults.law_set = qbal::LawSet::quadrature;
+  const BatchRow unnamed = only_row("a_km,e,i_deg,h_deg,g_deg,shadow\n7100,0.05,45,40,63,conical\n",
+                                    qbal::BatchMode::evaluate, quadrature);
+  EXPECT_EQ(unnamed.error, "law set of rows without a model column = quadrature is not allowed: secular with shadow = "
+                           "conical: the charges with a shadow are the secular SRP laws over the lit arcs and the "
+                           "secular Lorentz law");
   const BatchRow optimized = only_row("a_km,e,i_deg,h_deg,g_deg,sun_longitude_deg,objective,model,shadow\n"
                                       "7100,0.02:0.1,45,40,63,30,constant:h,quadrature,cylindrical\n",
                                       qbal::BatchMode::optimize, full_year_options(1));

@@ -2,7 +2,6 @@
 // is renamed over it only once whole; temporaries of killed qbal processes are swept up.
 #include "atomic_file.hpp"
 
-#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 #include <unistd.h>
@@ -66,9 +65,14 @@ TEST(AtomicFile, OnlyTheTemporariesOfFinishedProcessesOfThisHostAreSweptUp) {
   dead.replace(dead.find(std::to_string(::getpid())), std::to_string(::getpid()).size(),
                std::to_string(a_finished_pid()));
   dead.replace(0, std::string(".mine.csv").size(), ".dead.csv");
-  // A finished PID too: only the host tells it from `dead`.
-  const std::string other_host = fmt::format(".x.csv.tmp-{}-2-some_other_host_qbal", a_finished_pid()),
-                    plain = "dead.csv";
+  // `dead` on another host whose name is as long as this one's: only the host tells them apart.
+  std::string other_host = dead;
+  const std::size_t tag = other_host.rfind('-') + 1;
+  const std::string here = other_host.substr(tag);
+  std::string there(here.size(), 'q');
+  if (there == here) there.assign(here.size(), 'r');
+  other_host.replace(tag, here.size(), there);
+  const std::string plain = "dead.csv";
   for (const std::string& name : {mine, dead, other_host, plain}) workflow_cli::write(dir / name, "x");
   qbal::cli::remove_stale_temporaries(dir.path());
   std::vector<std::string> kept{mine, other_host, plain};
