@@ -8,6 +8,7 @@
 #include <fcntl.h>
 #include <fmt/format.h>
 #include <fstream>
+#include <optional>
 #include <spawn.h>
 #include <sstream>
 #include <stdexcept>
@@ -79,18 +80,30 @@ void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs
   std::string program = "gnuplot", script_argument = script_path.string();
   char* argv[] = {program.data(), script_argument.data(), nullptr};
   pid_t pid = 0;
-  const int spawn_error = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
+  int spawn_error = 0;
+  std::optional<KillChildOnInterrupt> kill_on_interrupt;
+  {
+    // Registered before an interrupt can end qbal: one that came between the spawn and the
+    // registration left gnuplot running (seen under load, 2 in 60 runs of the signals test). The
+    // child starts with the mask qbal had, not this one.
+    const InterruptsBlocked until_registered;
+    posix_spawnattr_t attributes;
+    posix_spawnattr_init(&attributes);
+    posix_spawnattr_setsigmask(&attributes, &until_registered.mask_before());
+    posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
+    spawn_error = posix_spawnp(&pid, "gnuplot", &actions, &attributes, argv, environ);
+    posix_spawnattr_destroy(&attributes);
+    if (spawn_error == 0) kill_on_interrupt.emplace(pid);
+  }
   posix_spawn_file_actions_destroy(&actions);
   int status = 0;
   if (spawn_error == 0) {
-    {
-      // Waited for but not reaped while the handler may kill it: until waitpid below, the pid is
-      // gnuplot's (a zombie's) and cannot have been given to another process.
-      const KillChildOnInterrupt kill_on_interrupt(pid);
-      siginfo_t ended{};
-      while (::waitid(P_PID, static_cast<id_t>(pid), &ended, WEXITED | WNOWAIT) < 0 && errno == EINTR) {
-      }
+    // Waited for but not reaped while the handler may kill it: until waitpid below, the pid is
+    // gnuplot's (a zombie's) and cannot have been given to another process.
+    siginfo_t ended{};
+    while (::waitid(P_PID, static_cast<id_t>(pid), &ended, WEXITED | WNOWAIT) < 0 && errno == EINTR) {
     }
+    kill_on_interrupt.reset();
     while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
     }
   }

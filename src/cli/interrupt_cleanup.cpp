@@ -35,6 +35,13 @@ std::atomic<int> commit_state{idle};
 
 constexpr std::array<int, 3> interrupts{SIGINT, SIGTERM, SIGHUP};
 
+sigset_t interrupt_set() {
+  sigset_t set;
+  sigemptyset(&set);
+  for (const int signal_number : interrupts) sigaddset(&set, signal_number);
+  return set;
+}
+
 // Whether this handler is the one to clean up: false when a commit is under way (the signal is
 // then held back for CommitSection's end) or another handler already cleans up.
 bool take_over(int signal_number) {
@@ -112,6 +119,13 @@ RemoveOnInterrupt::~RemoveOnInterrupt() {
   if (slot_ >= 0) slots[static_cast<std::size_t>(slot_)].state.store(free_slot);
 }
 
+InterruptsBlocked::InterruptsBlocked() {
+  const sigset_t set = interrupt_set();
+  ::pthread_sigmask(SIG_BLOCK, &set, &before_);
+}
+
+InterruptsBlocked::~InterruptsBlocked() { ::pthread_sigmask(SIG_SETMASK, &before_, nullptr); }
+
 KillChildOnInterrupt::KillChildOnInterrupt(pid_t pid) { child.store(pid); }
 KillChildOnInterrupt::~KillChildOnInterrupt() { child.store(0); }
 
@@ -125,9 +139,8 @@ CommitSection::CommitSection() {
       for (;;) ::pause();
     throw InternalError("CommitSection nested in another");
   }
-  sigset_t set, before;
-  sigemptyset(&set);
-  for (std::size_t k = 0; k < interrupts.size(); ++k) sigaddset(&set, interrupts[k]);
+  const sigset_t set = interrupt_set();
+  sigset_t before;
   ::pthread_sigmask(SIG_BLOCK, &set, &before);
   for (std::size_t k = 0; k < interrupts.size(); ++k)
     if (sigismember(&before, interrupts[k]) == 0) newly_blocked_ |= 1u << k;

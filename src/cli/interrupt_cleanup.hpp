@@ -10,6 +10,7 @@
 //
 // Best effort by design: paths longer than PATH_MAX, or more than a few hundred at once, are not
 // registered (a warning is not worth a failed run).
+#include <csignal>
 #include <cstddef>
 #include <filesystem>
 #include <sys/types.h>
@@ -31,6 +32,23 @@ class RemoveOnInterrupt {
 
  private:
   std::ptrdiff_t slot_ = -1;  // -1: not registered
+};
+
+// While it lives, SIGINT, SIGTERM and SIGHUP are blocked in the thread that made it; one sent
+// meanwhile waits and then takes its course. For what an interrupt must not cut in two: starting a
+// child and registering it with KillChildOnInterrupt (an interrupt in between would end qbal and
+// leave the child running). A child spawned meanwhile gets mask_before() (POSIX_SPAWN_SETSIGMASK).
+// Holds nothing back in other threads: for a single-threaded stretch of qbal.
+class InterruptsBlocked {
+ public:
+  InterruptsBlocked();
+  ~InterruptsBlocked();
+  InterruptsBlocked(const InterruptsBlocked&) = delete;
+  InterruptsBlocked& operator=(const InterruptsBlocked&) = delete;
+  const sigset_t& mask_before() const { return before_; }
+
+ private:
+  sigset_t before_;
 };
 
 // While it lives, the handler first ends child process `pid` (gnuplot) with SIGKILL and waits for

@@ -126,7 +126,9 @@ TEST(SignalsCli, AnInterruptEndsAGnuplotThatWouldNotDieOfIt) {
   const Ending ending = wait_for(pid, std::chrono::seconds(30));
   ASSERT_TRUE(ending.hung.empty()) << "qbal did not end within 30 s of SIGINT, so killed:\n" << ending.hung;
   EXPECT_TRUE(WIFSIGNALED(ending.status) && WTERMSIG(ending.status) == SIGINT) << describe_status(ending.status);
-  EXPECT_FALSE(fs::exists(fs::path("/proc") / gnuplot_pid)) << "gnuplot " << gnuplot_pid << " outlived qbal";
+  const bool outlived = fs::exists(fs::path("/proc") / gnuplot_pid);
+  EXPECT_FALSE(outlived) << "gnuplot " << gnuplot_pid << " outlived qbal";
+  if (outlived) ::kill(std::stoi(gnuplot_pid), SIGKILL);  // it ignores the rest, and would loop for good
   EXPECT_TRUE(workflow_cli::files_in(tmp).empty()) << workflow_cli::files_in(tmp).front();
   EXPECT_FALSE(fs::exists(out / "map_e_g_deg.csv"));
 }
