@@ -282,18 +282,32 @@ void add_roots_degree1(const TrigPoly& p, Boundaries& out, Keep&& keep) {
     if (keep(e)) out.add(e - units::two_pi * std::floor(e / units::two_pi));
 }
 
+EclipseGeometry lit_all_around() {
+  EclipseGeometry g;
+  g.arc_storage[0] = {0.0, units::two_pi, Illumination::lit};
+  g.arc_count = 1;
+  return g;
+}
+
 }  // namespace
 
 EclipseGeometry locate_eclipse(const Orbit& orbit, const PerifocalFrame<double>& frame, const Eigen::Vector3d& sun,
                                const Environment& env, ShadowModel model) {
-  EclipseGeometry g;
-  if (model == ShadowModel::none) {
-    g.arc_storage[0] = {0.0, units::two_pi, Illumination::lit};
-    g.arc_count = 1;
-    return g;
-  }
-  // Lengths in units of a: x = r.S / a, r2 = |r|^2 / a^2, d2 = r2 - x^2.
+  if (model == ShadowModel::none) return lit_all_around();
   const double e = orbit.e, eta = std::sqrt(1.0 - e * e);
+  static const double sin_alpha = std::sin(sun_apparent_radius_rad()), cos_alpha = std::cos(sun_apparent_radius_rad());
+  // Cleared at the cost of a dot product (most dates of a high orbit): every point of the orbit is
+  // at least r |S.W| from the shadow's axis (r lies in the plane whose normal is W), and the shadow
+  // is no wider than R_E (cylinder) or R_E + r sin(alpha) (the penumbra cone, r <= a (1 + e)).
+  // The perigee must clear the side-on boundary below (R_E / cos(alpha); R_E for the cylinder).
+  const double model_cos = model == ShadowModel::cylindrical ? 1.0 : cos_alpha;
+  const double perigee_m = orbit.a_m * (1.0 - e);
+  const double shadow_radius_m = model == ShadowModel::cylindrical
+                                     ? env.earth_radius_m
+                                     : env.earth_radius_m + orbit.a_m * (1.0 + e) * sin_alpha;
+  if (perigee_m * std::abs(sun.dot(frame.w)) > shadow_radius_m && perigee_m * model_cos > env.earth_radius_m)
+    return lit_all_around();
+  // Lengths in units of a: x = r.S / a, r2 = |r|^2 / a^2, d2 = r2 - x^2.
   TrigPoly x;
   x.c = {-e * sun.dot(frame.p), sun.dot(frame.p), 0.0, 0.0, 0.0};
   x.s = {0.0, eta * sun.dot(frame.q), 0.0, 0.0, 0.0};
@@ -305,7 +319,6 @@ EclipseGeometry locate_eclipse(const Orbit& orbit, const PerifocalFrame<double>&
   // The shadow reaches x = r.S / a < x_max: 0 for the cylinder; for the cones, whose penumbra edge
   // makes the angle alpha with the axis, x < (|r| / a) sin(alpha) <= (1 + e) sin(alpha).
   double x_max = 0.0;
-  const double sin_alpha = std::sin(sun_apparent_radius_rad()), cos_alpha = std::cos(sun_apparent_radius_rad());
   if (model == ShadowModel::cylindrical) {
     boundary = d2 + constant(-rho * rho);
   } else {
@@ -318,9 +331,9 @@ EclipseGeometry locate_eclipse(const Orbit& orbit, const PerifocalFrame<double>&
   // Where r.S = 0 the shadow's edge is a boundary only for an orbit that dips into the Earth's
   // disk seen side-on (|r| < R_E / cos alpha): never for a valid orbit, but the locator does not
   // validate.
-  const double model_cos = model == ShadowModel::cylindrical ? 1.0 : cos_alpha;
   add_roots_degree1(x, b, [&](double ecc) { return orbit.a_m * (1.0 - e * std::cos(ecc)) * model_cos < env.earth_radius_m; });
   b.tidy();
+  EclipseGeometry g;
   g.tangencies = b.tangencies;
 
   const auto light_at = [&](double ecc) {

@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "qbal/errors.hpp"
+#include "qbal/shadow_evaluation.hpp"
 
 namespace qbal {
 
@@ -168,6 +169,20 @@ ObjectivePeak objective_peak(const Objective& objective, LawSet law_set, ShadowM
   if (objective_on_balance_laws(objective, shadow)) {
     const AveragedRates rates = averaged_rates(law_set, orbit, env);
     return {objective_charge(peak_balancing_charges(rates, orbit, env, window), objective), std::nullopt};
+  }
+  if (objective.charge == ChargeFamily::constant &&
+      (objective.hold == HeldSet{Element::h} || objective.hold == HeldSet{Element::g})) {
+    // One element held by a constant charge with a shadow: the constant charge's own peak search,
+    // which locates the cusps where an eclipse season begins or ends (shadow_peak.hpp), at about
+    // half the cost of the charge profile's search over the same window.
+    validate(env);
+    validate(orbit, env);
+    validate(window);
+    const ShadowCharges charges = shadow_charges(orbit, env, window, shadow);
+    const bool node = objective.hold == HeldSet{Element::h};
+    const Charge& peak = node ? charges.peak.q_h : charges.peak.q_g;
+    if (!peak.q_C_kg) return {peak, std::nullopt};
+    return {peak, node ? charges.peak_at.q_h.theta_rad : charges.peak_at.q_g.theta_rad};
   }
   const ChargeProfile profile = peak_charge_profile(orbit, env, objective.hold, objective.charge, window, shadow);
   if (profile.status != ProfileStatus::ok) return {{std::nullopt, charge_status(profile.status)}, std::nullopt};

@@ -98,8 +98,7 @@ struct SunTrig {
 };
 
 ElementRates sunlit_rates(const Orbit& orbit, const OrbitAngles<double>& angles, const ArcContext& c,
-                          const Environment& env, const SunTrig& sun_trig) {
-  const SrpRates<double> hg = secular_srp_rates(orbit, angles, c.eta, c.n, obliquity_trig(env), env);
+                          const SrpRates<double>& hg, const SunTrig& sun_trig) {
   const double scale = 1.5 / (c.n * c.a_m);
   ElementRates rates;
   rates.e_per_s = scale * c.eta * c.f_q;
@@ -111,10 +110,24 @@ ElementRates sunlit_rates(const Orbit& orbit, const OrbitAngles<double>& angles,
 }
 
 ArcContext arc_context(const Orbit& orbit, const OrbitAngles<double>& angles, const PerifocalFrame<double>& frame,
-                       const Eigen::Vector3d& accel, const Environment& env) {
-  return {orbit.e,        std::sqrt(1.0 - orbit.e * orbit.e), mean_motion(orbit.a_m, env.mu_m3_s2), orbit.a_m,
-          angles.sin_i,   angles.cos_i,                       angles.sin_g,                         angles.cos_g,
-          accel.dot(frame.p), accel.dot(frame.q),             accel.dot(frame.w)};
+                       double eta, double mean_motion_rad_s, const Eigen::Vector3d& accel) {
+  return {orbit.e,      eta,          mean_motion_rad_s,  orbit.a_m,          angles.sin_i,      angles.cos_i,
+          angles.sin_g, angles.cos_g, accel.dot(frame.p), accel.dot(frame.q), accel.dot(frame.w)};
+}
+
+// What the sun's longitude th sets: its direction, the trigonometry the sunlit law is linear in,
+// and the SRP acceleration's components on the orbit's frame.
+struct SunAt {
+  Eigen::Vector3d direction;
+  SunTrig trig;
+  ArcContext context;
+};
+SunAt sun_at(const Orbit& orbit, const OrbitAngles<double>& angles, const PerifocalFrame<double>& frame, double eta,
+             double mean_motion_rad_s, const Environment& env, double sun_longitude_rad) {
+  const Eigen::Vector3d direction = sun_direction(sun_longitude_rad, env.obliquity_rad);
+  return {direction,
+          {std::cos(sun_longitude_rad), std::sin(sun_longitude_rad)},
+          arc_context(orbit, angles, frame, eta, mean_motion_rad_s, -env.srp_accel_m_s2 * direction)};
 }
 
 }  // namespace
@@ -122,7 +135,8 @@ ArcContext arc_context(const Orbit& orbit, const OrbitAngles<double>& angles, co
 ElementRates srp_arc_rates(const Orbit& orbit, const Environment& env, double sun_longitude_rad, double begin_E_rad,
                            double end_E_rad) {
   const auto angles = orbit_angles(orbit);
-  const ArcContext c = arc_context(orbit, angles, perifocal_frame(angles), srp_accel(sun_longitude_rad, env), env);
+  const ArcContext c = arc_context(orbit, angles, perifocal_frame(angles), std::sqrt(1.0 - orbit.e * orbit.e),
+                                   mean_motion(orbit.a_m, env.mu_m3_s2), srp_accel(sun_longitude_rad, env));
   ArcMoments m = primitive(c, end_E_rad);
   m += primitive(c, begin_E_rad).scaled(-1.0);
   return rates_from_moments(c, m);
@@ -130,31 +144,55 @@ ElementRates srp_arc_rates(const Orbit& orbit, const Environment& env, double su
 
 SrpElementRatesResult secular_srp_element_rates(const Orbit& orbit, const Environment& env, double sun_longitude_rad,
                                                 ShadowModel shadow) {
-  const auto angles = orbit_angles(orbit);
-  const auto frame = perifocal_frame(angles);
-  const SunTrig sun_trig{std::cos(sun_longitude_rad), std::sin(sun_longitude_rad)};
-  const Eigen::Vector3d sun = sun_direction(sun_longitude_rad, env.obliquity_rad);
-  const ArcContext c = arc_context(orbit, angles, frame, -env.srp_accel_m_s2 * sun, env);
-  const ElementRates sunlit = sunlit_rates(orbit, angles, c, env, sun_trig);
-  if (shadow == ShadowModel::none) return {sunlit, 0.0};
+  return OrbitSrpRates(orbit, env, shadow).at(sun_longitude_rad);
+}
 
+OrbitSrpRates::OrbitSrpRates(const Orbit& orbit, const Environment& env, ShadowModel shadow)
+    : orbit_(orbit),
+      env_(env),
+      shadow_(shadow),
+      angles_(orbit_angles(orbit)),
+      frame_(perifocal_frame(angles_)),
+      eta_(std::sqrt(1.0 - orbit.e * orbit.e)),
+      mean_motion_rad_s_(mean_motion(orbit.a_m, env.mu_m3_s2)),
+      sunlit_hg_(secular_srp_rates(orbit, angles_, eta_, mean_motion_rad_s_, obliquity_trig(env), env)) {}
+
+SrpElementRatesResult OrbitSrpRates::at(double sun_longitude_rad) const {
+  if (shadow_ == ShadowModel::none) return {sunlit(sun_longitude_rad), 0.0};
+  return with_eclipse(sun_longitude_rad).result;
+}
+
+EclipseGeometry OrbitSrpRates::eclipse(double sun_longitude_rad) const {
+  return locate_eclipse(orbit_, frame_, sun_direction(sun_longitude_rad, env_.obliquity_rad), env_, shadow_);
+}
+
+ElementRates OrbitSrpRates::sunlit(double sun_longitude_rad) const {
+  const SunAt sun = sun_at(orbit_, angles_, frame_, eta_, mean_motion_rad_s_, env_, sun_longitude_rad);
+  return sunlit_rates(orbit_, angles_, sun.context, sunlit_hg_, sun.trig);
+}
+
+OrbitSrpRates::WithEclipse OrbitSrpRates::with_eclipse(double sun_longitude_rad) const {
+  const SunAt sun = sun_at(orbit_, angles_, frame_, eta_, mean_motion_rad_s_, env_, sun_longitude_rad);
+  const ArcContext& c = sun.context;
+  const ElementRates sunlit = sunlit_rates(orbit_, angles_, c, sunlit_hg_, sun.trig);
   // The whole-orbit law minus what the shadow takes away: umbra arcs in closed form, penumbra
   // arcs by quadrature of the same integrands weighted by the occulted part of the sun's disk.
-  const EclipseGeometry eclipse = locate_eclipse(orbit, frame, sun, env, shadow);
+  WithEclipse out{{}, locate_eclipse(orbit_, frame_, sun.direction, env_, shadow_)};
   ArcMoments dark;
-  for (const LightArc& arc : eclipse.arcs()) {
+  for (const LightArc& arc : out.eclipse.arcs()) {
     if (arc.light == Illumination::umbra) {
       dark += primitive(c, arc.end_E_rad);
       dark += primitive(c, arc.begin_E_rad).scaled(-1.0);
     } else if (arc.light == Illumination::penumbra) {
       for_each_penumbra_node(arc.begin_E_rad, arc.end_E_rad, [&](double ecc, double w) {
-        const double occulted =
-            1.0 - sunlit_fraction(position_at_eccentric_anomaly(orbit, frame, ecc), sun, env.earth_radius_m, shadow);
+        const double occulted = 1.0 - sunlit_fraction(position_at_eccentric_anomaly(orbit_, frame_, ecc), sun.direction,
+                                                      env_.earth_radius_m, shadow_);
         dark += integrand(c, ecc).scaled(w * occulted);
       });
     }
   }
-  return {sunlit - rates_from_moments(c, dark), eclipse.shadow_fraction};
+  out.result = {sunlit - rates_from_moments(c, dark), out.eclipse.shadow_fraction};
+  return out;
 }
 
 }  // namespace qbal

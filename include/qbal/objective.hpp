@@ -72,7 +72,8 @@ void validate(const Objective& objective, LawSet law_set, ShadowModel shadow);
 bool objective_on_balance_laws(const Objective& objective, ShadowModel shadow);
 
 // The objective's peak over the window at one orbit, and the sun longitude where it is reached
-// (profile path; the balance path leaves it empty). Singular places and unholdable sets are a
+// (profile path, and a constant h or g with a shadow, which shadow_peak.hpp's search gives; the
+// balance path leaves it empty). Singular places and unholdable sets are a
 // Charge status, never NaN. Throws InputError for an invalid orbit, environment or window.
 struct ObjectivePeak {
   Charge charge;

@@ -5,16 +5,21 @@
 // grows like the square root of the distance in th, a cusp), so the peak is a 1-D global maximum.
 //
 // window_peaks finds it for several functions of th at once (one evaluation serves them all):
-//   1. sample the window on a grid (64 intervals per year, at least 4);
+//   1. sample the window on a grid (64 intervals per year, at least 4), the shape and the values
+//      from one evaluation;
 //   2. where the shape (an integer the caller derives from the geometry, e.g. the eclipse's arc
-//      count) differs between neighbouring samples, bisect to 1e-10 rad on the shape and keep both
-//      ends of the final bracket (the maximum of a cusp lies on its smooth side), and repeat until
-//      the shape meets the next sample's; a shape that changes and changes back within one grid
-//      step is not seen (an eclipse season shorter than 5.6 deg of sun longitude);
+//      count) differs between neighbouring samples, have the caller bracket the change to 1e-10 rad
+//      (bisect_shape_change does it for any shape) and keep both ends of the bracket (the maximum
+//      of a cusp lies on its smooth side), and repeat until the shape meets the next sample's; a
+//      shape that changes and changes back within one grid step is not seen (an eclipse season
+//      shorter than 5.6 deg of sun longitude);
 //   3. refine every sample that is not below its neighbours by Brent's method (golden section with
 //      parabolic steps) inside its neighbours' bracket, cut short at a change of shape so that it
-//      lies within one smooth piece;
-//   4. the window's ends are candidates too, refined the same way toward their one neighbour.
+//      lies within one smooth piece, evaluating the values as those of a th in a piece of that
+//      shape (which lets the caller skip what the shape already tells, e.g. that nothing is eclipsed);
+//   4. the window's ends are candidates too, refined the same way toward their one neighbour;
+//   5. an end of a piece (a window end, either end of a change's bracket) whose values rise into it,
+//      as a probe 1e-7 rad inside shows, is its piece's top there and is not refined.
 // The grid must be finer than the functions' features: for SRP rates, whose shadow-free part has one
 // maximum per half year, 64 per year leaves each smooth piece a few samples per feature. The test
 // compares against 100001 samples on 500 random orbits and windows.
@@ -36,9 +41,35 @@ struct WindowPeak {
   double theta_rad = 0.0;
 };
 
-// values(th) returns std::array<double, K>; shape(th) returns an int. See the header comment.
-template <std::size_t K, class Values, class Shape>
-std::array<WindowPeak, K> window_peaks(Values&& values, Shape&& shape, const SunWindow& window);
+template <std::size_t K>
+struct ShapedValues {
+  int shape = 0;
+  std::array<double, K> values{};
+};
+
+// [lo, hi], no wider than shape_change_bracket_rad, with shape(lo) the shape the search started from
+// and shape(hi) another.
+inline constexpr double shape_change_bracket_rad = 1e-10;
+struct ShapeChange {
+  double lo_rad, hi_rad;
+};
+
+// sample(th) returns ShapedValues<K>; change(lo, hi, shape_lo) brackets a change of shape between lo
+// (of shape shape_lo) and hi (of another) as a ShapeChange; values_in(th, shape) returns the values
+// at a th that lies in a piece of that shape. See the header comment.
+template <std::size_t K, class Sample, class Change, class ValuesIn>
+std::array<WindowPeak, K> window_peaks(Sample&& sample, Change&& change, ValuesIn&& values_in, const SunWindow& window);
+
+// A change of shape(th) between lo (of shape shape_lo) and hi, by bisection: 30 calls of shape from a
+// grid step. Knows nothing of the shape but its value; a caller that knows more can do better.
+template <class Shape>
+ShapeChange bisect_shape_change(Shape&& shape, double lo, double hi, int shape_lo) {
+  while (hi - lo > shape_change_bracket_rad) {
+    const double mid = 0.5 * (lo + hi);
+    (shape(mid) == shape_lo ? lo : hi) = mid;
+  }
+  return {lo, hi};
+}
 
 // The peak over the window of |q_h| and |q_g|, the constant charges that balance SRP's drift of h
 // and of g (|SRP rate(th)| / |Lorentz rate per unit q|, the latter independent of th), with the
@@ -108,57 +139,72 @@ WindowPeak brent_maximum(F&& f, double lo, double hi, double x, double fx) {
 
 }  // namespace shadow_peak_detail
 
-template <std::size_t K, class Values, class Shape>
-std::array<WindowPeak, K> window_peaks(Values&& values, Shape&& shape, const SunWindow& window) {
+template <std::size_t K, class Sample, class Change, class ValuesIn>
+std::array<WindowPeak, K> window_peaks(Sample&& sample_at, Change&& change, ValuesIn&& values_in, const SunWindow& window) {
   validate(window);
-  struct Sample {
+  struct Sampled {
     double theta;
     int shape;
     std::array<double, K> values;
   };
   const double length = window.hi_rad - window.lo_rad;
   const int intervals = std::max(4, static_cast<int>(std::ceil(64.0 * length / (2.0 * units::pi))));
-  std::vector<Sample> samples;
+  std::vector<Sampled> samples;
   samples.reserve(static_cast<std::size_t>(intervals) + 9);
-  const auto sample = [&](double th) { return Sample{th, shape(th), values(th)}; };
+  const auto sample = [&](double th) {
+    ShapedValues<K> at = sample_at(th);
+    return Sampled{th, at.shape, at.values};
+  };
   samples.push_back(sample(window.lo_rad));
   if (length > 0.0) {
     for (int k = 1; k <= intervals; ++k) {
       const double th = k == intervals ? window.hi_rad : window.lo_rad + length * k / intervals;
-      Sample next = sample(th);
-      // A change of shape: bisect on the shape and insert both ends of the final bracket; again
-      // from there while the shape still differs from the next sample's (the penumbra-only
-      // phase of a conical eclipse season can be shorter than a grid step).
-      while (next.shape != samples.back().shape && th - samples.back().theta > 1e-10) {
-        double lo = samples.back().theta, hi = th;
-        const int shape_lo = samples.back().shape;
-        while (hi - lo > 1e-10) {
-          const double mid = 0.5 * (lo + hi);
-          (shape(mid) == shape_lo ? lo : hi) = mid;
-        }
-        if (lo > samples.back().theta) samples.push_back(sample(lo));
-        if (hi >= th) break;
-        samples.push_back(sample(hi));
+      Sampled next = sample(th);
+      // A change of shape: bracket it and insert both ends of the bracket; again from there while
+      // the shape still differs from the next sample's (the penumbra-only phase of a conical
+      // eclipse season can be shorter than a grid step).
+      while (next.shape != samples.back().shape && th - samples.back().theta > shape_change_bracket_rad) {
+        const ShapeChange at = change(samples.back().theta, th, samples.back().shape);
+        if (at.lo_rad > samples.back().theta) samples.push_back(sample(at.lo_rad));
+        if (at.hi_rad >= th) break;
+        samples.push_back(sample(at.hi_rad));
       }
       samples.push_back(std::move(next));
     }
   }
   std::array<WindowPeak, K> best{};
-  for (std::size_t j = 0; j < K; ++j) {
-    best[j] = {samples[0].values[j], samples[0].theta};
-    for (std::size_t k = 0; k < samples.size(); ++k) {
+  for (std::size_t j = 0; j < K; ++j) best[j] = {samples[0].values[j], samples[0].theta};
+  for (std::size_t k = 0; k < samples.size(); ++k) {
+    // Refine only inside one smooth piece, at a sample not below its neighbours in that piece:
+    // the bracket stops at a window end or at a change of shape, next to which the sample is an
+    // end of the bracket (a maximum just past a cusp lies between it and its other neighbour).
+    const bool left_same = k > 0 && samples[k - 1].shape == samples[k].shape;
+    const bool right_same = k + 1 < samples.size() && samples[k + 1].shape == samples[k].shape;
+    const Sampled& left = samples[left_same ? k - 1 : k];
+    const Sampled& right = samples[right_same ? k + 1 : k];
+    const int piece = samples[k].shape;
+    // At an end of its piece, a function that rises into the end has its top there (within the
+    // piece, whose features are wider than the grid): a probe 1e-7 rad inside tells, where a
+    // search toward the end would take some 30 evaluations for nothing.
+    std::array<bool, K> refine{};
+    bool any = false;
+    for (std::size_t j = 0; j < K; ++j) {
       const double here = samples[k].values[j];
       if (here > best[j].value) best[j] = {here, samples[k].theta};
-      // Refine only inside one smooth piece, at a sample not below its neighbours in that piece:
-      // the bracket stops at a window end or at a change of shape, next to which the sample is an
-      // end of the bracket (a maximum just past a cusp lies between it and its other neighbour).
-      const bool left_same = k > 0 && samples[k - 1].shape == samples[k].shape;
-      const bool right_same = k + 1 < samples.size() && samples[k + 1].shape == samples[k].shape;
-      if (!left_same && !right_same) continue;
-      const Sample& left = samples[left_same ? k - 1 : k];
-      const Sample& right = samples[right_same ? k + 1 : k];
-      if (here < left.values[j] || here < right.values[j]) continue;
-      const auto one = [&](double th) { return values(th)[j]; };
+      refine[j] = (left_same || right_same) && here >= left.values[j] && here >= right.values[j];
+      any = any || refine[j];
+    }
+    if (!any) continue;
+    const bool piece_end = left_same != right_same;
+    std::array<double, K> inside{};
+    if (piece_end) {
+      const Sampled& neighbour = left_same ? left : right;
+      inside = values_in(samples[k].theta + std::clamp(neighbour.theta - samples[k].theta, -1e-7, 1e-7), piece);
+    }
+    for (std::size_t j = 0; j < K; ++j) {
+      const double here = samples[k].values[j];
+      if (!refine[j] || (piece_end && inside[j] <= here)) continue;
+      const auto one = [&](double th) { return values_in(th, piece)[j]; };
       const WindowPeak refined = shadow_peak_detail::brent_maximum(one, left.theta, right.theta, samples[k].theta, here);
       if (refined.value > best[j].value) best[j] = refined;
     }

@@ -3,10 +3,12 @@
 // sun longitude, with or without the Earth's shadow. The balancing laws, the charge profiles
 // (charge_profile.hpp: b = -<xdot_SRP> for each held element) and the shadow-aware peaks all take
 // their SRP rates from here, so that a change of SRP model is made in one place.
+#include "qbal/eclipse.hpp"
 #include "qbal/elements.hpp"
 #include "qbal/environment.hpp"
 #include "qbal/orbit.hpp"
 #include "qbal/shadow.hpp"
+#include "qbal/srp_laws.hpp"
 
 namespace qbal {
 
@@ -26,6 +28,39 @@ struct SrpElementRatesResult {
 // penumbra arc.
 SrpElementRatesResult secular_srp_element_rates(const Orbit& orbit, const Environment& env, double sun_longitude_rad,
                                                 ShadowModel shadow);
+
+// The same rates for one orbit at many sun longitudes (a peak over a year evaluates hundreds): what
+// depends on the orbit alone is computed once. secular_srp_element_rates is OrbitSrpRates(...).at(th).
+class OrbitSrpRates {
+ public:
+  OrbitSrpRates(const Orbit& orbit, const Environment& env, ShadowModel shadow);
+
+  SrpElementRatesResult at(double sun_longitude_rad) const;
+
+  // The rates and the eclipse geometry they were made from, for callers that need both (the arcs
+  // tell where the rates have a cusp in th) at the cost of one eclipse location.
+  struct WithEclipse {
+    SrpElementRatesResult result;
+    EclipseGeometry eclipse;
+  };
+  WithEclipse with_eclipse(double sun_longitude_rad) const;
+
+  // The geometry alone (locate_eclipse for this orbit and the sun at th).
+  EclipseGeometry eclipse(double sun_longitude_rad) const;
+
+  // The rates with SRP on all around the orbit: at(th) wherever eclipse(th) has no shadowed arc,
+  // without the cost of locating one.
+  ElementRates sunlit(double sun_longitude_rad) const;
+
+ private:
+  Orbit orbit_;
+  Environment env_;
+  ShadowModel shadow_;
+  OrbitAngles<double> angles_;
+  PerifocalFrame<double> frame_;
+  double eta_, mean_motion_rad_s_;
+  SrpRates<double> sunlit_hg_;
+};
 
 // The share of the time averages accumulated on the arc of eccentric anomaly [begin, end] in full
 // sunlight, in closed form: (1 / 2 pi) times the integral of the Gauss rates over the arc's mean

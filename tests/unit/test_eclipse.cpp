@@ -140,6 +140,27 @@ TEST(Eclipse, AlwaysLitOrbitsHaveOneLitArc) {
   }
 }
 
+// A circular orbit passes the shadow's axis at a |S.W| at its closest, which is where the locator's
+// one-dot-product clearance stops: an Earth radius a part in 1e9 below it leaves the orbit lit, a
+// part in 1e9 above opens a short eclipse that the clearance must not hide.
+TEST(Eclipse, TheClearanceTestEndsWhereACircularOrbitsShadowBegins) {
+  Environment env;
+  const Eigen::Vector3d sun = qbal::sun_direction(1.0, env.obliquity_rad);
+  const Orbit o = qbal::orbit_from_km_deg(9000.0, 0.0, 60.0, 20.0, 10.0);
+  const auto frame = qbal::perifocal_frame(o);
+  const double closest = o.a_m * std::abs(sun.dot(frame.w));
+  ASSERT_NEAR(closest, qbal::test_support::closest_to_shadow_axis_m(o, frame, sun, 100000), 1e-6 * closest);
+  env.earth_radius_m = closest * (1.0 - 1e-9);
+  const auto lit = qbal::locate_eclipse(o, frame, sun, env, ShadowModel::cylindrical);
+  EXPECT_EQ(lit.arc_count, 1u);
+  EXPECT_EQ(lit.shadow_fraction, 0.0);
+  env.earth_radius_m = closest * (1.0 + 1e-9);
+  const auto dark = qbal::locate_eclipse(o, frame, sun, env, ShadowModel::cylindrical);
+  ASSERT_EQ(dark.arc_count, 2u);
+  EXPECT_GT(dark.shadow_fraction, 0.0);
+  EXPECT_LT(dark.shadow_fraction, 1e-3);
+}
+
 // An Earth radius equal to the orbit's closest approach to the axis makes the orbit graze the
 // cylinder: one tangency, no shadow. A part in 1e9 larger opens a short eclipse that the locator
 // must not miss; a part in 1e9 smaller leaves the orbit lit.

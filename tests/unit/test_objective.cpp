@@ -5,10 +5,12 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <string>
 #include <utility>
 #include <vector>
 
 #include "qbal/errors.hpp"
+#include "qbal/shadow_peak.hpp"
 #include "qbal/units.hpp"
 #include "support/worked_point.hpp"
 
@@ -57,6 +59,36 @@ TEST(Objective, OnlyConstantNodeOrPerigeeChargesWithoutAShadowComeFromTheBalance
   EXPECT_FALSE(qbal::objective_on_balance_laws(Objective::constant(Element::a), ShadowModel::none));
   EXPECT_FALSE(qbal::objective_on_balance_laws(Objective::constant(Element::g), ShadowModel::cylindrical));
   EXPECT_FALSE(qbal::objective_on_balance_laws(Objective{}, ShadowModel::none));
+}
+
+// With a shadow a constant charge holding h or g comes from shadow_peak.hpp's search. The charge
+// profile's own search over the same window (charge_profile.hpp: its own sampling and Brent, the
+// charge from a least-squares solve) must find the same peak, and its charge at the sun longitude
+// returned must be that peak.
+TEST(Objective, WithAShadowAConstantNodeOrPerigeeChargeIsTheChargeProfilesPeak) {
+  const qbal::Environment env = paper_env();
+  const qbal::Orbit shadow_worked_point = qbal::orbit_from_km_deg(7100.0, 0.05, 45.0, 40.107, 63.025);
+  for (const qbal::Orbit& orbit : {worked_orbit, shadow_worked_point}) {
+    for (const Element held : {Element::h, Element::g}) {
+      SCOPED_TRACE(std::string(qbal::element_key(held)));
+      const qbal::ObjectivePeak peak = qbal::objective_peak(Objective::constant(held), LawSet::secular,
+                                                            ShadowModel::cylindrical, orbit, env, qbal::SunWindow::full_year());
+      ASSERT_TRUE(peak.charge.q_C_kg);
+      ASSERT_TRUE(peak.sun_longitude_rad);
+      const qbal::ShadowPeakCharges search =
+          qbal::shadow_peak_charges(orbit, env, qbal::SunWindow::full_year(), ShadowModel::cylindrical);
+      const qbal::ShadowPeak& own = held == Element::h ? search.q_h : search.q_g;
+      EXPECT_EQ(*peak.charge.q_C_kg, own.q_C_kg);
+      EXPECT_EQ(*peak.sun_longitude_rad, own.theta_rad);
+      const qbal::ChargeProfile profile = qbal::peak_charge_profile(
+          orbit, env, HeldSet{held}, qbal::ChargeFamily::constant, qbal::SunWindow::full_year(), ShadowModel::cylindrical);
+      ASSERT_EQ(profile.status, qbal::ProfileStatus::ok);
+      EXPECT_NEAR(*peak.charge.q_C_kg / profile.peak_C_kg, 1.0, 1e-9);
+      const qbal::ChargeProfile there = qbal::solve_charge_profile(orbit, env, HeldSet{held}, qbal::ChargeFamily::constant,
+                                                                   *peak.sun_longitude_rad, ShadowModel::cylindrical);
+      EXPECT_NEAR(there.peak_C_kg / *peak.charge.q_C_kg, 1.0, 1e-12);
+    }
+  }
 }
 
 TEST(Objective, RefusalsNameTheFieldAndWhy) {

@@ -20,6 +20,15 @@ using qbal::units::two_pi;
 
 // 1 + 0.3 cos(th - 1) + 0.2 cos(3 th + 0.5): a known smooth function with several local maxima,
 // maximized here by a fine scan refined with Newton's method on its derivative.
+// window_peaks for values(th) and shape(th) given apart: a piece's shape changes nothing here.
+template <std::size_t K, class Values, class Shape>
+std::array<qbal::WindowPeak, K> peaks_of(Values values, Shape shape, const SunWindow& window) {
+  return qbal::window_peaks<K>(
+      [&](double th) { return qbal::ShapedValues<K>{shape(th), values(th)}; },
+      [&](double lo, double hi, int shape_lo) { return qbal::bisect_shape_change(shape, lo, hi, shape_lo); },
+      [&](double th, int) { return values(th); }, window);
+}
+
 double smooth(double th) { return 1.0 + 0.3 * std::cos(th - 1.0) + 0.2 * std::cos(3.0 * th + 0.5); }
 
 TEST(WindowPeaks, FindsTheGlobalMaximumOfASmoothFunction) {
@@ -33,8 +42,8 @@ TEST(WindowPeaks, FindsTheGlobalMaximumOfASmoothFunction) {
     const double d2 = -0.3 * std::cos(best_th - 1.0) - 1.8 * std::cos(3.0 * best_th + 0.5);
     best_th -= d1 / d2;
   }
-  const auto peak = qbal::window_peaks<1>([](double th) { return std::array<double, 1>{smooth(th)}; },
-                                          [](double) { return 0; }, SunWindow::full_year());
+  const auto peak = peaks_of<1>([](double th) { return std::array<double, 1>{smooth(th)}; },
+                                [](double) { return 0; }, SunWindow::full_year());
   EXPECT_NEAR(peak[0].value, smooth(best_th), 1e-14);
   EXPECT_NEAR(peak[0].theta_rad, best_th, 1e-7);
 }
@@ -47,7 +56,7 @@ TEST(WindowPeaks, FindsAMaximumOnACusp) {
     return std::array<double, 1>{th < t0 ? 1.0 - 0.1 * (t0 - th) : 1.0 - std::sqrt(th - t0)};
   };
   const auto shape = [&](double th) { return th < t0 ? 0 : 1; };
-  const auto peak = qbal::window_peaks<1>(f, shape, SunWindow{0.5, 3.0});
+  const auto peak = peaks_of<1>(f, shape, SunWindow{0.5, 3.0});
   EXPECT_NEAR(peak[0].value, 1.0, 1e-10);
   EXPECT_NEAR(peak[0].theta_rad, t0, 1e-9);
 }
@@ -55,13 +64,13 @@ TEST(WindowPeaks, FindsAMaximumOnACusp) {
 TEST(WindowPeaks, SingleDateAndWindowEnds) {
   const auto f = [](double th) { return std::array<double, 2>{th, -th}; };
   const auto none = [](double) { return 0; };
-  const auto at = qbal::window_peaks<2>(f, none, SunWindow::at(1.25));
+  const auto at = peaks_of<2>(f, none, SunWindow::at(1.25));
   EXPECT_EQ(at[0].value, 1.25);
   EXPECT_EQ(at[1].value, -1.25);
-  const auto w = qbal::window_peaks<2>(f, none, SunWindow{0.5, 1.5});
+  const auto w = peaks_of<2>(f, none, SunWindow{0.5, 1.5});
   EXPECT_EQ(w[0].value, 1.5);   // rising: the upper end
   EXPECT_EQ(w[1].value, -0.5);  // falling: the lower end
-  EXPECT_THROW(qbal::window_peaks<2>(f, none, SunWindow{1.0, 0.0}), qbal::InputError);
+  EXPECT_THROW(peaks_of<2>(f, none, SunWindow{1.0, 0.0}), qbal::InputError);
 }
 
 // Without a shadow the rates are A cos(th - phi): the search must agree with peak.hpp's exact peak.
