@@ -136,11 +136,19 @@ void validate(const Objective& objective, LawSet law_set, ShadowModel shadow) {
                                  objective_key(objective), to_string(shadow), larger_single_element_charge_key));
 }
 
-bool objective_on_balance_laws(const Objective& objective, ShadowModel shadow) {
-  if (shadow != ShadowModel::none) return false;
-  if (objective.larger_single_element_charge) return true;
+namespace {
+
+// A constant charge holding h or g alone: the balance laws' q_h or q_g, with or without a shadow.
+bool constant_node_or_perigee(const Objective& objective) {
   return objective.charge == ChargeFamily::constant &&
          (objective.hold == HeldSet{Element::h} || objective.hold == HeldSet{Element::g});
+}
+
+}  // namespace
+
+bool objective_on_balance_laws(const Objective& objective, ShadowModel shadow) {
+  if (shadow != ShadowModel::none) return false;
+  return objective.larger_single_element_charge || constant_node_or_perigee(objective);
 }
 
 const Charge& objective_charge(const PeakBalancingCharges& peaks, const Objective& objective) {
@@ -170,11 +178,11 @@ ObjectivePeak objective_peak(const Objective& objective, LawSet law_set, ShadowM
     const AveragedRates rates = averaged_rates(law_set, orbit, env);
     return {objective_charge(peak_balancing_charges(rates, orbit, env, window), objective), std::nullopt};
   }
-  if (objective.charge == ChargeFamily::constant &&
-      (objective.hold == HeldSet{Element::h} || objective.hold == HeldSet{Element::g})) {
-    // One element held by a constant charge with a shadow: the constant charge's own peak search,
-    // which locates the cusps where an eclipse season begins or ends (shadow_peak.hpp), at about
-    // half the cost of the charge profile's search over the same window.
+  if (constant_node_or_perigee(objective)) {
+    // With a shadow: the constant charge's own peak search, which locates the cusps where an
+    // eclipse season begins or ends (shadow_peak.hpp), at about a third of the cost of the charge
+    // profile's search over the same window; its statuses are the balance's, as without a shadow
+    // (q_h is defined on a circular orbit, which the profile would call circular for any set).
     validate(env);
     validate(orbit, env);
     validate(window);

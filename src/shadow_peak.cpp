@@ -32,21 +32,27 @@ double shortest_arc_rad(const EclipseGeometry& g) {
 // penumbra, two umbra arcs joining): its ends are two roots of a boundary polynomial about to meet,
 // so its length squared falls to zero linearly in th (the roots of m + c (E - E*)^2 are
 // 2 sqrt(-m / c) apart, m smooth in th). Secant steps on the shortest arc's squared length, on the
-// side that has the extra arc, reach the change in some 12 eclipse locations where bisection takes
-// 30. Each step aims short of the predicted change by a margin, so that it lands on that side and
-// feeds the next prediction: the margin is twice the last change of the prediction, grows fourfold
-// after a step that lands past the change, and once it is below the bracket's width the last step
-// aims just past the change. Bisection takes over for a step whenever 8 in a row have not halved
-// the bracket, so the bracket shrinks whatever the lengths do.
+// side of the end with more arcs, reach the change in about 14 eclipse locations (both ends
+// included) where bisection takes 30. Each step aims short of the predicted change by a margin, so
+// that it lands on that side and feeds the next prediction: the margin is twice the last change of
+// the prediction, grows fourfold after a step that lands past the change, and once it is down to
+// 0.4 of the bracket's width the last step aims just past the change. Where the ends have as many
+// arcs, or a third shape turns up, the shortest arc need not be the one vanishing: the steps then
+// gain little, and bisection takes over for a step whenever 8 in a row have not halved the
+// bracket, so the bracket shrinks whatever the lengths do.
 ShapeChange bracket_shape_change(const OrbitSrpRates& srp, double lo, double hi, int shape_lo) {
   constexpr double closing_rad = 0.4 * shape_change_bracket_rad;
+  const auto length_sq = [](const EclipseGeometry& g) {
+    const double length = shortest_arc_rad(g);
+    return length * length;
+  };
   const EclipseGeometry at_lo = srp.eclipse(lo), at_hi = srp.eclipse(hi);
   // The end with the extra arc, whose shortest arc vanishes at the change, and what its side has shown.
   const bool extra_at_hi = at_hi.arc_count > at_lo.arc_count;
   const double toward_other = extra_at_hi ? -1.0 : 1.0;
   int side_shape = shape_of(extra_at_hi ? at_hi : at_lo);
   double side_th = extra_at_hi ? hi : lo;
-  double side_length_sq = std::pow(shortest_arc_rad(extra_at_hi ? at_hi : at_lo), 2);
+  double side_length_sq = length_sq(extra_at_hi ? at_hi : at_lo);
   bool have_previous = false, fresh = false;
   double previous_th = 0.0, previous_length_sq = 0.0, margin = 0.0, last_prediction = 0.0;
   double width_at_last_halving = hi - lo;
@@ -70,16 +76,17 @@ ShapeChange bracket_shape_change(const OrbitSrpRates& srp, double lo, double hi,
     }
     const EclipseGeometry here = srp.eclipse(th);
     const int shape = shape_of(here);
-    const bool lands_at_lo_side = shape == shape_lo;
-    (lands_at_lo_side ? lo : hi) = th;
-    if (lands_at_lo_side != extra_at_hi) {
+    const bool on_lo_side = shape == shape_lo;
+    (on_lo_side ? lo : hi) = th;
+    const bool on_extra_side = on_lo_side != extra_at_hi;
+    if (on_extra_side) {
       // On the extra arc's side: a new length, or (a third shape there) a new start.
       const bool same_side_shape = shape == side_shape;
       have_previous = same_side_shape;
       fresh = same_side_shape;
       if (!same_side_shape) side_shape = shape, margin = 0.0;
       previous_th = side_th, previous_length_sq = side_length_sq;
-      side_th = th, side_length_sq = std::pow(shortest_arc_rad(here), 2);
+      side_th = th, side_length_sq = length_sq(here);
     } else if (margin > 0.0) {
       margin *= 4.0;  // landed past the change: the prediction is worse than the margin allowed
     }

@@ -19,7 +19,10 @@
 //      shape (which lets the caller skip what the shape already tells, e.g. that nothing is eclipsed);
 //   4. the window's ends are candidates too, refined the same way toward their one neighbour;
 //   5. an end of a piece (a window end, either end of a change's bracket) whose values rise into it,
-//      as a probe 1e-7 rad inside shows, is its piece's top there and is not refined.
+//      as probes 1e-7 rad inside and halfway to its neighbour show, is its piece's top there and is
+//      not refined.
+// shadow_peak_charges evaluates a piece with no shadowed arc by the sunlit law: an eclipse season
+// shorter than a grid step between two sunlit samples (unseen, above) is then sunlit there too.
 // The grid must be finer than the functions' features: for SRP rates, whose shadow-free part has one
 // maximum per half year, 64 per year leaves each smooth piece a few samples per feature. The test
 // compares against 100001 samples on 500 random orbits and windows.
@@ -164,10 +167,10 @@ std::array<WindowPeak, K> window_peaks(Sample&& sample_at, Change&& change, Valu
       // the shape still differs from the next sample's (the penumbra-only phase of a conical
       // eclipse season can be shorter than a grid step).
       while (next.shape != samples.back().shape && th - samples.back().theta > shape_change_bracket_rad) {
-        const ShapeChange at = change(samples.back().theta, th, samples.back().shape);
-        if (at.lo_rad > samples.back().theta) samples.push_back(sample(at.lo_rad));
-        if (at.hi_rad >= th) break;
-        samples.push_back(sample(at.hi_rad));
+        const ShapeChange bracket = change(samples.back().theta, th, samples.back().shape);
+        if (bracket.lo_rad > samples.back().theta) samples.push_back(sample(bracket.lo_rad));
+        if (bracket.hi_rad >= th) break;
+        samples.push_back(sample(bracket.hi_rad));
       }
       samples.push_back(std::move(next));
     }
@@ -184,8 +187,10 @@ std::array<WindowPeak, K> window_peaks(Sample&& sample_at, Change&& change, Valu
     const Sampled& right = samples[right_same ? k + 1 : k];
     const int piece = samples[k].shape;
     // At an end of its piece, a function that rises into the end has its top there (within the
-    // piece, whose features are wider than the grid): a probe 1e-7 rad inside tells, where a
-    // search toward the end would take some 30 evaluations for nothing.
+    // piece, whose features are wider than the grid): probes 1e-7 rad inside and halfway to the
+    // neighbour tell, where a search toward the end would take some 30 evaluations for nothing.
+    // The near probe alone would not do next to a cusp, where the square root of the distance
+    // dominates at 1e-7 rad and can fall before the smooth part rises above the end.
     std::array<bool, K> refine{};
     bool any = false;
     for (std::size_t j = 0; j < K; ++j) {
@@ -196,14 +201,15 @@ std::array<WindowPeak, K> window_peaks(Sample&& sample_at, Change&& change, Valu
     }
     if (!any) continue;
     const bool piece_end = left_same != right_same;
-    std::array<double, K> inside{};
+    std::array<double, K> near{}, halfway{};
     if (piece_end) {
-      const Sampled& neighbour = left_same ? left : right;
-      inside = values_in(samples[k].theta + std::clamp(neighbour.theta - samples[k].theta, -1e-7, 1e-7), piece);
+      const double toward_neighbour = (left_same ? left : right).theta - samples[k].theta;
+      near = values_in(samples[k].theta + std::clamp(toward_neighbour, -1e-7, 1e-7), piece);
+      halfway = values_in(samples[k].theta + 0.5 * toward_neighbour, piece);
     }
     for (std::size_t j = 0; j < K; ++j) {
       const double here = samples[k].values[j];
-      if (!refine[j] || (piece_end && inside[j] <= here)) continue;
+      if (!refine[j] || (piece_end && near[j] <= here && halfway[j] <= here)) continue;
       const auto one = [&](double th) { return values_in(th, piece)[j]; };
       const WindowPeak refined = shadow_peak_detail::brent_maximum(one, left.theta, right.theta, samples[k].theta, here);
       if (refined.value > best[j].value) best[j] = refined;

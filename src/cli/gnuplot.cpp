@@ -88,11 +88,13 @@ void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs
     // child starts with the mask qbal had, not this one.
     const InterruptsBlocked until_registered;
     posix_spawnattr_t attributes;
-    posix_spawnattr_init(&attributes);
-    posix_spawnattr_setsigmask(&attributes, &until_registered.mask_before());
-    posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
-    spawn_error = posix_spawnp(&pid, "gnuplot", &actions, &attributes, argv, environ);
-    posix_spawnattr_destroy(&attributes);
+    spawn_error = posix_spawnattr_init(&attributes);
+    if (spawn_error == 0) {
+      posix_spawnattr_setsigmask(&attributes, &until_registered.mask_before());
+      posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
+      spawn_error = posix_spawnp(&pid, "gnuplot", &actions, &attributes, argv, environ);
+      posix_spawnattr_destroy(&attributes);
+    }
     if (spawn_error == 0) kill_on_interrupt.emplace(pid);
   }
   posix_spawn_file_actions_destroy(&actions);

@@ -140,15 +140,22 @@ TEST(Eclipse, AlwaysLitOrbitsHaveOneLitArc) {
   }
 }
 
+// A circular orbit and a sun direction, and the orbit's closest approach to the shadow's axis,
+// a |S.W| (r lies in the orbit's plane, W its normal).
+struct CircularOrbitAndSun {
+  Environment env;
+  Eigen::Vector3d sun = qbal::sun_direction(1.0, env.obliquity_rad);
+  Orbit o = qbal::orbit_from_km_deg(9000.0, 0.0, 60.0, 20.0, 10.0);
+  qbal::PerifocalFrame<double> frame = qbal::perifocal_frame(o);
+  double closest = o.a_m * std::abs(sun.dot(frame.w));
+};
+
 // A circular orbit passes the shadow's axis at a |S.W| at its closest, which is where the locator's
 // one-dot-product clearance stops: an Earth radius a part in 1e9 below it leaves the orbit lit, a
 // part in 1e9 above opens a short eclipse that the clearance must not hide.
 TEST(Eclipse, TheClearanceTestEndsWhereACircularOrbitsShadowBegins) {
-  Environment env;
-  const Eigen::Vector3d sun = qbal::sun_direction(1.0, env.obliquity_rad);
-  const Orbit o = qbal::orbit_from_km_deg(9000.0, 0.0, 60.0, 20.0, 10.0);
-  const auto frame = qbal::perifocal_frame(o);
-  const double closest = o.a_m * std::abs(sun.dot(frame.w));
+  CircularOrbitAndSun c;
+  auto& [env, sun, o, frame, closest] = c;
   ASSERT_NEAR(closest, qbal::test_support::closest_to_shadow_axis_m(o, frame, sun, 100000), 1e-6 * closest);
   env.earth_radius_m = closest * (1.0 - 1e-9);
   const auto lit = qbal::locate_eclipse(o, frame, sun, env, ShadowModel::cylindrical);
@@ -159,6 +166,36 @@ TEST(Eclipse, TheClearanceTestEndsWhereACircularOrbitsShadowBegins) {
   ASSERT_EQ(dark.arc_count, 2u);
   EXPECT_GT(dark.shadow_fraction, 0.0);
   EXPECT_LT(dark.shadow_fraction, 1e-3);
+}
+
+// The conical model's clearance allows for the penumbra's widening, R_E + a (1 + e) sin(alpha): a
+// circular orbit passing the axis just outside that is lit at every one of 100000 points, by the
+// visible fraction of the sun's disk itself. With the Earth's radius a part in 1e9 below the
+// closest approach instead (the cylinder's edge) the penumbra dims part of the orbit, and the
+// clearance must not hide it.
+TEST(Eclipse, TheConicalClearanceAllowsForThePenumbra) {
+  CircularOrbitAndSun c;
+  auto& [env, sun, o, frame, closest] = c;
+  const auto dimmed_points = [&] {
+    int dimmed = 0;
+    for (int k = 0; k < 100000; ++k)
+      dimmed += qbal::sunlit_fraction(qbal::position_at_eccentric_anomaly(o, frame, two_pi * k / 100000), sun,
+                                      env.earth_radius_m, ShadowModel::conical) < 1.0;
+    return dimmed;
+  };
+  env.earth_radius_m = (closest - o.a_m * std::sin(qbal::sun_apparent_radius_rad())) * (1.0 - 1e-9);
+  const auto cleared = qbal::locate_eclipse(o, frame, sun, env, ShadowModel::conical);
+  ASSERT_EQ(cleared.arc_count, 1u);
+  EXPECT_EQ(cleared.arcs()[0].light, Illumination::lit);
+  EXPECT_EQ(dimmed_points(), 0);
+
+  env.earth_radius_m = closest * (1.0 - 1e-9);
+  const auto dimmed = qbal::locate_eclipse(o, frame, sun, env, ShadowModel::conical);
+  ASSERT_GT(dimmed_points(), 0);
+  EXPECT_GT(dimmed.shadow_fraction, 0.0);
+  bool penumbra = false;
+  for (const auto& arc : dimmed.arcs()) penumbra = penumbra || arc.light == Illumination::penumbra;
+  EXPECT_TRUE(penumbra);
 }
 
 // An Earth radius equal to the orbit's closest approach to the axis makes the orbit graze the

@@ -91,6 +91,24 @@ TEST(Objective, WithAShadowAConstantNodeOrPerigeeChargeIsTheChargeProfilesPeak) 
   }
 }
 
+// A circular orbit: the node's constant charge is defined with a shadow as without one (the
+// balance's statuses on both paths), the perigee's is not.
+TEST(Objective, OnACircularOrbitTheNodesConstantChargeIsDefinedWithOrWithoutAShadow) {
+  const qbal::Orbit circular = qbal::orbit_from_km_deg(7100.0, 0.0, 45.0, 40.0, 0.0);
+  for (const ShadowModel shadow : {ShadowModel::none, ShadowModel::cylindrical}) {
+    SCOPED_TRACE(std::string(qbal::to_string(shadow)));
+    const auto node = qbal::objective_peak(Objective::constant(Element::h), LawSet::secular, shadow, circular, paper_env(),
+                                           qbal::SunWindow::full_year());
+    EXPECT_EQ(node.charge.status, qbal::ChargeStatus::ok);
+    ASSERT_TRUE(node.charge.q_C_kg);
+    EXPECT_TRUE(std::isfinite(*node.charge.q_C_kg));
+    const auto perigee = qbal::objective_peak(Objective::constant(Element::g), LawSet::secular, shadow, circular,
+                                              paper_env(), qbal::SunWindow::full_year());
+    EXPECT_EQ(perigee.charge.status, qbal::ChargeStatus::circular_orbit);
+    EXPECT_FALSE(perigee.charge.q_C_kg);
+  }
+}
+
 TEST(Objective, RefusalsNameTheFieldAndWhy) {
   const auto field_of = [](const Objective& objective, LawSet law_set, ShadowModel shadow) -> std::string {
     try {

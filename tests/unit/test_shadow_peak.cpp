@@ -18,8 +18,6 @@ using qbal::SunWindow;
 using qbal::units::pi;
 using qbal::units::two_pi;
 
-// 1 + 0.3 cos(th - 1) + 0.2 cos(3 th + 0.5): a known smooth function with several local maxima,
-// maximized here by a fine scan refined with Newton's method on its derivative.
 // window_peaks for values(th) and shape(th) given apart: a piece's shape changes nothing here.
 template <std::size_t K, class Values, class Shape>
 std::array<qbal::WindowPeak, K> peaks_of(Values values, Shape shape, const SunWindow& window) {
@@ -29,6 +27,8 @@ std::array<qbal::WindowPeak, K> peaks_of(Values values, Shape shape, const SunWi
       [&](double th, int) { return values(th); }, window);
 }
 
+// 1 + 0.3 cos(th - 1) + 0.2 cos(3 th + 0.5): a known smooth function with several local maxima,
+// maximized here by a fine scan refined with Newton's method on its derivative.
 double smooth(double th) { return 1.0 + 0.3 * std::cos(th - 1.0) + 0.2 * std::cos(3.0 * th + 0.5); }
 
 TEST(WindowPeaks, FindsTheGlobalMaximumOfASmoothFunction) {
@@ -59,6 +59,25 @@ TEST(WindowPeaks, FindsAMaximumOnACusp) {
   const auto peak = peaks_of<1>(f, shape, SunWindow{0.5, 3.0});
   EXPECT_NEAR(peak[0].value, 1.0, 1e-10);
   EXPECT_NEAR(peak[0].theta_rad, t0, 1e-9);
+}
+
+// Past a cusp the function first falls like a square root, then a bump within the grid step lifts it
+// above the cusp's value, and it is back below by the next sample. A probe just past the cusp sees
+// only the fall; the search must still find the bump's top.
+TEST(WindowPeaks, FindsAMaximumJustPastACuspThatFirstFalls) {
+  const double t0 = 2.0, bump_width = 0.03;  // the next grid sample is some 0.038 rad past t0
+  const auto f = [&](double th) {
+    if (th < t0) return std::array<double, 1>{1.0 - 0.1 * (t0 - th)};
+    const double x = th - t0;
+    const double bump = x < bump_width ? 0.05 * std::sin(pi * x / bump_width) : 0.0;
+    return std::array<double, 1>{1.0 - 0.01 * std::sqrt(x) + bump};
+  };
+  const auto shape = [&](double th) { return th < t0 ? 0 : 1; };
+  double best = 0.0;
+  for (int k = 0; k <= 300000; ++k) best = std::max(best, f(t0 + bump_width * k / 300000)[0]);
+  ASSERT_GT(best, 1.04);
+  const auto peak = peaks_of<1>(f, shape, SunWindow{0.5, 3.0});
+  EXPECT_NEAR(peak[0].value, best, 1e-9);
 }
 
 TEST(WindowPeaks, SingleDateAndWindowEnds) {
