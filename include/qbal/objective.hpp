@@ -66,9 +66,11 @@ std::string objective_charge_symbol(const Objective& objective);
 void validate(const Objective& objective, LawSet law_set, ShadowModel shadow);
 
 // Whether the law set's constant charges q_h, q_g give the objective (the fast, differentiable
-// path: larger_single_element_charge, or constant h or g without a shadow); otherwise the charge
-// profile of charge_profile.hpp does, from the Gauss rates of the actual force and the secular
-// SRP rates whatever the law set.
+// path: larger_single_element_charge, or constant h or g without a shadow). Otherwise, for
+// objective_peak, a constant h or g with a shadow comes from shadow_peak.hpp's search, and every
+// other objective from the charge profile of charge_profile.hpp, from the Gauss rates of the
+// actual force and the secular SRP rates whatever the law set (the optimizer's search takes the
+// charge profile for all of them).
 bool objective_on_balance_laws(const Objective& objective, ShadowModel shadow);
 
 // The objective's peak over the window at one orbit, and the sun longitude where it is reached

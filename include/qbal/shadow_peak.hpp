@@ -95,7 +95,7 @@ ShadowPeakCharges shadow_peak_charges(const Orbit& orbit, const Environment& env
 namespace shadow_peak_detail {
 
 // Brent's method for a maximum of f on [lo, hi] starting from x (f(x) = fx known): golden-section
-// steps with parabolic interpolation where it is safe (Brent 1973, ch. 5), to a bracket of ~1e-10 rad.
+// steps with parabolic interpolation where it is safe (Brent 1973, ch. 5), to a bracket of about 4e-8 rad.
 template <class F>
 WindowPeak brent_maximum(F&& f, double lo, double hi, double x, double fx) {
   constexpr double golden = 0.3819660112501051;
@@ -190,7 +190,9 @@ std::array<WindowPeak, K> window_peaks(Sample&& sample_at, Change&& change, Valu
     // piece, whose features are wider than the grid): probes 1e-7 rad inside and halfway to the
     // neighbour tell, where a search toward the end would take some 30 evaluations for nothing.
     // The near probe alone would not do next to a cusp, where the square root of the distance
-    // dominates at 1e-7 rad and can fall before the smooth part rises above the end.
+    // dominates at 1e-7 rad and can fall before the smooth part rises above the end. A probe
+    // above the end starts the search, which might otherwise shrink onto the end from a first
+    // step that lands in that fall. A piece too thin for the probes (2e-7 rad) is its ends.
     std::array<bool, K> refine{};
     bool any = false;
     for (std::size_t j = 0; j < K; ++j) {
@@ -200,18 +202,25 @@ std::array<WindowPeak, K> window_peaks(Sample&& sample_at, Change&& change, Valu
       any = any || refine[j];
     }
     if (!any) continue;
-    const bool piece_end = left_same != right_same;
-    std::array<double, K> near{}, halfway{};
-    if (piece_end) {
-      const double toward_neighbour = (left_same ? left : right).theta - samples[k].theta;
-      near = values_in(samples[k].theta + std::clamp(toward_neighbour, -1e-7, 1e-7), piece);
-      halfway = values_in(samples[k].theta + 0.5 * toward_neighbour, piece);
-    }
+    const double toward_neighbour = left_same != right_same ? (left_same ? left : right).theta - samples[k].theta : 0.0;
+    const bool piece_end = toward_neighbour != 0.0;
+    if (piece_end && std::abs(toward_neighbour) <= 2e-7) continue;
+    const std::array<double, 2> probe_theta{samples[k].theta + std::copysign(1e-7, toward_neighbour),
+                                            samples[k].theta + 0.5 * toward_neighbour};
+    std::array<std::array<double, K>, 2> probe_values{};
+    if (piece_end)
+      for (std::size_t p = 0; p < 2; ++p) probe_values[p] = values_in(probe_theta[p], piece);
     for (std::size_t j = 0; j < K; ++j) {
-      const double here = samples[k].values[j];
-      if (!refine[j] || (piece_end && near[j] <= here && halfway[j] <= here)) continue;
+      if (!refine[j]) continue;
+      WindowPeak start{samples[k].values[j], samples[k].theta};
+      if (piece_end) {
+        for (std::size_t p = 0; p < 2; ++p)
+          if (probe_values[p][j] > start.value) start = {probe_values[p][j], probe_theta[p]};
+        if (start.value > best[j].value) best[j] = start;
+        if (start.theta_rad == samples[k].theta) continue;
+      }
       const auto one = [&](double th) { return values_in(th, piece)[j]; };
-      const WindowPeak refined = shadow_peak_detail::brent_maximum(one, left.theta, right.theta, samples[k].theta, here);
+      const WindowPeak refined = shadow_peak_detail::brent_maximum(one, left.theta, right.theta, start.theta_rad, start.value);
       if (refined.value > best[j].value) best[j] = refined;
     }
   }

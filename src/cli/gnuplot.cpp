@@ -90,9 +90,10 @@ void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs
     posix_spawnattr_t attributes;
     spawn_error = posix_spawnattr_init(&attributes);
     if (spawn_error == 0) {
-      posix_spawnattr_setsigmask(&attributes, &until_registered.mask_before());
-      posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
-      spawn_error = posix_spawnp(&pid, "gnuplot", &actions, &attributes, argv, environ);
+      // Without the mask set, gnuplot would start with the interrupts blocked: refused, not run.
+      spawn_error = posix_spawnattr_setsigmask(&attributes, &until_registered.mask_before());
+      if (spawn_error == 0) spawn_error = posix_spawnattr_setflags(&attributes, POSIX_SPAWN_SETSIGMASK);
+      if (spawn_error == 0) spawn_error = posix_spawnp(&pid, "gnuplot", &actions, &attributes, argv, environ);
       posix_spawnattr_destroy(&attributes);
     }
     if (spawn_error == 0) kill_on_interrupt.emplace(pid);

@@ -170,9 +170,10 @@ TEST(Eclipse, TheClearanceTestEndsWhereACircularOrbitsShadowBegins) {
 
 // The conical model's clearance allows for the penumbra's widening, R_E + a (1 + e) sin(alpha): a
 // circular orbit passing the axis just outside that is lit at every one of 100000 points, by the
-// visible fraction of the sun's disk itself. With the Earth's radius a part in 1e9 below the
-// closest approach instead (the cylinder's edge) the penumbra dims part of the orbit, and the
-// clearance must not hide it.
+// visible fraction of the sun's disk itself. The penumbra's true edge at the closest point is
+// nearer, R_E cos(alpha) + sqrt(a^2 - R_E^2) sin(alpha) from the axis: with the Earth's radius a
+// part in 1e6 beyond the one that puts the edge there, the penumbra dims part of the orbit, and a
+// clearance that allowed less for the penumbra than the edge's own distance would hide it.
 TEST(Eclipse, TheConicalClearanceAllowsForThePenumbra) {
   CircularOrbitAndSun c;
   auto& [env, sun, o, frame, closest] = c;
@@ -189,7 +190,13 @@ TEST(Eclipse, TheConicalClearanceAllowsForThePenumbra) {
   EXPECT_EQ(cleared.arcs()[0].light, Illumination::lit);
   EXPECT_EQ(dimmed_points(), 0);
 
-  env.earth_radius_m = closest * (1.0 - 1e-9);
+  const double alpha = qbal::sun_apparent_radius_rad();
+  const auto edge_m = [&](double earth_radius_m) {
+    return earth_radius_m * std::cos(alpha) + std::sqrt(o.a_m * o.a_m - earth_radius_m * earth_radius_m) * std::sin(alpha);
+  };
+  double lo = 0.0, hi = closest;  // edge_m rises with the radius on [0, closest]
+  for (int k = 0; k < 200; ++k) (edge_m(0.5 * (lo + hi)) < closest ? lo : hi) = 0.5 * (lo + hi);
+  env.earth_radius_m = lo * (1.0 + 1e-6);
   const auto dimmed = qbal::locate_eclipse(o, frame, sun, env, ShadowModel::conical);
   ASSERT_GT(dimmed_points(), 0);
   EXPECT_GT(dimmed.shadow_fraction, 0.0);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <utility>
 
 #include "qbal/balance.hpp"
 #include "qbal/errors.hpp"
@@ -63,21 +64,25 @@ TEST(WindowPeaks, FindsAMaximumOnACusp) {
 
 // Past a cusp the function first falls like a square root, then a bump within the grid step lifts it
 // above the cusp's value, and it is back below by the next sample. A probe just past the cusp sees
-// only the fall; the search must still find the bump's top.
+// only the fall; the search must still find the bump's top, for a wide bump and for a narrow one
+// that a first golden-section step from the cusp (at 0.38 of the step) would land before.
 TEST(WindowPeaks, FindsAMaximumJustPastACuspThatFirstFalls) {
-  const double t0 = 2.0, bump_width = 0.03;  // the next grid sample is some 0.038 rad past t0
-  const auto f = [&](double th) {
-    if (th < t0) return std::array<double, 1>{1.0 - 0.1 * (t0 - th)};
-    const double x = th - t0;
-    const double bump = x < bump_width ? 0.05 * std::sin(pi * x / bump_width) : 0.0;
-    return std::array<double, 1>{1.0 - 0.01 * std::sqrt(x) + bump};
-  };
-  const auto shape = [&](double th) { return th < t0 ? 0 : 1; };
-  double best = 0.0;
-  for (int k = 0; k <= 300000; ++k) best = std::max(best, f(t0 + bump_width * k / 300000)[0]);
-  ASSERT_GT(best, 1.04);
-  const auto peak = peaks_of<1>(f, shape, SunWindow{0.5, 3.0});
-  EXPECT_NEAR(peak[0].value, best, 1e-9);
+  const double t0 = 2.0;  // the next grid sample is some 0.038 rad past t0
+  for (const auto& [bump_lo, bump_hi] : {std::pair{0.0, 0.03}, std::pair{0.015, 0.023}}) {
+    SCOPED_TRACE(bump_lo);
+    const auto f = [&](double th) {
+      if (th < t0) return std::array<double, 1>{1.0 - 0.1 * (t0 - th)};
+      const double x = th - t0;
+      const double bump = x > bump_lo && x < bump_hi ? 0.05 * std::sin(pi * (x - bump_lo) / (bump_hi - bump_lo)) : 0.0;
+      return std::array<double, 1>{1.0 - 0.01 * std::sqrt(x) + bump};
+    };
+    const auto shape = [&](double th) { return th < t0 ? 0 : 1; };
+    double best = 0.0;
+    for (int k = 0; k <= 300000; ++k) best = std::max(best, f(t0 + bump_hi * k / 300000)[0]);
+    ASSERT_GT(best, 1.04);
+    const auto peak = peaks_of<1>(f, shape, SunWindow{0.5, 3.0});
+    EXPECT_NEAR(peak[0].value, best, 1e-9);
+  }
 }
 
 TEST(WindowPeaks, SingleDateAndWindowEnds) {
