@@ -11,49 +11,12 @@
 #include <thread>
 #include <type_traits>
 
+#include "qbal/csv_fields.hpp"
 #include "qbal/errors.hpp"
 
 namespace qbal {
 
 namespace {
-
-using CsvBuffer = fmt::memory_buffer;
-
-void append_text(CsvBuffer& out, std::string_view text) { out.append(text.data(), text.data() + text.size()); }
-
-// Shortest round-trip form, so that results.csv holds exactly the doubles the library returned.
-void append_number(CsvBuffer& out, double value) { fmt::format_to(fmt::appender(out), FMT_COMPILE("{}"), value); }
-
-void append_optional(CsvBuffer& out, const std::optional<double>& value) {
-  if (value) append_number(out, *value);
-}
-
-// RFC 4180: a field with a comma, a quote or a line break is quoted, quotes doubled.
-void append_csv_text(CsvBuffer& out, std::string_view text) {
-  if (text.find_first_of(",\"\r\n") == std::string_view::npos) {
-    append_text(out, text);
-    return;
-  }
-  out.push_back('"');
-  for (const char c : text) {
-    if (c == '"') out.push_back('"');
-    out.push_back(c);
-  }
-  out.push_back('"');
-}
-
-// Each item followed by a comma.
-template <class... Items>
-void append_fields(CsvBuffer& out, const Items&... items) {
-  const auto one = [&](const auto& item) {
-    using T = std::decay_t<decltype(item)>;
-    if constexpr (std::is_same_v<T, double>) append_number(out, item);
-    else if constexpr (std::is_same_v<T, std::optional<double>>) append_optional(out, item);
-    else append_csv_text(out, item);
-    out.push_back(',');
-  };
-  (one(items), ...);
-}
 
 // results.csv columns after line (and name), up to the error.
 constexpr std::string_view evaluate_columns =

@@ -12,6 +12,7 @@
 
 #include "qbal/balance.hpp"
 #include "qbal/errors.hpp"
+#include "qbal/large_pages.hpp"
 #include "qbal/law_set.hpp"
 
 namespace qbal {
@@ -125,6 +126,9 @@ FeasibleMap feasible_map(const Problem& problem, const MapAxis& x, const MapAxis
   validate(problem);
 
   FeasibleMap map{x, y, reference_point(problem), {}};
+  // Large pages before the first touch: a million cells fill about 90 MB of fresh memory.
+  map.cells.reserve(x.count * y.count);
+  prefer_large_pages(map.cells.data(), map.cells.capacity() * sizeof(PointFeasibility));
   map.cells.resize(x.count * y.count);
   const auto evaluate_row = [&](std::size_t iy) {
     for (std::size_t ix = 0; ix < x.count; ++ix) {

@@ -74,15 +74,19 @@ void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs
   // posix_spawn, not std::system: system() ignores SIGINT in qbal while gnuplot runs, so a Ctrl-C
   // sent to qbal alone would be lost, and qbal could not pass a signal on to gnuplot.
   posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
-  posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
+  // Each step is checked: unchecked, a failed one (ENOMEM) would have started gnuplot with its
+  // output on qbal's own stdout instead of the log the failure message quotes.
+  const int actions_error = posix_spawn_file_actions_init(&actions);
+  int spawn_error = actions_error;
+  if (spawn_error == 0)
+    spawn_error =
+        posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, log_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0600);
+  if (spawn_error == 0) spawn_error = posix_spawn_file_actions_adddup2(&actions, STDOUT_FILENO, STDERR_FILENO);
   std::string program = "gnuplot", script_argument = script_path.string();
   char* argv[] = {program.data(), script_argument.data(), nullptr};
   pid_t pid = 0;
-  int spawn_error = 0;
   std::optional<KillChildOnInterrupt> kill_on_interrupt;
-  {
+  if (spawn_error == 0) {
     // Registered before an interrupt can end qbal: one that came between the spawn and the
     // registration left gnuplot running (seen under load, 2 in 60 runs of the signals test). The
     // child starts with the mask qbal had, not this one.
@@ -98,7 +102,7 @@ void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs
     }
     if (spawn_error == 0) kill_on_interrupt.emplace(pid);
   }
-  posix_spawn_file_actions_destroy(&actions);
+  if (actions_error == 0) posix_spawn_file_actions_destroy(&actions);
   int status = 0;
   if (spawn_error == 0) {
     // Waited for but not reaped while the handler may kill it: until waitpid below, the pid is

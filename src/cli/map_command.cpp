@@ -3,6 +3,8 @@
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <exception>
+#include <fmt/compile.h>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 #include <limits>
@@ -15,6 +17,7 @@
 #include "mpi_world.hpp"
 #include "typed_option.hpp"
 #include "progress.hpp"
+#include "qbal/csv_fields.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/feasible_map.hpp"
 #include "qbal/optimizer.hpp"
@@ -135,20 +138,14 @@ std::string describe_rest(const Problem& problem, const FeasibleMap& map, const 
   return text;
 }
 
-// A charge and its separator; nothing for an undefined one.
-void append_charge(fmt::memory_buffer& buffer, const std::optional<double>& value) {
-  if (value) fmt::format_to(std::back_inserter(buffer), "{},", *value);
-  else buffer.push_back(',');
-}
-
 // The CSV in pieces: its header, then blocks of rows formatted on separate threads.
-std::vector<std::string> map_csv(const Problem& problem, const MapResult& result, const std::string& record_name,
-                                 unsigned threads) {
+std::vector<CsvBuffer> map_csv(const Problem& problem, const MapResult& result, const std::string& record_name,
+                               unsigned threads) {
   const FeasibleMap& map = result.map;
   const std::string x_key(element_key(map.x.element)), y_key(element_key(map.y.element));
   std::string optimized_columns;
   for (const Element el : result.optimized) optimized_columns += fmt::format(",{}_opt", element_key(el));
-  std::string header = fmt::format(
+  const std::string header = fmt::format(
       "# qbal {} map: exact peak charges over the sun window, one row a cell; {} records everything\n"
       "# problem: {} ({})\n"
       "# {} <= q_max = {} C/kg; {}; R_c = {} m/s^2\n"
@@ -163,39 +160,36 @@ std::vector<std::string> map_csv(const Problem& problem, const MapResult& result
     xs[ix] = fmt::format("{:.12g},", to_edge_units(map.x.element, map.x.value(ix)));
   // Formatting a million rows takes longer than computing them: blocks of rows on every thread.
   const std::size_t workers = std::min<std::size_t>(threads, map.y.count);
-  std::vector<std::string> blocks(workers + 1);
+  std::vector<CsvBuffer> blocks(workers + 1);
+  append_text(blocks[0], header);
   const auto format_block = [&](std::size_t w) {
     const std::size_t first_row = w * map.y.count / workers, end_row = (w + 1) * map.y.count / workers;
     // Reserved once: grown as it fills, the buffer was copied over and over into fresh pages, which
     // took more time than formatting (a cell's line is about 120 bytes; more reserve is no harm).
     constexpr std::size_t reserved_bytes_per_cell = 160;
-    fmt::memory_buffer buffer;
-    buffer.reserve((end_row - first_row) * map.x.count * (reserved_bytes_per_cell + 24 * result.optimized.size()));
+    CsvBuffer& buffer = blocks[w + 1];
+    reserve_large(buffer, (end_row - first_row) * map.x.count * (reserved_bytes_per_cell + 24 * result.optimized.size()));
     for (std::size_t iy = first_row; iy < end_row; ++iy) {
       const std::string y = fmt::format("{:.12g},", to_edge_units(map.y.element, map.y.value(iy)));
       for (std::size_t ix = 0; ix < map.x.count; ++ix) {
         const PointFeasibility& c = map.at(ix, iy);
-        buffer.append(xs[ix].data(), xs[ix].data() + xs[ix].size());
-        buffer.append(y.data(), y.data() + y.size());
-        append_charge(buffer, c.peak_q_h_C_kg);
-        append_charge(buffer, c.peak_q_g_C_kg);
-        append_charge(buffer, c.peak_q_C_kg);
-        append_charge(buffer, c.objective_peak_C_kg);
-        fmt::format_to(std::back_inserter(buffer), "{},{}", c.feasible ? "true" : "false", to_string(c.status));
+        append_text(buffer, xs[ix]);
+        append_text(buffer, y);
+        append_fields(buffer, c.peak_q_h_C_kg, c.peak_q_g_C_kg, c.peak_q_C_kg, c.objective_peak_C_kg,
+                      c.feasible ? "true" : "false");
+        append_text(buffer, to_string(c.status));
         for (const Element el : result.optimized)
-          fmt::format_to(std::back_inserter(buffer), ",{:.12g}",
+          fmt::format_to(fmt::appender(buffer), FMT_COMPILE(",{:.12g}"),
                          to_edge_units(el, result.optimal[iy * map.x.count + ix][static_cast<std::size_t>(el)]));
         buffer.push_back('\n');
       }
     }
-    blocks[w + 1] = fmt::to_string(buffer);
   };
   {
     std::vector<std::jthread> pool;
     for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(format_block, w);
     format_block(0);
   }
-  blocks[0] = std::move(header);
   return blocks;
 }
 
@@ -404,15 +398,19 @@ nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& ste
                   stem);
   const PictureFiles files{outputs.picture(stem + ".png"), outputs.picture(stem + ".svg"), picture_width,
                            picture_height};
-  const std::string script = fmt::format(
-      R"(set encoding utf8
-set contour base
-set cntrparam levels discrete {log_q_max:.17g}
+  // Traced once, before both passes: a datablock outlives png_and_svg's `reset`, and tracing took
+  // 0.4 s of each pass on a 500 x 500 picture grid.
+  const std::string contour_table = fmt::format(
+      R"(set contour base
+set cntrparam levels discrete {:.17g}
 unset surface
 set table $contour
-splot {levels} {array} origin=({x0:.17g},{y0:.17g},0) format='%float' using 1 with lines
+splot {} {} origin=({:.17g},{:.17g},0) format='%float' using 1 with lines
 unset table
-unset contour
+)",
+      std::log10(q_max), levels_file, array, x0, y0);
+  const std::string script = fmt::format(
+      R"(set encoding utf8
 set title {title}
 set xlabel {xlabel}
 set ylabel {ylabel}
@@ -431,7 +429,6 @@ set key at screen 0.09, screen 0.125 left top vertical Left reverse nobox sample
 set tics out
 set label 1 {footnote} at screen 0.01, screen 0.02 font ',9'
 )",
-      fmt::arg("log_q_max", std::log10(q_max)), fmt::arg("levels", levels_file), fmt::arg("array", array),
       fmt::arg("x0", x0), fmt::arg("y0", y0), fmt::arg("x1", x1), fmt::arg("y1", y1), fmt::arg("dx", dx),
       fmt::arg("dy", dy),
       fmt::arg("title", gnuplot_quote(title)), fmt::arg("xlabel", gnuplot_quote(element_label(xe))),
@@ -439,7 +436,7 @@ set label 1 {footnote} at screen 0.01, screen 0.02 font ',9'
       fmt::arg("cblabel", gnuplot_quote(fmt::format("{} (C/kg), log scale, clipped to the 0.5%..99.5% quantiles",
                                                     objective_symbol(problem.objective)))),
       fmt::arg("footnote", gnuplot_quote(footnote)), fmt::arg("cbtics", gnuplot_tics(ticks)));
-  outputs.render(png_and_svg(files, script, plot + "\n"));
+  outputs.render(contour_table + png_and_svg(files, script, plot + "\n"));
   return {{"width_px", picture_width},
           {"height_px", picture_height},
           {"cells_drawn", {px.size(), py.size()}},
@@ -536,8 +533,27 @@ void run_map(const MapCommandOptions& opt) {
       {"status", "ok | circular_orbit | equatorial_orbit | no_authority | dependent_rates | uncertified | perigee_too_low (of the objective's "
                  "charge)"},
       {"<element>_opt", "with --optimize-rest: the cell's minimizing value of that element (km, deg)"}};
-  outputs.add(stem + ".csv", map_csv(problem, result, stem + ".json", threads));
-  if (!opt.no_picture) record["picture"] = render_map_picture(outputs, stem, problem, result);
+  {
+    // The CSV is formatted while gnuplot draws: each took about half of a 1000 x 1000 run.
+    std::vector<CsvBuffer> csv;
+    std::exception_ptr csv_failure;
+    {
+      const std::jthread formatter([&] {
+        try {
+          csv = map_csv(problem, result, stem + ".json", threads);
+        } catch (...) {
+          csv_failure = std::current_exception();
+        }
+      });
+      if (!opt.no_picture) record["picture"] = render_map_picture(outputs, stem, problem, result);
+    }
+    if (csv_failure) std::rethrow_exception(csv_failure);
+    // Streamed to its temporary now: handed to commit() as strings, the buffers were first copied
+    // whole, which cost about as much as formatting them.
+    outputs.stream(stem + ".csv", [&csv](std::ostream& out) {
+      for (const CsvBuffer& part : csv) out.write(part.data(), static_cast<std::streamsize>(part.size()));
+    });
+  }
   outputs.add(stem + ".json", record.dump(2) + "\n");
   const auto written = outputs.commit();
 
