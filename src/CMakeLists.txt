@@ -7,8 +7,11 @@ set_source_files_properties(vector_trig.cpp PROPERTIES COMPILE_OPTIONS "-ffast-m
 # No errno from sqrt in the batch kernel: with it, every square root is a branch to a library call
 # and the loop stays scalar (see batch_peak.cpp). Nothing in qbal reads errno.
 set_source_files_properties(batch_peak.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+# src/*.hpp: helpers of the library's own (worker threads, large pages, CSV fields) that the command
+# line and the tests share; in the build tree only, never installed.
 target_include_directories(qbal PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(qbal
   PUBLIC Eigen3::Eigen

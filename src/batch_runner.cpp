@@ -11,7 +11,7 @@
 #include <thread>
 #include <type_traits>
 
-#include "qbal/csv_fields.hpp"
+#include "csv_fields.hpp"
 #include "qbal/errors.hpp"
 
 namespace qbal {

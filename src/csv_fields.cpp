@@ -1,18 +1,12 @@
-#include "qbal/csv_fields.hpp"
+#include "csv_fields.hpp"
 
 #include <fmt/compile.h>
 
-#include "qbal/large_pages.hpp"
+#include "large_pages.hpp"
 
 namespace qbal {
 
-void append_text(CsvBuffer& out, std::string_view text) { out.append(text.data(), text.data() + text.size()); }
-
 void append_number(CsvBuffer& out, double value) { fmt::format_to(fmt::appender(out), FMT_COMPILE("{}"), value); }
-
-void append_optional(CsvBuffer& out, const std::optional<double>& value) {
-  if (value) append_number(out, *value);
-}
 
 void append_csv_text(CsvBuffer& out, std::string_view text) {
   if (text.find_first_of(",\"\r\n") == std::string_view::npos) {

@@ -1,19 +1,17 @@
 #include "qbal/feasible_map.hpp"
 
 #include <algorithm>
-#include <atomic>
 #include <cmath>
-#include <exception>
 #include <fmt/format.h>
 #include <limits>
-#include <mutex>
 #include <numeric>
 #include <thread>
 
+#include "large_pages.hpp"
 #include "qbal/balance.hpp"
 #include "qbal/errors.hpp"
-#include "qbal/large_pages.hpp"
 #include "qbal/law_set.hpp"
+#include "worker_threads.hpp"
 
 namespace qbal {
 
@@ -144,25 +142,10 @@ FeasibleMap feasible_map(const Problem& problem, const MapAxis& x, const MapAxis
   const std::size_t workers = std::min<std::size_t>(options.threads == 0 ? hardware : options.threads, y.count);
   // Rows are dealt round-robin: neighbouring rows cost about the same, so this balances the load
   // without any shared counter, and each cell is written by exactly one thread.
-  std::exception_ptr failure;
-  std::mutex failure_mutex;
-  std::atomic<bool> failed{false};
-  const auto work = [&](std::size_t first) {
-    try {
-      for (std::size_t iy = first; iy < y.count && !failed.load(std::memory_order_relaxed); iy += workers)
-        evaluate_row(iy);
-    } catch (...) {
-      const std::lock_guard lock(failure_mutex);
-      if (!failure) failure = std::current_exception();
-      failed = true;
-    }
-  };
-  std::vector<std::jthread> pool;
-  pool.reserve(workers - 1);
-  for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(work, w);
-  work(0);
-  pool.clear();  // joins
-  if (failure) std::rethrow_exception(failure);
+  on_worker_threads(workers, [&](std::size_t first, const std::atomic<bool>& failed) {
+    for (std::size_t iy = first; iy < y.count && !failed.load(std::memory_order_relaxed); iy += workers)
+      evaluate_row(iy);
+  });
   return map;
 }
 

@@ -1,4 +1,4 @@
-#include "qbal/large_pages.hpp"
+#include "large_pages.hpp"
 
 #include <cstdint>
 

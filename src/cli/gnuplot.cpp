@@ -69,7 +69,11 @@ void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs
   {
     std::ofstream out(script_path);
     out << script;
-    if (!out) throw std::runtime_error(fmt::format("cannot write gnuplot script {}", script_path.string()));
+    if (!out) {
+      std::error_code ec;
+      fs::remove(script_path, ec);  // a part of it may be there (a full TMPDIR)
+      throw std::runtime_error(fmt::format("cannot write gnuplot script {}", script_path.string()));
+    }
   }
   // posix_spawn, not std::system: system() ignores SIGINT in qbal while gnuplot runs, so a Ctrl-C
   // sent to qbal alone would be lost, and qbal could not pass a signal on to gnuplot.
@@ -120,7 +124,9 @@ void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs
   fs::remove(script_path, ec);
   fs::remove(log_path, ec);
   if (spawn_error != 0)
-    throw std::runtime_error(fmt::format("cannot run gnuplot (is gnuplot-nox installed?): {}", std::strerror(spawn_error)));
+    throw std::runtime_error(fmt::format("cannot run gnuplot{}: {}",
+                                         spawn_error == ENOENT ? " (is gnuplot-nox installed?)" : "",
+                                         std::strerror(spawn_error)));
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
     throw std::runtime_error(fmt::format("gnuplot failed (is gnuplot-nox installed?): {}", log.str()));
   for (const auto& p : outputs)

@@ -38,7 +38,9 @@ class RemoveOnInterrupt {
 // meanwhile waits and then takes its course. For what an interrupt must not cut in two: starting a
 // child and registering it with KillChildOnInterrupt (an interrupt in between would end qbal and
 // leave the child running). A child spawned meanwhile gets mask_before() (POSIX_SPAWN_SETSIGMASK).
-// Holds nothing back in other threads: for a single-threaded stretch of qbal.
+// Holds nothing back in other threads: the signal would run its handler there. So a thread that runs
+// while this one spawns must have been started with the interrupts blocked (made under one of
+// these, it inherits the mask; the map's CSV formatter is).
 class InterruptsBlocked {
  public:
   InterruptsBlocked();

@@ -1,6 +1,7 @@
 // qbal map: the exact peak charges of a problem over a grid of two orbit elements, as a CSV (one
 // row a cell), a JSON record and a heatmap (PNG and SVG) with the q_max contour.
 #include <algorithm>
+#include <atomic>
 #include <cmath>
 #include <cstring>
 #include <exception>
@@ -11,13 +12,16 @@
 #include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <thread>
 
 #include "commands.hpp"
 #include "mpi_world.hpp"
 #include "typed_option.hpp"
 #include "progress.hpp"
-#include "qbal/csv_fields.hpp"
+#include "csv_fields.hpp"
+#include "interrupt_cleanup.hpp"
+#include "worker_threads.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/feasible_map.hpp"
 #include "qbal/optimizer.hpp"
@@ -185,11 +189,7 @@ std::vector<CsvBuffer> map_csv(const Problem& problem, const MapResult& result, 
       }
     }
   };
-  {
-    std::vector<std::jthread> pool;
-    for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(format_block, w);
-    format_block(0);
-  }
+  on_worker_threads(workers, [&](std::size_t w, const std::atomic<bool>&) { format_block(w); });
   return blocks;
 }
 
@@ -249,8 +249,17 @@ struct MarkStyle {
 constexpr std::array<MarkStyle, 3> mark_styles{{
     {CellMark::charge_undefined, {205, 205, 205, 255}, "charge undefined (e = 0, i = 0 or 180 deg, or no authority)"},
     {CellMark::below_surface, {90, 90, 90, 255}, "perigee below the Earth's surface"},
-    {CellMark::below_altitude_limit, {60, 60, 60, 150}, "perigee below the problem's minimum altitude"},
+    // Opaque like the others: drawn translucent over the heatmap it looked unlike its key swatch,
+    // which gnuplot draws over the key's white. These cells are infeasible; the CSV has their charge.
+    {CellMark::below_altitude_limit, {145, 145, 145, 255}, "perigee below the problem's minimum altitude"},
 }};
+
+// The q_max contour's key entry. "The low side" read as the low end of an axis; the side meant is
+// that of the lower charges, the darker colours.
+std::string contour_legend(const Problem& problem) {
+  return fmt::format("{} = q_max = {} C/kg; feasible on its darker side, below q_max",
+                     objective_symbol(problem.objective), problem.constraints.q_max_C_kg);
+}
 
 // Grid indices the picture uses along one axis: all of them, or evenly spread ones, ends included.
 std::vector<std::size_t> picture_indices(std::size_t count) {
@@ -370,8 +379,7 @@ nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& ste
                                  values_file, array, x0, y0, masks_file, array, x0, y0);
   if (contour)
     plot += fmt::format(", \\\n     $contour with lines lw 2.5 lc rgb '#e41a1c' title {}",
-                        gnuplot_quote(fmt::format("{} = q_max = {} C/kg (feasible on the low side)",
-                                                  objective_symbol(problem.objective), q_max)));
+                        gnuplot_quote(contour_legend(problem)));
   else
     plot += fmt::format(", \\\n     keyentry with lines lw 0 lc rgb 'white' title {}",
                         gnuplot_quote(fmt::format("{} is nowhere equal to q_max = {} C/kg",
@@ -399,9 +407,11 @@ nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& ste
   const PictureFiles files{outputs.picture(stem + ".png"), outputs.picture(stem + ".svg"), picture_width,
                            picture_height};
   // Traced once, before both passes: a datablock outlives png_and_svg's `reset`, and tracing took
-  // 0.4 s of each pass on a 500 x 500 picture grid.
+  // 0.4 s of each pass on a 500 x 500 picture grid. After a reset of its own, like each pass, so
+  // that no setting of the user's ~/.gnuplot shapes it.
   const std::string contour_table = fmt::format(
-      R"(set contour base
+      R"(reset
+set contour base
 set cntrparam levels discrete {:.17g}
 unset surface
 set table $contour
@@ -437,12 +447,17 @@ set label 1 {footnote} at screen 0.01, screen 0.02 font ',9'
                                                     objective_symbol(problem.objective)))),
       fmt::arg("footnote", gnuplot_quote(footnote)), fmt::arg("cbtics", gnuplot_tics(ticks)));
   outputs.render(contour_table + png_and_svg(files, script, plot + "\n"));
+  nlohmann::json overlays = nlohmann::json::array();
+  for (std::size_t s = 0; s < mark_styles.size(); ++s)
+    if (present[s]) overlays.push_back({{"legend", mark_styles[s].legend}, {"rgba", mark_styles[s].rgba}});
   return {{"width_px", picture_width},
           {"height_px", picture_height},
           {"cells_drawn", {px.size(), py.size()}},
           {"colour_range_C_kg", {lo, hi}},
           {"colour_ticks_C_kg", ticks},
-          {"q_max_contour", contour}};
+          {"q_max_contour", contour},
+          {"q_max_contour_legend", contour ? nlohmann::json(contour_legend(problem)) : nlohmann::json()},
+          {"overlays", overlays}};
 }
 
 void run_map(const MapCommandOptions& opt) {
@@ -538,15 +553,22 @@ void run_map(const MapCommandOptions& opt) {
     std::vector<CsvBuffer> csv;
     std::exception_ptr csv_failure;
     {
-      const std::jthread formatter([&] {
-        try {
-          csv = map_csv(problem, result, stem + ".json", threads);
-        } catch (...) {
-          csv_failure = std::current_exception();
-        }
-      });
+      std::optional<std::jthread> formatter;
+      {
+        // Started with the interrupts blocked, which its helpers inherit: while this thread blocks
+        // them to spawn gnuplot, an interrupt must wait for it, not run its handler on a thread
+        // that does not block them (interrupt_cleanup.hpp, InterruptsBlocked).
+        const InterruptsBlocked on_this_thread_only;
+        formatter.emplace([&] {
+          try {
+            csv = map_csv(problem, result, stem + ".json", threads);
+          } catch (...) {
+            csv_failure = std::current_exception();
+          }
+        });
+      }
       if (!opt.no_picture) record["picture"] = render_map_picture(outputs, stem, problem, result);
-    }
+    }  // joins the formatter
     if (csv_failure) std::rethrow_exception(csv_failure);
     // Streamed to its temporary now: handed to commit() as strings, the buffers were first copied
     // whole, which cost about as much as formatting them.
@@ -559,6 +581,16 @@ void run_map(const MapCommandOptions& opt) {
 
   fmt::print("qbal map: {} x {} cells of {} x {}; {}; {}; held: {}\n", x.count, y.count, element_key(x.element),
              element_key(y.element), describe_model(problem), describe_window(problem.window), result.held);
+  // A free element held at its midpoint can hide the least charge: leo_paper.toml's e x g map gave
+  // 3.78e-6 C/kg at h = 180 deg where optimize finds 1e-12 at h = 270.
+  if (!opt.optimize_rest)
+    if (const std::vector<Element> rest = rest_elements(problem, x, y); !rest.empty()) {
+      std::vector<std::string_view> keys;
+      for (const Element el : rest) keys.push_back(element_key(el));
+      fmt::print("the free {} {} held at the midpoint of {} range; --optimize-rest minimizes over {} in every cell\n",
+                 fmt::join(keys, ", "), rest.size() == 1 ? "is" : "are", rest.size() == 1 ? "its" : "their",
+                 rest.size() == 1 ? "it" : "them");
+    }
   fmt::print("feasible cells ({} <= q_max = {} C/kg): {} of {} ({:.1f}%)\n", objective_key(problem.objective),
              problem.constraints.q_max_C_kg, counts.feasible, map.cells.size(),
              100.0 * static_cast<double>(counts.feasible) / static_cast<double>(map.cells.size()));
@@ -594,7 +626,7 @@ void register_map_command(CLI::App& app) {
       "polarity, constants, qbal version) and a heatmap of the objective's peak charge on a log scale\n"
       "with its q_max contour, map_X_Y.png and .svg. Uses every core; the result is the same whatever\n"
       "the thread count.");
-  cmd->add_option("file", opt->file, "problem file (TOML, see docs/problems.md)")->required();
+  add_problem_file(*cmd, opt->file);
   cmd->add_option("--x", opt->x, "element on the horizontal axis: a_km | e | i_deg | h_deg | g_deg")->required();
   cmd->add_option("--y", opt->y, "element on the vertical axis (another one)")->required();
   // Each axis alone up to the whole grid's cap, the other at its least (2).

@@ -194,13 +194,7 @@ fs::path StagedOutputs::scratch_file(const std::string& name, std::string_view b
   return path;
 }
 
-void StagedOutputs::add(const std::string& name, std::string content) {
-  std::vector<std::string> parts;
-  parts.push_back(std::move(content));
-  add(name, std::move(parts));
-}
-
-void StagedOutputs::add(const std::string& name, std::vector<std::string> parts) { texts_[name] = std::move(parts); }
+void StagedOutputs::add(const std::string& name, std::string content) { texts_[name] = std::move(content); }
 
 fs::path StagedOutputs::picture(const std::string& name) {
   pending_pictures_.push_back(name);
@@ -218,10 +212,8 @@ void StagedOutputs::render(const std::string& script) {
 
 std::vector<fs::path> StagedOutputs::commit() {
   if (!pending_pictures_.empty()) throw InternalError("StagedOutputs::commit with pictures that were never rendered");
-  for (const auto& [name, parts] : texts_)
-    stream(name, [&parts](std::ostream& out) {
-      for (const std::string& part : parts) out.write(part.data(), static_cast<std::streamsize>(part.size()));
-    });
+  for (const auto& [name, content] : texts_)
+    stream(name, [&content](std::ostream& out) { out.write(content.data(), static_cast<std::streamsize>(content.size())); });
   for (const auto& name : pictures_) {
     std::ifstream in(scratch_ / name, std::ios::binary);
     if (!in) throw std::runtime_error(fmt::format("cannot read rendered picture {}", (scratch_ / name).string()));

@@ -58,7 +58,7 @@ ElementRange varied_range(const Problem& problem, Element element, const std::st
 
 // Output files of one run, committed whole or not at all. Text outputs are kept in memory,
 // pictures are drawn by gnuplot into a private scratch directory, and a streamed output (too
-// large to hold) is written at once to a hidden temporary in the output directory. commit()
+// large to copy) is written at once to a hidden temporary in the output directory. commit()
 // writes the rest to such temporaries too, and only once every one of them is whole renames them
 // all into place: a failure before that leaves every earlier file as it was, and an interrupt
 // (SIGINT, SIGTERM, SIGHUP) comes before the first rename or after the last. Nothing reaches an
@@ -74,11 +74,10 @@ class StagedOutputs {
 
   // A file for gnuplot to read (not an output); returns its path in the scratch directory.
   std::filesystem::path scratch_file(const std::string& name, std::string_view bytes);
-  // An output with the given content, or with the concatenation of `parts` (which spares a copy
-  // of a large file assembled from pieces).
+  // An output with the given content, written at commit().
   void add(const std::string& name, std::string content);
-  void add(const std::string& name, std::vector<std::string> parts);
-  // An output written now, by `write`, to its temporary (atomic_file.hpp's failures).
+  // An output written now, by `write`, to its temporary (atomic_file.hpp's failures): one too large
+  // to copy into a string (a batch's results.csv, a map's CSV blocks).
   void stream(const std::string& name, const std::function<void(std::ostream&)>& write);
   // The scratch path gnuplot writes picture `name` to; it becomes an output once render() ran.
   std::filesystem::path picture(const std::string& name);
@@ -94,7 +93,7 @@ class StagedOutputs {
 
   std::filesystem::path directory_;
   std::filesystem::path scratch_;  // empty until scratch() makes it
-  std::map<std::string, std::vector<std::string>> texts_;
+  std::map<std::string, std::string> texts_;
   std::vector<std::string> pending_pictures_;
   std::vector<std::string> pictures_;
   struct Staged {

@@ -129,6 +129,43 @@ TEST_F(MapCli, DrawsAPngAndAnSvgHeatmap) {
   const json record = json::parse(slurp(dir_ / "out" / "map_e_g_deg.json"));
   EXPECT_TRUE(record.at("picture").at("q_max_contour").get<bool>());
   EXPECT_EQ(files_in(dir_ / "out").size(), 4u);  // csv, json, png, svg and nothing left over
+  // The contour's key names the side of the lower charges, not "the low side" (of an axis?).
+  const std::string legend = record.at("picture").at("q_max_contour_legend").get<std::string>();
+  EXPECT_NE(legend.find("feasible on its darker side, below q_max"), std::string::npos) << legend;
+  EXPECT_NE(slurp(dir_ / "out" / "map_e_g_deg.svg").find(legend), std::string::npos) << legend;
+}
+
+// A free element held at its midpoint is said to be, and how to minimize over it instead; a map
+// with no free element off its axes says nothing of the kind.
+TEST_F(MapCli, AFreeElementHeldAtItsMidpointIsSaidWithTheWayToOptimizeIt) {
+  const CliRun run = qbal({"map", std::string(QBAL_SOURCE_DIR) + "/problems/leo_paper.toml", "--x", "e", "--y", "g_deg",
+                           "--nx", "5", "--ny", "5", "--no-picture", "--out", (dir_ / "held").string()});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_NE(run.out.find("h = 180 deg (midpoint)"), std::string::npos) << run.out;
+  EXPECT_NE(run.out.find("the free h_deg is held at the midpoint of its range; --optimize-rest minimizes over it in "
+                         "every cell"),
+            std::string::npos)
+      << run.out;
+  const CliRun fixed = qbal({"map", std::string(QBAL_SOURCE_DIR) + "/problems/leo_year_shadow.toml", "--x", "e", "--y",
+                             "g_deg", "--nx", "4", "--ny", "4", "--no-picture", "--out", (dir_ / "fixed").string()});
+  ASSERT_EQ(fixed.exit_code, 0) << fixed.err;
+  EXPECT_EQ(fixed.out.find("--optimize-rest"), std::string::npos) << fixed.out;
+}
+
+// Cells whose perigee is under the problem's minimum altitude are drawn in an opaque grey, so that
+// they look like their key swatch; translucent, they took the heatmap's colour under them.
+TEST_F(MapCli, OverlaysAreOpaqueSoThatTheyLookLikeTheirKey) {
+  const fs::path out = dir_ / "altitude";
+  const CliRun run = qbal({"map", std::string(QBAL_SOURCE_DIR) + "/problems/leo_year_shadow.toml", "--x", "e", "--y",
+                           "g_deg", "--nx", "12", "--ny", "8", "--out", out.string()});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json overlays = json::parse(slurp(out / "map_e_g_deg.json")).at("picture").at("overlays");
+  bool altitude_limit_drawn = false;
+  for (const json& overlay : overlays) {
+    EXPECT_EQ(overlay.at("rgba").at(3).get<int>(), 255) << overlay.dump();
+    altitude_limit_drawn |= overlay.at("legend").get<std::string>().find("minimum altitude") != std::string::npos;
+  }
+  EXPECT_TRUE(altitude_limit_drawn) << "e up to 0.1 at a = 7100 km puts the perigee under 300 km: " << overlays.dump();
 }
 
 // A map whose charges span less than a decade: gnuplot labels a log colour bar at powers of ten

@@ -26,7 +26,7 @@ TEST(StagedOutputs, NothingReachesItsNameBeforeCommitThenEveryFileDoes) {
   {
     StagedOutputs outputs(out, "--out");
     outputs.add("a.csv", "a\n");
-    outputs.add("b.json", std::vector<std::string>{"{", "}"});
+    outputs.add("b.json", "{}");
     outputs.stream("c.txt", [](std::ostream& s) { s << "c"; });
     EXPECT_FALSE(fs::exists(out / "a.csv"));
     const std::vector<fs::path> written = outputs.commit();

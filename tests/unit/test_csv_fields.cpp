@@ -1,4 +1,4 @@
-#include "qbal/csv_fields.hpp"
+#include "csv_fields.hpp"
 
 #include <cfloat>
 #include <cmath>
@@ -19,8 +19,8 @@ TEST(CsvFields, NumbersAreShortestRoundTrip) {
     EXPECT_EQ(std::signbit(std::strtod(text.c_str(), nullptr)), std::signbit(x)) << text;
   }
   qbal::CsvBuffer out;
-  qbal::append_fields(out, 0.1, 1e-5, 0.03);
-  EXPECT_EQ(text_of(out), "0.1,1e-05,0.03,");
+  qbal::append_fields(out, 0.1, 1e-5, 0.03, 1.0 / 3.0, 12345678.9, 6.02214076e23, -0.0, 5e-324);
+  EXPECT_EQ(text_of(out), "0.1,1e-05,0.03,0.3333333333333333,12345678.9,6.02214076e+23,-0,5e-324,");
 }
 
 TEST(CsvFields, AnUndefinedValueIsAnEmptyField) {

@@ -1,7 +1,8 @@
 #pragma once
-// The fields of a large CSV output (results.csv of a batch, a map's cells), appended to one
-// buffer: numbers in shortest round-trip form, so that the file holds exactly the doubles the
-// library returned, and text quoted as RFC 4180 asks. One set of rules for every CSV qbal writes.
+// The fields of the large CSV outputs (results.csv of a batch, a map's cells), appended to one
+// buffer: computed numbers in shortest round-trip form, so that the file holds exactly the doubles
+// the library returned, and text quoted as RFC 4180 asks. (Coordinates the user typed, and the
+// small CSVs of limits and figures, are written with %.12g where they are made.)
 #include <fmt/format.h>
 #include <optional>
 #include <string_view>
@@ -11,11 +12,13 @@ namespace qbal {
 
 using CsvBuffer = fmt::memory_buffer;
 
-void append_text(CsvBuffer& out, std::string_view text);
+inline void append_text(CsvBuffer& out, std::string_view text) { out.append(text.data(), text.data() + text.size()); }
 // Shortest round-trip: 0.1 as 0.1, 1e-05, 12345678.9.
 void append_number(CsvBuffer& out, double value);
 // Nothing for an undefined value: an empty field.
-void append_optional(CsvBuffer& out, const std::optional<double>& value);
+inline void append_optional(CsvBuffer& out, const std::optional<double>& value) {
+  if (value) append_number(out, *value);
+}
 // A field with a comma, a quote or a line break is quoted, its quotes doubled.
 void append_csv_text(CsvBuffer& out, std::string_view text);
 

@@ -1,0 +1,32 @@
+#include "worker_threads.hpp"
+
+#include <exception>
+#include <mutex>
+#include <thread>
+#include <vector>
+
+namespace qbal {
+
+void on_worker_threads(std::size_t workers, const WorkerTask& work) {
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  std::atomic<bool> failed{false};
+  const auto run = [&](std::size_t w) {
+    try {
+      work(w, failed);
+    } catch (...) {
+      const std::lock_guard lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      failed = true;
+    }
+  };
+  {
+    std::vector<std::jthread> pool;
+    if (workers > 1) pool.reserve(workers - 1);
+    for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(run, w);
+    if (workers > 0) run(0);
+  }  // joins
+  if (failure) std::rethrow_exception(failure);
+}
+
+}  // namespace qbal
