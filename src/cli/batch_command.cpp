@@ -307,6 +307,10 @@ std::string html_escape(std::string_view text) {
 
 std::string shown(const std::optional<double>& x) { return x ? fmt::format("{:.4g}", *x) : std::string("undefined"); }
 
+// The ytics of an axis of row counts up to `top`: whole numbers. Under about ten gnuplot's own
+// steps are 0.5 or 0.2 (half a row); above, they are whole already.
+std::string count_tics(double top) { return top < 10.0 ? "1" : "autofreq"; }
+
 // One gnuplot SVG with two panels (one picture, so that ids in the SVG stay unique in the page):
 // rows by outcome, and the distribution of peak charges on a log axis, stacked feasible /
 // infeasible, with the default q_max marked. Empty when there is nothing to draw.
@@ -337,15 +341,16 @@ std::string plots_svg(const BatchSummary& s, double default_q_max, BatchMode mod
   }
   script += fmt::format(
       "EOD\n"
-      "set title 'Rows by outcome ({} rows)'\n"
+      "set title 'Rows by outcome ({} rows; shares of all rows)'\n"
       "set ylabel 'rows'\n"
       "set xrange [-0.6:3.6]\n"
       "set yrange [0:{}]\n"
+      "set ytics {}\n"
       "set boxwidth 0.6\n"
       "unset key\n"
       "plot $outcomes using 1:3:4:xtic(2) with boxes lc rgb variable, \\\n"
       "     $outcomes using 1:3:(sprintf('%d (%.1f%%)', $3, $5)) with labels offset 0,0.8\n",
-      s.rows(), static_cast<double>(highest) * 1.15);
+      s.rows(), static_cast<double>(highest) * 1.15, count_tics(static_cast<double>(highest) * 1.15));
   if (histogram) {
     double top = 1.0;
     script += "$bins << EOD\n";
@@ -365,6 +370,7 @@ std::string plots_svg(const BatchSummary& s, double default_q_max, BatchMode mod
         "set format x '10^{{%L}}'\n"
         "set xrange [{}:{}]\n"
         "set yrange [0:{}]\n"
+        "set ytics {}\n"
         "set xtics auto\n"
         "set key below horizontal maxrows 1\n"
         "set arrow 1 from {},graph 0 to {},graph 1 nohead front lw 2 dt 2 lc rgb '#1565c0'\n"
@@ -372,8 +378,7 @@ std::string plots_svg(const BatchSummary& s, double default_q_max, BatchMode mod
         "     $bins using (sqrt($1*$2)):($3+$4/2):1:2:3:($3+$4) with boxxyerror lc rgb '#c62828' title 'infeasible', \\\n"
         "     NaN with lines lw 2 dt 2 lc rgb '#1565c0' title 'q_{{max}} = {} C/kg (default)'\n",
         BatchSummary::bins_per_decade, s.feasible() + s.infeasible() - s.zero_peak(), words(mode).judged, x_lo, x_hi,
-        top * 1.15,
-        default_q_max, default_q_max, default_q_max);
+        top * 1.15, count_tics(top * 1.15), default_q_max, default_q_max, default_q_max);
   }
   script += "unset multiplot\n";
 
@@ -425,16 +430,22 @@ std::string summary_table(const BatchSummary& s, BatchMode mode) {
   const auto line = [](std::string_view what, std::string value) {
     return fmt::format("<tr><th class=\"text\">{}</th><td>{}</td></tr>\n", what, value);
   };
-  const auto pct = [](std::size_t part, std::size_t whole) {
-    return fmt::format("{} ({:.1f}%)", part, 100.0 * fraction(part, whole));
+  // Each share names its base: a newcomer read "55.6%" here (of good rows) against "41.7%" in the
+  // chart (of all rows) for the same count. The chart's figure is the second one.
+  const auto of_all = [&](std::size_t part) {
+    return fmt::format("{} ({:.1f}% of all rows)", part, 100.0 * fraction(part, s.rows()));
+  };
+  const auto of_good = [&](std::size_t part) {
+    return fmt::format("{} ({:.1f}% of good rows, {:.1f}% of all rows)", part, 100.0 * fraction(part, s.good_rows()),
+                       100.0 * fraction(part, s.rows()));
   };
   std::string t = "<table id=\"summary\">\n";
   t += line("rows in the file", fmt::format("{}", s.rows()));
   t += line(mode == BatchMode::optimize ? "good rows (optimized)" : "good rows (evaluated)", fmt::format("{}", s.good_rows()));
-  t += line("bad rows (refused, see <a href=\"#bad-rows\">below</a>)", pct(s.bad_rows(), s.rows()));
-  t += line(fmt::format("feasible: {} &le; q_max (share of good rows)", html_escape(w.judged)), pct(s.feasible(), s.good_rows()));
-  t += line("infeasible: above q_max", pct(s.infeasible(), s.good_rows()));
-  t += line(w.undefined, pct(s.undefined_peak(), s.good_rows()));
+  t += line("bad rows (refused, see <a href=\"#bad-rows\">below</a>)", of_all(s.bad_rows()));
+  t += line(fmt::format("feasible: {} &le; q_max", html_escape(w.judged)), of_good(s.feasible()));
+  t += line("infeasible: above q_max", of_good(s.infeasible()));
+  t += line(w.undefined, of_good(s.undefined_peak()));
   t += line(fmt::format("smallest {} (C/kg)", html_escape(w.judged)), shown(s.min_peak()));
   t += line(fmt::format("largest {} (C/kg)", html_escape(w.judged)), shown(s.max_peak()));
   t += "</table>\n";

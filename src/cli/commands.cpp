@@ -2,6 +2,10 @@
 
 namespace qbal::cli {
 
+CLI::Option* add_problem_file(CLI::App& cmd, std::string& file) {
+  return cmd.add_option("FILE", file, "problem file (TOML, see docs/problems.md)")->required();
+}
+
 void register_commands(CLI::App& app) {
   register_eval_command(app);
   register_batch_command(app);

@@ -2,6 +2,7 @@
 // Each subcommand registers itself on the application; its callback prints the result and throws
 // InputError for bad input (exit 2) or anything else for a failure (exit 3), see main.cpp.
 #include <CLI/CLI.hpp>
+#include <string>
 
 namespace qbal::cli {
 
@@ -16,5 +17,9 @@ void register_optimize_command(CLI::App& app);
 // All of the above, in the order `qbal --help` lists them: the executable's options, and the ones
 // the CLI fuzz target parses with.
 void register_commands(CLI::App& app);
+
+// The problem file every verb that reads one takes first, named alike in each one's usage line
+// ("qbal map [OPTIONS] FILE"); required.
+CLI::Option* add_problem_file(CLI::App& cmd, std::string& file);
 
 }  // namespace qbal::cli

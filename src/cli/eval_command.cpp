@@ -208,7 +208,7 @@ void register_eval_command(CLI::App& app) {
                     element_info(Element::e).allowed);
   add_number_option(*cmd, "--i-deg", opt->i_deg, "inclination (deg, 0..180; 0 and 180: the node is undefined)",
                     element_info(Element::i).allowed);
-  add_number_option(*cmd, "--h-deg", opt->h_deg, "longitude of the ascending node (deg)",
+  add_number_option(*cmd, "--h-deg", opt->h_deg, "longitude (right ascension) of the ascending node, RAAN (deg)",
                     element_info(Element::h).allowed);
   add_number_option(*cmd, "--g-deg", opt->g_deg, "argument of perigee (deg)",
                     element_info(Element::g).allowed);

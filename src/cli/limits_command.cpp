@@ -662,7 +662,7 @@ void register_limits_command(CLI::App& app) {
       "elements are optimized over their ranges; q_max (the problem file's) is marked. Writes\n"
       "limits_sweep_ELEMENT.csv, .json, .png and .svg. Every output records the law set, polarity,\n"
       "shadow model, objective, constants, seed, method and qbal version. Progress goes to stderr on long runs.");
-  cmd->add_option("file", opt->file, "problem file (TOML, see docs/problems.md)")->required();
+  add_problem_file(*cmd, opt->file);
   auto* q_max = cmd->add_option("--q-max", opt->q_max, "LO:HI: the technology limits to sweep (C/kg), 0 < LO < HI");
   auto* sweep = cmd->add_option("--sweep", opt->sweep, "trace the least peak against a_km | e | i_deg | h_deg | g_deg");
   auto* range = cmd->add_option("--range", opt->range,

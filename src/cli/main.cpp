@@ -2,11 +2,13 @@
 // its node and perigee? Subcommands live in *_command.cpp; this file owns the exit-status contract.
 #include <CLI/CLI.hpp>
 #include <exception>
+#include <memory>
 #include <fmt/format.h>
 #include <string>
 #include <string_view>
 
 #include "commands.hpp"
+#include "help_format.hpp"
 #include "interrupt_cleanup.hpp"
 #include "mpi_world.hpp"
 #include "output.hpp"
@@ -16,10 +18,15 @@ int main(int argc, char** argv) {
   qbal::cli::install_interrupt_cleanup();
   CLI::App app{
       "qbal " QBAL_VERSION " - charge per unit mass (C/kg) that lets the Lorentz force cancel the drift that\n"
-      "solar radiation pressure causes in the node h and the argument of perigee g.\n"
+      "solar radiation pressure causes in the node h (the right ascension of the ascending node, RAAN)\n"
+      "and the argument of perigee g.\n"
       "SI inside; km, degrees and C/kg at the command line. Exit status: 0 result produced,\n"
       "2 bad input, 3 solver or internal failure.",
       "qbal"};
+  // Before the verbs are registered: each takes the formatter its parent has then.
+  app.formatter(std::make_shared<qbal::cli::QbalHelpFormatter>());
+  app.footer("Each verb's own --help gives what it computes, its options, what it writes and an example:\n"
+             "  qbal map --help");
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("qbal ") + QBAL_VERSION);
   qbal::cli::register_commands(app);

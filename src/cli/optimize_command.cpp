@@ -120,9 +120,10 @@ void register_optimize_command(CLI::App& app) {
   auto opt = std::make_shared<OptimizeCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "optimize",
-      "Find the orbit of a problem file's box (problems/*.toml, docs/problems.md) that needs the least peak\n"
-      "charge per unit mass (C/kg) over the sun window, under the perigee-altitude limit, and say whether it\n"
-      "stays within the technology limit q_max. Example:\n"
+      "Find the orbit of a problem's box that needs the least peak charge. The box is a problem file's\n"
+      "(problems/*.toml, docs/problems.md); the charge per unit mass (C/kg) is the peak over the sun window,\n"
+      "the perigee-altitude limit holds, and qbal says whether it stays within the technology limit q_max.\n"
+      "Example:\n"
       "  qbal optimize problems/leo_least_peak.toml\n"
       "  qbal optimize problems/leo_least_peak.toml --pipeline GN_DIRECT_L --seed 3 --json\n"
       "Pipelines: auto (seeded Sobol multi-start polished by LD_SLSQP, Ipopt as fallback), ipopt, an NLopt\n"
@@ -140,7 +141,7 @@ void register_optimize_command(CLI::App& app) {
       "(null when skipped), objective_C_kg, difference_C_kg, relative_difference, skipped (why, or null)},\n"
       "and the model, dipole, shadow and constants used. Exit status: 0 a result (feasible or not), 2 bad input,\n"
       "3 solver or internal failure. Stages are reported on stderr once a run lasts a second.");
-  cmd->add_option("FILE", opt->file, "problem file (TOML)")->required();
+  add_problem_file(*cmd, opt->file);
   cmd->add_option("--pipeline", opt->pipeline,
                   fmt::format("override the file's [solver] pipeline: {} or GLOBAL+LOCAL",
                               fmt::join(pipeline_names(), " | ")));

@@ -108,13 +108,14 @@ void register_region_command(CLI::App& app) {
   auto opt = std::make_shared<RegionCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "region",
-      "The intervals of one orbit element, within its range in the problem, where the objective's peak\n"
-      "charge is within q_max (and the perigee above its limit), the other elements held: fixed ones at\n"
-      "their value, free ones at the midpoint of their range. Boundaries are bracketed on a scan and\n"
-      "root-found (TOMS 748) to 1e-12 relative; places where the charge is undefined (e = 0, i = 0 or\n"
-      "180 deg) count as infeasible. A feasible stretch narrower than the scan spacing can be missed.\n"
+      "The intervals of one orbit element where a problem is feasible. Within the element's range in the\n"
+      "problem, they are where the objective's peak charge is within q_max (and the perigee above its\n"
+      "limit), the other elements held: fixed ones at their value, free ones at the midpoint of their\n"
+      "range. Boundaries are bracketed on a scan and root-found (TOMS 748) to 1e-12 relative; places\n"
+      "where the charge is undefined (e = 0, i = 0 or 180 deg) count as infeasible. A feasible stretch\n"
+      "narrower than the scan spacing can be missed.\n"
       "Example:  qbal region problems/leo_paper.toml --vary e");
-  cmd->add_option("file", opt->file, "problem file (TOML, see docs/problems.md)")->required();
+  add_problem_file(*cmd, opt->file);
   cmd->add_option("--vary", opt->vary, "the element: a_km | e | i_deg | h_deg | g_deg")->required();
   cmd->add_option("--range", opt->range,
                   "LO:HI in the element's units: overrides the problem's range; needed when the element is\n"

@@ -10,6 +10,7 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -107,6 +108,32 @@ TEST_F(BatchCli, ExampleRunsExitsZeroWithBadRowsAndWritesTheThreeFiles) {
   EXPECT_EQ(j["rows"][0]["peak"]["q"].get<double>(), number(rows[0].at("peak_q_C_kg")));
   EXPECT_EQ(j["rows"][11]["error"], rows[11].at("error"));
   EXPECT_EQ(j["worst_cases"][0]["name"], "leo-sso-summer");
+
+  // The report's table and chart give the same share for the same count, each naming its base:
+  // 5 feasible of 9 good rows and of 12 rows.
+  const std::string report = slurp(out / "report.html");
+  EXPECT_NE(report.find("5 (55.6% of good rows, 41.7% of all rows)"), std::string::npos);
+  EXPECT_NE(report.find("5 (41.7%)"), std::string::npos) << "the chart's label";
+  EXPECT_NE(report.find("shares of all rows"), std::string::npos) << "the chart's title";
+  EXPECT_EQ(report.find("share of good rows)"), std::string::npos) << "the old label, a base without the other";
+}
+
+// A few rows: gnuplot's own steps on a count axis under ten are halves; a row count is whole.
+TEST_F(BatchCli, TheReportsCountAxesTickWholeNumbersOnly) {
+  write(dir_ / "three.csv", "a_km,e,i_deg,h_deg,g_deg\n7100,0.05,45,40,63\n7100,0.02,45,40,63\n7100,0.01,98,40,63\n");
+  const CliRun r = qbal({"batch", (dir_ / "three.csv").string(), "--out", (dir_ / "three").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const std::string report = slurp(dir_ / "three" / "report.html");
+  const std::regex text_element("<text[^>]*>([\\s\\S]*?)</text>"), tag("<[^>]+>"), number("\\s*(-?[0-9.]+)\\s*");
+  std::size_t numbers = 0;
+  for (auto it = std::sregex_iterator(report.begin(), report.end(), text_element); it != std::sregex_iterator(); ++it) {
+    const std::string text = std::regex_replace((*it)[1].str(), tag, "");
+    std::smatch m;
+    if (!std::regex_match(text, m, number)) continue;  // labels, "2 (66.7%)", "10^-3"
+    ++numbers;
+    EXPECT_EQ(m[1].str().find('.'), std::string::npos) << "a count tick of " << m[1].str();
+  }
+  EXPECT_GE(numbers, 4u) << "the count axes of both panels";
 }
 
 TEST_F(BatchCli, EveryGoodRowEqualsQbalEvalForTheSameOrbit) {

@@ -1,0 +1,41 @@
+#include "help_format.hpp"
+
+#include <gtest/gtest.h>
+
+namespace {
+
+using qbal::cli::verb_summary;
+
+TEST(VerbSummary, EndsAtTheFirstColonOrSentence) {
+  EXPECT_EQ(verb_summary("Evaluate one orbit: SRP and Lorentz rates of h and g. Example: qbal eval"), "Evaluate one orbit");
+  EXPECT_EQ(verb_summary("Map the peak charge over a grid. Example:\n  qbal map"), "Map the peak charge over a grid");
+  EXPECT_EQ(verb_summary("Constraint-limit studies of a problem file. Examples:\n  qbal limits"),
+            "Constraint-limit studies of a problem file");
+}
+
+TEST(VerbSummary, JoinsASentenceWrappedOverLines) {
+  EXPECT_EQ(verb_summary("Find the orbit of a box that needs the least\npeak charge.\nExample"),
+            "Find the orbit of a box that needs the least peak charge");
+}
+
+TEST(VerbSummary, APeriodInsideASentenceDoesNotEndIt) {
+  EXPECT_EQ(verb_summary("Redraw Figures 1-16 (Mostafa et al. 2020, section 7): the charge q_h"),
+            "Redraw Figures 1-16 (Mostafa et al. 2020, section 7)");
+  EXPECT_EQ(verb_summary("R_c 9.2e-5 m/s^2, a 7100 km. Then more"), "R_c 9.2e-5 m/s^2, a 7100 km");
+  EXPECT_EQ(verb_summary("in 0.5 s or so"), "in 0.5 s or so");
+  EXPECT_EQ(verb_summary(""), "");
+}
+
+TEST(QbalHelpFormatter, AnOptionsNameNeverRunsIntoItsDescription) {
+  CLI::App app{"test"};
+  app.formatter(std::make_shared<qbal::cli::QbalHelpFormatter>());
+  std::string sweep, range;
+  auto* s = app.add_option("--sweep", sweep, "the element");
+  // "  --range TEXT Needs: --sweep" is 29 characters: one short of CLI11's 30-column name field.
+  app.add_option("--range", range, "LO:HI of the sweep")->needs(s);
+  const std::string help = app.help();
+  EXPECT_EQ(help.find("--sweep LO:HI"), std::string::npos) << help;
+  EXPECT_NE(help.find("LO:HI of the sweep"), std::string::npos) << help;
+}
+
+}  // namespace
