@@ -5,8 +5,8 @@
 
 namespace qbal {
 
-BatchSummary::BatchSummary(std::size_t worst_count, std::size_t error_count)
-    : worst_count_(worst_count), error_count_(error_count) {}
+BatchSummary::BatchSummary(std::size_t worst_count, std::size_t first_count)
+    : worst_count_(worst_count), first_count_(first_count) {}
 
 void BatchSummary::add(std::span<const BatchRow> rows) {
   const auto worse = [](const BatchRow& a, const BatchRow& b) { return *peak_to_limit(a) > *peak_to_limit(b); };
@@ -14,12 +14,13 @@ void BatchSummary::add(std::span<const BatchRow> rows) {
     ++rows_;
     if (!row.good()) {
       ++bad_rows_;
-      if (first_errors_.size() < error_count_) first_errors_.push_back(row);
+      if (first_errors_.size() < first_count_) first_errors_.push_back(row);
       continue;
     }
     const std::optional<double> peak = row.judged_peak_C_kg();
     if (!peak) {
       ++undefined_peak_;
+      if (first_undefined_.size() < first_count_) first_undefined_.push_back(row);
       continue;
     }
     min_peak_ = std::min(min_peak_.value_or(*peak), *peak);

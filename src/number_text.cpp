@@ -56,8 +56,7 @@ double degrees_shown(double rad) {
   const auto printed = std::to_chars(text, text + sizeof text, deg, std::chars_format::general, 15);
   double rounded = deg;
   std::from_chars(text, printed.ptr, rounded);
-  // + 0.0 turns -0 into +0.
-  return (std::isfinite(rounded) ? rounded : deg) + 0.0;
+  return without_negative_zero(std::isfinite(rounded) ? rounded : deg);
 }
 
 }  // namespace qbal

@@ -22,9 +22,18 @@ void on_worker_threads(std::size_t workers, const WorkerTask& work) {
   };
   {
     std::vector<std::jthread> pool;
-    if (workers > 1) pool.reserve(workers - 1);
-    for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(run, w);
-    if (workers > 0) run(0);
+    bool started = true;
+    try {
+      if (workers > 1) pool.reserve(workers - 1);
+      for (std::size_t w = 1; w < workers; ++w) pool.emplace_back(run, w);
+    } catch (...) {
+      // No thread left to start (EAGAIN): those running stop early, and this is what is rethrown.
+      started = false;
+      const std::lock_guard lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      failed = true;
+    }
+    if (workers > 0 && started) run(0);
   }  // joins
   if (failure) std::rethrow_exception(failure);
 }

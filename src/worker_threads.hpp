@@ -12,7 +12,7 @@ namespace qbal {
 using WorkerTask = std::function<void(std::size_t worker, const std::atomic<bool>& failed)>;
 
 // Runs work(w, failed) for w = 0 .. workers - 1 (none for 0 workers) and returns when all have
-// ended; rethrows the first exception one of them threw.
+// ended; rethrows the first exception one of them threw, or the failure to start a thread.
 void on_worker_threads(std::size_t workers, const WorkerTask& work);
 
 }  // namespace qbal

@@ -20,7 +20,9 @@ class BatchSummary {
     std::size_t infeasible = 0;
   };
 
-  BatchSummary(std::size_t worst_count, std::size_t error_count);
+  // Keeps the worst_count worst rows, and the first `first_count` bad rows and rows with an
+  // undefined peak.
+  BatchSummary(std::size_t worst_count, std::size_t first_count);
   void add(std::span<const BatchRow> rows);
 
   std::size_t rows() const { return rows_; }
@@ -38,15 +40,19 @@ class BatchSummary {
   const std::vector<BatchRow>& worst() const { return worst_; }
   // The first bad rows, in input order.
   const std::vector<BatchRow>& first_errors() const { return first_errors_; }
+  // The first good rows whose judged peak is undefined (a singular orbit, no usable optimum), in
+  // input order: the report names them, since a count alone says nothing of which rows they are.
+  const std::vector<BatchRow>& first_undefined() const { return first_undefined_; }
 
  private:
   std::size_t worst_count_;
-  std::size_t error_count_;
+  std::size_t first_count_;
   std::size_t rows_ = 0, bad_rows_ = 0, feasible_ = 0, infeasible_ = 0, undefined_peak_ = 0, zero_peak_ = 0;
   std::map<int, Bin> histogram_;
   std::optional<double> min_peak_, max_peak_;
   std::vector<BatchRow> worst_;
   std::vector<BatchRow> first_errors_;
+  std::vector<BatchRow> first_undefined_;
 };
 
 }  // namespace qbal

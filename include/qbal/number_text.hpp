@@ -30,6 +30,10 @@ std::optional<std::pair<double, double>> parse_number_range(std::string_view tex
 // (a date or a window of sun longitude, a fixed element or a range).
 std::optional<std::pair<double, double>> parse_number_or_range(std::string_view text);
 
+// x, with -0 as +0: what every output shows of a number, so that none reads "-0" or
+// "-0.000000e+00" (an input typed as -0, a product that underflowed on the negative side).
+constexpr double without_negative_zero(double x) { return x + 0.0; }
+
 // An angle typed in degrees, back from radians for output: rounded to 15 significant digits, so
 // that 30 deg prints as 30, not 29.999999999999996 (the 16th and 17th digits are the conversion's
 // noise), and never as -0. Near the largest double, where rounding up would give inf, the angle

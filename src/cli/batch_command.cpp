@@ -9,15 +9,19 @@
 #include <cstring>
 #include <filesystem>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <fstream>
+#include <functional>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <random>
 #include <sstream>
+#include <string_view>
 #include <thread>
 #include <tuple>
 #include <unistd.h>
+#include <vector>
 
 #include "commands.hpp"
 #include "typed_option.hpp"
@@ -220,6 +224,16 @@ ordered_json summary_json(const BatchSummary& s) {
             {"bins", histogram}}}};
 }
 
+// Why a good row's judged peak is undefined: the statuses of its charges, or the optimizer's.
+std::string why_undefined(const BatchRow& row) {
+  if (row.optimum) return fmt::format("{}: {}", to_string(row.optimum->summary.status), row.optimum->summary.message);
+  const PeakBalancingCharges& peak = row.shadow ? row.shadow->peak : row.evaluation->peak;
+  std::vector<std::string> parts;
+  for (const auto& [element, charge] : {std::pair{"h", &peak.q_h}, std::pair{"g", &peak.q_g}})
+    if (!charge->q_C_kg) parts.push_back(fmt::format("q_{} {}", element, describe(charge->status, element)));
+  return fmt::format("{}", fmt::join(parts, "; "));
+}
+
 // The batch's record without its rows; rows are appended as text (see json_text).
 ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& options, const CasesFile& cases,
                        const BatchSummary& s) {
@@ -259,6 +273,13 @@ ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& optio
   ordered_json errors = ordered_json::array();
   for (const BatchRow& row : s.first_errors()) errors.push_back(row_json(row, with_name));
   head["bad_rows"] = {{"count", s.bad_rows()}, {"first", errors}};
+  ordered_json undefined = ordered_json::array();
+  for (const BatchRow& row : s.first_undefined()) {
+    ordered_json entry = row_json(row, with_name);
+    entry["why_undefined"] = why_undefined(row);
+    undefined.push_back(entry);
+  }
+  head["undefined_peak_rows"] = {{"count", s.undefined_peak()}, {"first", undefined}};
   return head;
 }
 
@@ -436,6 +457,7 @@ std::string summary_table(const BatchSummary& s, BatchMode mode) {
     return fmt::format("{} ({:.1f}% of all rows)", part, 100.0 * fraction(part, s.rows()));
   };
   const auto of_good = [&](std::size_t part) {
+    if (s.good_rows() == 0) return fmt::format("{} (no good rows)", part);
     return fmt::format("{} ({:.1f}% of good rows, {:.1f}% of all rows)", part, 100.0 * fraction(part, s.good_rows()),
                        100.0 * fraction(part, s.rows()));
   };
@@ -520,22 +542,36 @@ std::string worst_table(const BatchSummary& s, BatchMode mode, bool with_name) {
   return t + "</table></div>\n";
 }
 
-std::string bad_rows_table(const BatchSummary& s, bool with_name) {
-  if (s.bad_rows() == 0) return "<p id=\"bad-rows\">No bad rows.</p>\n";
-  std::string t = fmt::format("<table id=\"bad-rows\">\n<tr><th>line</th>{}<th class=\"text\">why it was refused</th></tr>\n",
-                              with_name ? "<th class=\"text\">name</th>" : "");
-  const std::size_t shown_rows = std::min(report_error_rows, s.first_errors().size());
-  for (std::size_t k = 0; k < shown_rows; ++k) {
-    const BatchRow& row = s.first_errors()[k];
-    t += fmt::format("<tr><td>{}</td>{}<td class=\"reason\">{}</td></tr>\n", row.line,
-                     with_name ? fmt::format("<td class=\"text\">{}</td>", html_escape(row.name)) : "",
-                     html_escape(row.error));
-  }
+// A report table of some rows, line, name and a reason each: the first report_error_rows of
+// `rows`, which are the first of `count`; `none` when there are none, `more` for the rest.
+struct RowsTable {
+  std::string_view id, reason_heading, none, more;
+};
+std::string rows_table(const RowsTable& table, const std::vector<BatchRow>& rows, std::size_t count, bool with_name,
+                       const std::function<std::string(const BatchRow&)>& reason) {
+  if (count == 0) return fmt::format("<p id=\"{}\">{}</p>\n", table.id, table.none);
+  std::string t = fmt::format("<table id=\"{}\">\n<tr><th>line</th>{}<th class=\"text\">{}</th></tr>\n", table.id,
+                              with_name ? "<th class=\"text\">name</th>" : "", table.reason_heading);
+  const std::size_t shown_rows = std::min(report_error_rows, rows.size());
+  for (std::size_t k = 0; k < shown_rows; ++k)
+    t += fmt::format("<tr><td>{}</td>{}<td class=\"reason\">{}</td></tr>\n", rows[k].line,
+                     with_name ? fmt::format("<td class=\"text\">{}</td>", html_escape(rows[k].name)) : "",
+                     html_escape(reason(rows[k])));
   t += "</table>\n";
-  if (s.bad_rows() > shown_rows)
-    t += fmt::format("<p class=\"note\">{} more bad rows: see the <code>error</code> column of results.csv.</p>\n",
-                     s.bad_rows() - shown_rows);
+  if (count > shown_rows) t += fmt::format("<p class=\"note\">{} {}</p>\n", count - shown_rows, table.more);
   return t;
+}
+
+std::string undefined_rows_table(const BatchSummary& s, bool with_name) {
+  return rows_table({"undefined-rows", "why its peak is undefined", "Every good row has a defined peak.",
+                     "more such rows: see the status columns of results.csv."},
+                    s.first_undefined(), s.undefined_peak(), with_name, why_undefined);
+}
+
+std::string bad_rows_table(const BatchSummary& s, bool with_name) {
+  return rows_table({"bad-rows", "why it was refused", "No bad rows.",
+                     "more bad rows: see the <code>error</code> column of results.csv."},
+                    s.first_errors(), s.bad_rows(), with_name, [](const BatchRow& row) { return row.error; });
 }
 
 std::string html_report(const BatchCommandOptions& opt, const BatchOptions& options, const CasesFile& cases,
@@ -559,13 +595,15 @@ std::string html_report(const BatchCommandOptions& opt, const BatchOptions& opti
       "<h2>Feasibility and peak charges</h2>\n{5}"
       "<h2>Worst cases (largest judged peak / q_max)</h2>\n"
       "<p class=\"note\">Peaks are magnitudes and do not depend on the dipole polarity.</p>\n{6}"
+      "<h2>Rows with an undefined peak</h2>\n{10}"
       "<h2>Bad rows</h2>\n{7}"
       "<p class=\"note\">Every row, with all its numbers, is in <code>results.csv</code>; "
       "<code>results.json</code> has this summary, and every row too up to <code>--json-max-rows</code>.</p>\n"
       "</body>\n</html>\n",
       html_escape(opt.cases), report_style, QBAL_VERSION, summary_table(s, cases.mode), defaults_table(options, cases),
       figure, worst_table(s, cases.mode, with_name), bad_rows_table(s, with_name),
-      cases.mode == BatchMode::optimize ? " (optimize)" : "", html_escape(words(cases.mode).judged));
+      cases.mode == BatchMode::optimize ? " (optimize)" : "", html_escape(words(cases.mode).judged),
+      undefined_rows_table(s, with_name));
 }
 
 BatchOptions batch_options(const BatchCommandOptions& opt) {

@@ -59,7 +59,7 @@ void print_json(const Evaluation& ev, const std::optional<ShadowEvaluation>& sha
       {"dipole", to_string(rq.env.dipole)},
       {"orbit",
        {{"a_km", units::m_to_km(rq.orbit.a_m)},
-        {"e", rq.orbit.e},
+        {"e", without_negative_zero(rq.orbit.e)},
         {"i_deg", degrees_shown(rq.orbit.i_rad)},
         {"h_deg", degrees_shown(rq.orbit.h_rad)},
         {"g_deg", degrees_shown(rq.orbit.g_rad)}}},
@@ -94,7 +94,8 @@ void print_table(const Evaluation& ev, const std::optional<ShadowEvaluation>& sh
   fmt::print("qbal {} eval · {}\n", QBAL_VERSION,
              describe_model(rq.law_set, rq.env.dipole, shadow ? shadow->model : ShadowModel::none,
                             larger_single_element_charge_key));
-  fmt::print("orbit: a = {} km, e = {}, i = {} deg, h = {} deg, g = {} deg\n", units::m_to_km(o.a_m), o.e,
+  fmt::print("orbit: a = {} km, e = {}, i = {} deg, h = {} deg, g = {} deg\n", units::m_to_km(o.a_m),
+             without_negative_zero(o.e),
              degrees_shown(o.i_rad), degrees_shown(o.h_rad), degrees_shown(o.g_rad));
   fmt::print("sun longitude window: [{}, {}] deg · R_c = {} m/s^2\n\n", degrees_shown(rq.window.lo_rad),
              degrees_shown(rq.window.hi_rad), rq.env.srp_accel_m_s2);
@@ -102,6 +103,10 @@ void print_table(const Evaluation& ev, const std::optional<ShadowEvaluation>& sh
   fmt::print(row, "quantity", "node h", "perigee g");
   fmt::print(row, "SRP rate (rad/s, at lo)", format_optional(ev.srp_hdot_rad_s),
              format_optional(ev.srp_gdot_rad_s));
+  const auto in_deg_per_year = [](const std::optional<double>& rate) {
+    return rate ? fmt::format("{:.6g}", deg_per_year(*rate)) : std::string("undefined");
+  };
+  fmt::print(row, "SRP rate (deg/yr, at lo)", in_deg_per_year(ev.srp_hdot_rad_s), in_deg_per_year(ev.srp_gdot_rad_s));
   fmt::print(row, "Lorentz rate per q (rad/s/(C/kg))", format_optional(ev.lorentz_hdot_rad_s_per_C_kg),
              format_optional(ev.lorentz_gdot_rad_s_per_C_kg));
   fmt::print(row, "balancing q (C/kg, at lo)", format_charge(ev.at_lo.q_h), format_charge(ev.at_lo.q_g));

@@ -607,7 +607,7 @@ void register_figures_command(CLI::App& app) {
   auto out = std::make_shared<std::string>(".");
   CLI::App* cmd = app.add_subcommand(
       "figures",
-      "Redraw the paper's Figures 1-16 (Mostafa et al. 2020, section 7): the balancing charge q_h (Figs. 1-10)\n"
+      "Redraw the paper's Figures 1-16: Mostafa et al. 2020, section 7, the balancing charge q_h (Figs. 1-10)\n"
       "or q_g (Figs. 11-16) against g, h or e for LEO (a 7100 km, R_c 9.2e-5 m/s^2) and GSO (a 42160 km,\n"
       "R_c 4.2e-5 m/s^2), i 45 deg, sun at th 0, with the paper's printed laws and polarity (m = +z), solid,\n"
       "and the secular (time-averaged) laws dashed in the same colours. Writes figure_NN.csv, .png, .svg.\n"

@@ -25,11 +25,11 @@ int main(int argc, char** argv) {
       "qbal"};
   // Before the verbs are registered: each takes the formatter its parent has then.
   app.formatter(std::make_shared<qbal::cli::QbalHelpFormatter>());
-  app.footer("Each verb's own --help gives what it computes, its options, what it writes and an example:\n"
-             "  qbal map --help");
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("qbal ") + QBAL_VERSION);
   qbal::cli::register_commands(app);
+  // After the verbs are registered: each would take it, and end its own help pointing to itself.
+  app.footer("Each verb's own --help gives its options, its outputs and an example: qbal map --help");
   // Bad input is the same on every rank of an MPI job: rank 0 alone says so, not each rank again.
   FILE* const bad_input_to = qbal::cli::MpiWorld::launched_rank() == 0 ? stderr : nullptr;
   const auto refuse = [&](std::string_view message) {

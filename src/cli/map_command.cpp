@@ -48,6 +48,7 @@ struct MapCommandOptions {
   int threads = 0;
   bool optimize_rest = false;
   bool no_picture = false;
+  bool json = false;
 };
 
 // The pipeline --optimize-rest runs in every cell: the seeded multi-start of `qbal optimize` polished
@@ -166,14 +167,14 @@ std::vector<CsvBuffer> map_csv(const Problem& problem, const MapResult& result, 
   const std::size_t workers = std::min<std::size_t>(threads, map.y.count);
   std::vector<CsvBuffer> blocks(workers + 1);
   append_text(blocks[0], header);
-  const auto format_block = [&](std::size_t w) {
+  const auto format_block = [&](std::size_t w, const std::atomic<bool>& failed) {
     const std::size_t first_row = w * map.y.count / workers, end_row = (w + 1) * map.y.count / workers;
     // Reserved once: grown as it fills, the buffer was copied over and over into fresh pages, which
     // took more time than formatting (a cell's line is about 120 bytes; more reserve is no harm).
     constexpr std::size_t reserved_bytes_per_cell = 160;
     CsvBuffer& buffer = blocks[w + 1];
     reserve_large(buffer, (end_row - first_row) * map.x.count * (reserved_bytes_per_cell + 24 * result.optimized.size()));
-    for (std::size_t iy = first_row; iy < end_row; ++iy) {
+    for (std::size_t iy = first_row; iy < end_row && !failed.load(std::memory_order_relaxed); ++iy) {
       const std::string y = fmt::format("{:.12g},", to_edge_units(map.y.element, map.y.value(iy)));
       for (std::size_t ix = 0; ix < map.x.count; ++ix) {
         const PointFeasibility& c = map.at(ix, iy);
@@ -189,7 +190,7 @@ std::vector<CsvBuffer> map_csv(const Problem& problem, const MapResult& result, 
       }
     }
   };
-  on_worker_threads(workers, [&](std::size_t w, const std::atomic<bool>&) { format_block(w); });
+  on_worker_threads(workers, format_block);
   return blocks;
 }
 
@@ -254,10 +255,11 @@ constexpr std::array<MarkStyle, 3> mark_styles{{
     {CellMark::below_altitude_limit, {145, 145, 145, 255}, "perigee below the problem's minimum altitude"},
 }};
 
-// The q_max contour's key entry. "The low side" read as the low end of an axis; the side meant is
-// that of the lower charges, the darker colours.
+// The q_max contour's key entry. "Feasible on the low side" read as the low end of an axis; the
+// side meant is that of the lower charges, the darker colours (feasible there unless an overlay
+// says the perigee is too low).
 std::string contour_legend(const Problem& problem) {
-  return fmt::format("{} = q_max = {} C/kg; feasible on its darker side, below q_max",
+  return fmt::format("{} = q_max = {} C/kg; the peak is below q_max on its darker side",
                      objective_symbol(problem.objective), problem.constraints.q_max_C_kg);
 }
 
@@ -576,8 +578,14 @@ void run_map(const MapCommandOptions& opt) {
       for (const CsvBuffer& part : csv) out.write(part.data(), static_cast<std::streamsize>(part.size()));
     });
   }
-  outputs.add(stem + ".json", record.dump(2) + "\n");
+  const std::string record_text = record.dump(2) + "\n";
+  outputs.add(stem + ".json", record_text);
   const auto written = outputs.commit();
+  if (opt.json) {
+    // The record for a script, as optimize --json gives its own: the map_X_Y.json just written.
+    fmt::print("{}", record_text);
+    return;
+  }
 
   fmt::print("qbal map: {} x {} cells of {} x {}; {}; {}; held: {}\n", x.count, y.count, element_key(x.element),
              element_key(y.element), describe_model(problem), describe_window(problem.window), result.held);
@@ -609,7 +617,7 @@ void register_map_command(CLI::App& app) {
   auto opt = std::make_shared<MapCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "map",
-      "Map the exact peak charge of a problem over a grid of two orbit elements. Example:\n"
+      "Map the peak charge over two orbit elements. The map is a grid of exact peaks. Example:\n"
       "  qbal map problems/leo_paper.toml --x e --y g_deg --nx 400 --ny 400 --out maps/\n"
       "Each cell evaluates the problem's objective at its orbit, with the problem's law set, dipole, shadow,\n"
       "environment and sun window. How depends on the objective: larger_single_element_charge, and\n"
@@ -645,6 +653,7 @@ void register_map_command(CLI::App& app) {
                "optimal values become extra CSV columns <element>_opt; under mpirun the other ranks solve the\n"
                "cells (docs/scale.md)");
   cmd->add_flag("--no-picture", opt->no_picture, "write the CSV and JSON only (no gnuplot)");
+  cmd->add_flag("--json", opt->json, "print the record (map_X_Y.json, also written) instead of the summary");
   cmd->callback([opt] { run_map(*opt); });
 }
 

@@ -1,5 +1,7 @@
 #include "mpi_world.hpp"
 
+#include "interrupt_cleanup.hpp"
+
 #include <algorithm>
 #include <charconv>
 #include <chrono>
@@ -74,7 +76,13 @@ std::string reply(const SolveRow& solve, std::size_t index) {
 
 MpiWorld::MpiWorld() {
   if (!launched()) return;
-  PMPI_Init(nullptr, nullptr);
+  {
+    // Open MPI's progress threads start here and keep the mask they start with: blocked, so that
+    // an interrupt never runs its handler on one of them while this thread spawns gnuplot
+    // (interrupt_cleanup.hpp, InterruptsBlocked).
+    const InterruptsBlocked inherited_by_mpi_threads;
+    PMPI_Init(nullptr, nullptr);
+  }
   PMPI_Comm_rank(MPI_COMM_WORLD, &rank_);
   PMPI_Comm_size(MPI_COMM_WORLD, &size_);
 }

@@ -120,9 +120,10 @@ void register_optimize_command(CLI::App& app) {
   auto opt = std::make_shared<OptimizeCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "optimize",
-      "Find the orbit of a problem's box that needs the least peak charge. The box is a problem file's\n"
-      "(problems/*.toml, docs/problems.md); the charge per unit mass (C/kg) is the peak over the sun window,\n"
-      "the perigee-altitude limit holds, and qbal says whether it stays within the technology limit q_max.\n"
+      "Find the least-peak orbit of a problem's box: the orbit that needs the least peak charge. The box\n"
+      "is a problem file's (problems/*.toml, docs/problems.md); the charge per unit mass (C/kg) is the\n"
+      "peak over the sun window, the perigee-altitude limit holds, and qbal says whether it stays within\n"
+      "the technology limit q_max.\n"
       "Example:\n"
       "  qbal optimize problems/leo_least_peak.toml\n"
       "  qbal optimize problems/leo_least_peak.toml --pipeline GN_DIRECT_L --seed 3 --json\n"

@@ -32,25 +32,28 @@ nlohmann::json environment_json(const Environment& env) {
 }
 
 std::string format_optional(const std::optional<double>& value) {
-  // + 0.0 turns -0 into +0: a charge or drift printed here never reads -0.000000e+00.
-  return value ? fmt::format("{:.6e}", *value + 0.0) : std::string("undefined");
+  return value ? fmt::format("{:.6e}", without_negative_zero(*value)) : std::string("undefined");
 }
 
 std::string format_charge(const Charge& charge) {
   return charge.q_C_kg ? format_optional(charge.q_C_kg) : std::string(to_string(charge.status));
 }
 
+namespace {
+constexpr double seconds_per_day = 86400.0;
+constexpr double seconds_per_year = 365.25 * seconds_per_day;
+}  // namespace
+
+double deg_per_year(double rate_rad_s) { return without_negative_zero(units::rad_to_deg(rate_rad_s) * seconds_per_year); }
+
 std::string drift_text(Element x, double rate_si) {
-  constexpr double seconds_per_day = 86400.0;
-  constexpr double seconds_per_year = 365.25 * seconds_per_day;
-  rate_si += 0.0;  // -0 shown as 0
+  rate_si = without_negative_zero(rate_si);
   switch (x) {
     case Element::a: return fmt::format("{:.6e} m/s   ({:.6g} m/day)", rate_si, rate_si * seconds_per_day);
     case Element::e: return fmt::format("{:.6e} 1/s   ({:.6g} 1/yr)", rate_si, rate_si * seconds_per_year);
     case Element::i:
     case Element::h:
-    case Element::g:
-      return fmt::format("{:.6e} rad/s ({:.6g} deg/yr)", rate_si, units::rad_to_deg(rate_si) * seconds_per_year);
+    case Element::g: return fmt::format("{:.6e} rad/s ({:.6g} deg/yr)", rate_si, deg_per_year(rate_si));
   }
   return "";
 }

@@ -31,6 +31,9 @@ nlohmann::json environment_json(const Environment& env);
 std::string format_charge(const Charge& charge);
 std::string format_optional(const std::optional<double>& value);
 
+// An angle's drift (rad/s) in deg/yr (a Julian year), the unit a designer reads.
+double deg_per_year(double rate_rad_s);
+
 // A drift of one element in SI and in the unit a designer reads: m/day for a, 1/yr for e,
 // deg/yr for the angles, e.g. "-5.686371e-03 m/s   (-491.302 m/day)".
 std::string drift_text(Element x, double rate_si);

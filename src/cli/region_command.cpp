@@ -108,7 +108,7 @@ void register_region_command(CLI::App& app) {
   auto opt = std::make_shared<RegionCommandOptions>();
   CLI::App* cmd = app.add_subcommand(
       "region",
-      "The intervals of one orbit element where a problem is feasible. Within the element's range in the\n"
+      "The feasible intervals of one orbit element. Within the element's range in the\n"
       "problem, they are where the objective's peak charge is within q_max (and the perigee above its\n"
       "limit), the other elements held: fixed ones at their value, free ones at the midpoint of their\n"
       "range. Boundaries are bracketed on a scan and root-found (TOMS 748) to 1e-12 relative; places\n"

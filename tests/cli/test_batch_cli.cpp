@@ -116,6 +116,18 @@ TEST_F(BatchCli, ExampleRunsExitsZeroWithBadRowsAndWritesTheThreeFiles) {
   EXPECT_NE(report.find("5 (41.7%)"), std::string::npos) << "the chart's label";
   EXPECT_NE(report.find("shares of all rows"), std::string::npos) << "the chart's title";
   EXPECT_EQ(report.find("share of good rows)"), std::string::npos) << "the old label, a base without the other";
+
+  // The rows with an undefined peak are named, with why, in the report and in results.json.
+  const std::size_t table = report.find("<table id=\"undefined-rows\">");
+  ASSERT_NE(table, std::string::npos);
+  const std::string undefined_rows = report.substr(table, report.find("</table>", table) - table);
+  EXPECT_NE(undefined_rows.find("leo-circular"), std::string::npos) << undefined_rows;
+  EXPECT_NE(undefined_rows.find("leo-equatorial"), std::string::npos) << undefined_rows;
+  EXPECT_NE(undefined_rows.find("q_g "), std::string::npos) << undefined_rows;
+  const auto& first_undefined = j["undefined_peak_rows"]["first"];
+  ASSERT_EQ(first_undefined.size(), j["undefined_peak_rows"]["count"].get<std::size_t>());
+  EXPECT_EQ(first_undefined[0]["name"], "leo-circular");
+  EXPECT_FALSE(first_undefined[0]["why_undefined"].get<std::string>().empty());
 }
 
 // A few rows: gnuplot's own steps on a count axis under ten are halves; a row count is whole.

@@ -6,6 +6,8 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <regex>
+#include <sstream>
 #include <string>
 #include <utility>
 #include <vector>
@@ -259,6 +261,40 @@ TEST(EvalCli, TableNamesUnitsAndPolarity) {
   ASSERT_EQ(paper.exit_code, 0) << paper.err;
   for (const char* part : {"dipole: paper (m = +z)", "circular_orbit", "NOT FEASIBLE"})
     EXPECT_NE(paper.out.find(part), std::string::npos) << "missing \"" << part << "\" in\n" << paper.out;
+}
+
+// The drift a designer reads beside the SI one: deg/yr, the rad/s row converted with a Julian year.
+TEST(EvalCli, TheTableGivesTheSrpDriftInDegreesPerYearToo) {
+  const CliRun run = qbal({"eval", "--preset", "leo", "--e", "0.05", "--h-deg", "40", "--g-deg", "63"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const auto row = [&](const std::string& label) {
+    const std::size_t at = run.out.find(label);
+    EXPECT_NE(at, std::string::npos) << label << " in\n" << run.out;
+    std::istringstream values(run.out.substr(at + label.size(), run.out.find('\n', at) - at - label.size()));
+    double h = 0.0, g = 0.0;
+    values >> h >> g;
+    return std::pair{h, g};
+  };
+  const auto [h_rad_s, g_rad_s] = row("SRP rate (rad/s, at lo)");
+  const auto [h_deg_yr, g_deg_yr] = row("SRP rate (deg/yr, at lo)");
+  constexpr double seconds_per_julian_year = 365.25 * 86400.0;
+  EXPECT_NEAR(h_deg_yr, h_rad_s * 180.0 / M_PI * seconds_per_julian_year, 1e-5 * std::abs(h_deg_yr));
+  EXPECT_NEAR(g_deg_yr, g_rad_s * 180.0 / M_PI * seconds_per_julian_year, 1e-5 * std::abs(g_deg_yr));
+  EXPECT_NE(h_deg_yr, 0.0);
+}
+
+// e typed as -0 is the circular orbit it means, shown as 0 in the table and the JSON alike.
+TEST(EvalCli, AnEccentricityTypedAsMinusZeroIsShownAsZero) {
+  const std::vector<std::string> args = {"eval", "--preset", "leo", "--e", "-0", "--h-deg", "40", "--g-deg", "63"};
+  const CliRun table = qbal(args);
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("e = 0, "), std::string::npos) << table.out;
+  const std::regex negative_zero(R"((^|[\s=,(\[])-0(\.0+)?(e[+-]0+)?($|[\s,)\]]))");
+  EXPECT_FALSE(std::regex_search(table.out, negative_zero)) << table.out;
+  std::vector<std::string> with_json = args;
+  with_json.push_back("--json");
+  const json record = qbal_json(with_json);
+  EXPECT_FALSE(std::signbit(record.at("orbit").at("e").get<double>())) << record.at("orbit").dump();
 }
 
 }  // namespace

@@ -2,6 +2,7 @@
 // every verb's option lines keep each name apart from its description; h is named as the RAAN.
 #include <gtest/gtest.h>
 
+#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -29,7 +30,10 @@ TEST(HelpCli, TheTopLevelListsEachVerbOnOneLineAndFitsAScreen) {
   for (const std::string& verb : verbs) {
     std::size_t found = 0;
     for (const std::string& line : lines)
-      if (line.rfind("  " + verb + " ", 0) == 0) ++found;
+      if (line.rfind("  " + verb + " ", 0) == 0) {
+        ++found;
+        EXPECT_LE(line.size(), 80u) << "wraps on an 80-column terminal: " << line;
+      }
     EXPECT_EQ(found, 1u) << verb << "\n" << run.out;
   }
   EXPECT_NE(run.out.find("qbal map --help"), std::string::npos) << run.out;
@@ -37,17 +41,23 @@ TEST(HelpCli, TheTopLevelListsEachVerbOnOneLineAndFitsAScreen) {
 }
 
 TEST(HelpCli, NoOptionNameRunsIntoItsDescription) {
-  // CLI11's name column is 30 characters wide: a name that fills it must end the line or leave a
-  // space before the description (limits --help once printed "--range TEXT Needs: --sweep LO:HI").
+  // CLI11's name column is 30 characters wide. A name of 29 left one space, and the description
+  // ran on from column 30 as if part of it: limits --help printed "--range TEXT Needs: --sweep
+  // LO:HI for --sweep". Its mark: a name character at column 28, a space, a character at 30.
+  const std::regex run_together(R"(^  -.{25}[^ ] [^ ].*$)");
   for (const std::string& verb : verbs) {
     const CliRun run = qbal({verb, "--help"});
     ASSERT_EQ(run.exit_code, 0) << verb << ": " << run.err;
-    for (const std::string& line : lines_of(run.out)) {
-      if (line.rfind("  -", 0) == 0 && line.size() > 30) {
-        EXPECT_TRUE(line[29] == ' ' || line.back() == ' ') << verb << ": " << line;
-      }
-    }
+    for (const std::string& line : lines_of(run.out))
+      EXPECT_FALSE(std::regex_match(line, run_together)) << verb << ": " << line;
   }
+}
+
+TEST(HelpCli, AVerbsHelpDoesNotEndPointingToItself) {
+  const CliRun run = qbal({"eval", "--help"});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  EXPECT_EQ(run.out.find("Each verb's own --help"), std::string::npos) << run.out;
+  EXPECT_NE(qbal({"--help"}).out.find("Each verb's own --help"), std::string::npos);
 }
 
 TEST(HelpCli, EveryVerbThatReadsAProblemFileNamesItAlike) {

@@ -131,7 +131,7 @@ TEST_F(MapCli, DrawsAPngAndAnSvgHeatmap) {
   EXPECT_EQ(files_in(dir_ / "out").size(), 4u);  // csv, json, png, svg and nothing left over
   // The contour's key names the side of the lower charges, not "the low side" (of an axis?).
   const std::string legend = record.at("picture").at("q_max_contour_legend").get<std::string>();
-  EXPECT_NE(legend.find("feasible on its darker side, below q_max"), std::string::npos) << legend;
+  EXPECT_NE(legend.find("the peak is below q_max on its darker side"), std::string::npos) << legend;
   EXPECT_NE(slurp(dir_ / "out" / "map_e_g_deg.svg").find(legend), std::string::npos) << legend;
 }
 
@@ -150,6 +150,17 @@ TEST_F(MapCli, AFreeElementHeldAtItsMidpointIsSaidWithTheWayToOptimizeIt) {
                              "g_deg", "--nx", "4", "--ny", "4", "--no-picture", "--out", (dir_ / "fixed").string()});
   ASSERT_EQ(fixed.exit_code, 0) << fixed.err;
   EXPECT_EQ(fixed.out.find("--optimize-rest"), std::string::npos) << fixed.out;
+}
+
+// --json prints the record the run wrote, for a script to read without finding the file.
+TEST_F(MapCli, JsonPrintsTheRecordItWrote) {
+  const fs::path out = dir_ / "json";
+  const CliRun run = qbal({"map", std::string(QBAL_SOURCE_DIR) + "/problems/leo_paper.toml", "--x", "e", "--y", "g_deg",
+                           "--nx", "4", "--ny", "3", "--no-picture", "--json", "--out", out.string()});
+  ASSERT_EQ(run.exit_code, 0) << run.err;
+  const json printed = json::parse(run.out);
+  EXPECT_EQ(printed, json::parse(slurp(out / "map_e_g_deg.json")));
+  EXPECT_EQ(printed.at("cells").at("total").get<int>(), 12);
 }
 
 // Cells whose perigee is under the problem's minimum altitude are drawn in an opaque grey, so that

@@ -90,6 +90,7 @@ TEST(LargePages, TheAdviceMarksTheMappingForLargePages) {
   if (!kernel_has_large_pages()) GTEST_SKIP() << "this kernel has no transparent huge pages";
   const OwnMapping mapping(std::size_t{8} << 20);
   ASSERT_NE(mapping.data, MAP_FAILED);
+  if (vm_flags_at(mapping.address(0)).empty()) GTEST_SKIP() << "no VmFlags in /proc/self/smaps here";
   EXPECT_EQ(vm_flags_at(mapping.address(0)).find(" hg "), std::string::npos) << vm_flags_at(mapping.address(0));
   qbal::prefer_large_pages(mapping.data, mapping.bytes);
   const std::uintptr_t middle = mapping.address(mapping.bytes / 2);

@@ -67,4 +67,12 @@ TEST(DegreesShown, GiveTheDegreesAsTypedBackFromRadians) {
   EXPECT_EQ(qbal::degrees_shown(qbal::units::deg_to_rad(0.12345678901234567)), 0.123456789012346);
 }
 
+TEST(WithoutNegativeZero, TurnsMinusZeroIntoZeroAndLeavesEverythingElse) {
+  EXPECT_FALSE(std::signbit(qbal::without_negative_zero(-0.0)));
+  EXPECT_FALSE(std::signbit(qbal::without_negative_zero(0.0)));
+  for (const double x : {-1e-300, 1e-300, -2.5, 3.0, -5e-324})
+    EXPECT_EQ(qbal::without_negative_zero(x), x);
+  static_assert(qbal::without_negative_zero(-0.0) == 0.0);
+}
+
 }  // namespace

@@ -1,6 +1,8 @@
 #include "worker_threads.hpp"
 
 #include <atomic>
+#include <csignal>
+#include <pthread.h>
 #include <gtest/gtest.h>
 #include <stdexcept>
 #include <thread>
@@ -18,6 +20,22 @@ TEST(WorkerThreads, EveryWorkerRunsOnceAndTheFirstOnTheCallingThread) {
   });
   for (std::size_t w = 0; w < workers; ++w) EXPECT_EQ(runs[w].load(), 1) << "worker " << w;
   EXPECT_EQ(first_thread, std::this_thread::get_id());
+}
+
+// The map's CSV formatter relies on it (interrupt_cleanup.hpp): helpers keep the caller's mask.
+TEST(WorkerThreads, HelpersInheritTheCallersSignalMask) {
+  sigset_t interrupt, before;
+  sigemptyset(&interrupt);
+  sigaddset(&interrupt, SIGINT);
+  ASSERT_EQ(pthread_sigmask(SIG_BLOCK, &interrupt, &before), 0);
+  std::atomic<int> blocked{0};
+  qbal::on_worker_threads(3, [&](std::size_t, const std::atomic<bool>&) {
+    sigset_t now;
+    pthread_sigmask(SIG_BLOCK, nullptr, &now);
+    if (sigismember(&now, SIGINT) == 1) ++blocked;
+  });
+  pthread_sigmask(SIG_SETMASK, &before, nullptr);
+  EXPECT_EQ(blocked.load(), 3);
 }
 
 TEST(WorkerThreads, NoWorkersRunNothing) {
