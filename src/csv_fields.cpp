@@ -3,10 +3,13 @@
 #include <fmt/compile.h>
 
 #include "large_pages.hpp"
+#include "qbal/number_text.hpp"
 
 namespace qbal {
 
-void append_number(CsvBuffer& out, double value) { fmt::format_to(fmt::appender(out), FMT_COMPILE("{}"), value); }
+void append_number(CsvBuffer& out, double value) {
+  fmt::format_to(fmt::appender(out), FMT_COMPILE("{}"), without_negative_zero(value));
+}
 
 void append_csv_text(CsvBuffer& out, std::string_view text) {
   if (text.find_first_of(",\"\r\n") == std::string_view::npos) {

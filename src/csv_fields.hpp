@@ -13,7 +13,8 @@ namespace qbal {
 using CsvBuffer = fmt::memory_buffer;
 
 inline void append_text(CsvBuffer& out, std::string_view text) { out.append(text.data(), text.data() + text.size()); }
-// Shortest round-trip: 0.1 as 0.1, 1e-05, 12345678.9.
+// Shortest round-trip: 0.1 as 0.1, 1e-05, 12345678.9; -0 as 0 (number_text.hpp's rule), so that
+// a value typed as -0 reads as eval shows it.
 void append_number(CsvBuffer& out, double value);
 // Nothing for an undefined value: an empty field.
 inline void append_optional(CsvBuffer& out, const std::optional<double>& value) {

@@ -124,7 +124,7 @@ ordered_json evaluated_json(const BatchRow& row) {
   ordered_json j;
   j["orbit"] = ordered_json::object();
   for (const Element el : {Element::a, Element::e, Element::i, Element::h, Element::g})
-    j["orbit"][std::string(element_key(el))] = v.element(el);
+    j["orbit"][std::string(element_key(el))] = without_negative_zero(v.element(el));
   j["model"] = to_string(ev.request.law_set);
   j["dipole"] = to_string(ev.request.env.dipole);
   j["shadow"] = to_string(row.shadow_model());
@@ -215,7 +215,8 @@ ordered_json summary_json(const BatchSummary& s) {
           {"feasible", s.feasible()},
           {"infeasible", s.infeasible()},
           {"undefined_peak", s.undefined_peak()},
-          {"feasible_fraction_of_good_rows", fraction(s.feasible(), s.good_rows())},
+          {"feasible_fraction_of_good_rows",
+           s.good_rows() == 0 ? nlohmann::json() : nlohmann::json(fraction(s.feasible(), s.good_rows()))},
           {"min_peak_C_kg", json_or_null(s.min_peak())},
           {"max_peak_C_kg", json_or_null(s.max_peak())},
           {"peak_histogram",
@@ -273,9 +274,11 @@ ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& optio
   ordered_json errors = ordered_json::array();
   for (const BatchRow& row : s.first_errors()) errors.push_back(row_json(row, with_name));
   head["bad_rows"] = {{"count", s.bad_rows()}, {"first", errors}};
+  // The line, name and why: the row's numbers are in results.csv, and in `rows` while it is kept.
   ordered_json undefined = ordered_json::array();
   for (const BatchRow& row : s.first_undefined()) {
-    ordered_json entry = row_json(row, with_name);
+    ordered_json entry{{"line", row.line}};
+    if (with_name) entry["name"] = row.name;
     entry["why_undefined"] = why_undefined(row);
     undefined.push_back(entry);
   }
@@ -467,7 +470,7 @@ std::string summary_table(const BatchSummary& s, BatchMode mode) {
   t += line("bad rows (refused, see <a href=\"#bad-rows\">below</a>)", of_all(s.bad_rows()));
   t += line(fmt::format("feasible: {} &le; q_max", html_escape(w.judged)), of_good(s.feasible()));
   t += line("infeasible: above q_max", of_good(s.infeasible()));
-  t += line(w.undefined, of_good(s.undefined_peak()));
+  t += line(fmt::format("{} (see <a href=\"#undefined-rows\">below</a>)", w.undefined), of_good(s.undefined_peak()));
   t += line(fmt::format("smallest {} (C/kg)", html_escape(w.judged)), shown(s.min_peak()));
   t += line(fmt::format("largest {} (C/kg)", html_escape(w.judged)), shown(s.max_peak()));
   t += "</table>\n";
@@ -724,8 +727,10 @@ void run_batch_command(const BatchCommandOptions& opt) {
   fmt::print("qbal batch: {} · {} rows: {} good, {} bad (their reason is in the error column)\n", opt.cases,
              summary.rows(), summary.good_rows(), summary.bad_rows());
   const Words w = words(cases.mode);
-  fmt::print("feasible ({} <= q_max): {} of {} good rows ({:.1f}%) · infeasible {} · {} {}\n", w.judged,
-             summary.feasible(), summary.good_rows(), 100.0 * fraction(summary.feasible(), summary.good_rows()),
+  fmt::print("feasible ({} <= q_max): {} of {} good rows ({}) · infeasible {} · {} {}\n", w.judged,
+             summary.feasible(), summary.good_rows(),
+             summary.good_rows() == 0 ? std::string("no good rows")
+                                      : fmt::format("{:.1f}%", 100.0 * fraction(summary.feasible(), summary.good_rows())),
              summary.infeasible(), w.undefined, summary.undefined_peak());
   if (!summary.worst().empty()) {
     const BatchRow& worst = summary.worst().front();

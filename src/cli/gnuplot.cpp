@@ -128,7 +128,10 @@ void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs
                                          spawn_error == ENOENT ? " (is gnuplot-nox installed?)" : "",
                                          std::strerror(spawn_error)));
   if (!WIFEXITED(status) || WEXITSTATUS(status) != 0)
-    throw std::runtime_error(fmt::format("gnuplot failed: {}", log.str()));
+    throw std::runtime_error(fmt::format("gnuplot failed ({}): {}",
+                                         WIFEXITED(status) ? fmt::format("exit status {}", WEXITSTATUS(status))
+                                                           : fmt::format("killed by signal {}", WTERMSIG(status)),
+                                         log.str()));
   for (const auto& p : outputs)
     if (!fs::exists(p) || fs::file_size(p) == 0)
       throw std::runtime_error(fmt::format("gnuplot wrote no {}: {}", p.string(), log.str()));

@@ -17,11 +17,11 @@
 int main(int argc, char** argv) {
   qbal::cli::install_interrupt_cleanup();
   CLI::App app{
-      "qbal " QBAL_VERSION " - charge per unit mass (C/kg) that lets the Lorentz force cancel the drift that\n"
-      "solar radiation pressure causes in the node h (the right ascension of the ascending node, RAAN)\n"
-      "and the argument of perigee g.\n"
-      "SI inside; km, degrees and C/kg at the command line. Exit status: 0 result produced,\n"
-      "2 bad input, 3 solver or internal failure.",
+      "qbal " QBAL_VERSION " - charge per unit mass (C/kg) that lets the Lorentz force\n"
+      "cancel the drift that solar radiation pressure causes in the node h (the right\n"
+      "ascension of the ascending node, RAAN) and the argument of perigee g. SI inside;\n"
+      "km, degrees and C/kg at the command line. Exit status: 0 result produced, 2 bad\n"
+      "input, 3 solver or internal failure.",
       "qbal"};
   // Before the verbs are registered: each takes the formatter its parent has then.
   app.formatter(std::make_shared<qbal::cli::QbalHelpFormatter>());
@@ -29,7 +29,7 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string("qbal ") + QBAL_VERSION);
   qbal::cli::register_commands(app);
   // After the verbs are registered: each would take it, and end its own help pointing to itself.
-  app.footer("Each verb's own --help gives its options, its outputs and an example: qbal map --help");
+  app.footer("Each verb's --help gives its options, outputs and an example: qbal map --help");
   // Bad input is the same on every rank of an MPI job: rank 0 alone says so, not each rank again.
   FILE* const bad_input_to = qbal::cli::MpiWorld::launched_rank() == 0 ? stderr : nullptr;
   const auto refuse = [&](std::string_view message) {

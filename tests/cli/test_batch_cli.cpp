@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <array>
 #include <charconv>
+#include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
 #include <map>
@@ -128,6 +129,20 @@ TEST_F(BatchCli, ExampleRunsExitsZeroWithBadRowsAndWritesTheThreeFiles) {
   ASSERT_EQ(first_undefined.size(), j["undefined_peak_rows"]["count"].get<std::size_t>());
   EXPECT_EQ(first_undefined[0]["name"], "leo-circular");
   EXPECT_FALSE(first_undefined[0]["why_undefined"].get<std::string>().empty());
+}
+
+// A value typed as -0 is the 0 it means, in results.csv and results.json as in eval.
+TEST_F(BatchCli, AValueTypedAsMinusZeroIsWrittenAsZero) {
+  write(dir_ / "zero.csv", "a_km,e,i_deg,h_deg,g_deg\n7100,-0,45,-0,63\n");
+  const CliRun r = qbal({"batch", (dir_ / "zero.csv").string(), "--out", (dir_ / "zero").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const auto rows = read_results(dir_ / "zero" / "results.csv");
+  ASSERT_EQ(rows.size(), 1u);
+  EXPECT_EQ(rows[0].at("e"), "0");
+  EXPECT_EQ(rows[0].at("h_deg"), "0");
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir_ / "zero" / "results.json"));
+  EXPECT_FALSE(std::signbit(j["rows"][0]["orbit"]["e"].get<double>()));
+  EXPECT_FALSE(std::signbit(j["rows"][0]["orbit"]["h_deg"].get<double>()));
 }
 
 // A few rows: gnuplot's own steps on a count axis under ten are halves; a row count is whole.

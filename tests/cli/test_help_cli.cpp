@@ -27,13 +27,11 @@ TEST(HelpCli, TheTopLevelListsEachVerbOnOneLineAndFitsAScreen) {
   ASSERT_EQ(run.exit_code, 0) << run.err;
   const std::vector<std::string> lines = lines_of(run.out);
   EXPECT_LE(lines.size(), 30u) << run.out;
+  for (const std::string& line : lines) EXPECT_LE(line.size(), 80u) << "wraps on an 80-column terminal: " << line;
   for (const std::string& verb : verbs) {
     std::size_t found = 0;
     for (const std::string& line : lines)
-      if (line.rfind("  " + verb + " ", 0) == 0) {
-        ++found;
-        EXPECT_LE(line.size(), 80u) << "wraps on an 80-column terminal: " << line;
-      }
+      if (line.rfind("  " + verb + " ", 0) == 0) ++found;
     EXPECT_EQ(found, 1u) << verb << "\n" << run.out;
   }
   EXPECT_NE(run.out.find("qbal map --help"), std::string::npos) << run.out;
@@ -56,8 +54,8 @@ TEST(HelpCli, NoOptionNameRunsIntoItsDescription) {
 TEST(HelpCli, AVerbsHelpDoesNotEndPointingToItself) {
   const CliRun run = qbal({"eval", "--help"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
-  EXPECT_EQ(run.out.find("Each verb's own --help"), std::string::npos) << run.out;
-  EXPECT_NE(qbal({"--help"}).out.find("Each verb's own --help"), std::string::npos);
+  EXPECT_EQ(run.out.find("Each verb's --help"), std::string::npos) << run.out;
+  EXPECT_NE(qbal({"--help"}).out.find("Each verb's --help"), std::string::npos);
 }
 
 TEST(HelpCli, EveryVerbThatReadsAProblemFileNamesItAlike) {

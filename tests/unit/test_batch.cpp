@@ -380,10 +380,16 @@ TEST(BatchSummary, CountsHistogramWorstCasesAndFirstErrorsAgreeWithTheRows) {
   for (std::size_t k = 0; k < 5; ++k) EXPECT_EQ(*qbal::peak_to_limit(summary.worst()[k]), ratios[k]);
   ASSERT_EQ(summary.first_errors().size(), 3u);
   EXPECT_LT(summary.first_errors()[0].line, summary.first_errors()[1].line);
-  // The circular and the equatorial row, by name, in input order.
+  // The circular and the equatorial row, in input order.
   ASSERT_EQ(summary.first_undefined().size(), 2u);
   EXPECT_LT(summary.first_undefined()[0].line, summary.first_undefined()[1].line);
   for (const BatchRow& row : summary.first_undefined()) EXPECT_FALSE(row.judged_peak_C_kg()) << row.line;
+  // Kept up to its count, the count of them still whole.
+  qbal::BatchSummary one_kept(5, 1);
+  one_kept.add(rows);
+  ASSERT_EQ(one_kept.first_undefined().size(), 1u);
+  EXPECT_EQ(one_kept.first_undefined()[0].line, summary.first_undefined()[0].line);
+  EXPECT_EQ(one_kept.undefined_peak(), 2u);
   EXPECT_EQ(summary.first_errors()[0].error, m.kinds[0].error);
   const qbal::Margin margin = *qbal::margin(summary.worst()[0]);
   EXPECT_EQ(margin.C_kg, 0.03 - *summary.worst()[0].evaluation->peak.q.q_C_kg);

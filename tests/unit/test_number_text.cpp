@@ -1,7 +1,9 @@
 // The one parser of typed numbers (number_text.hpp) that the CLI flags and the batch CSV share.
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
+#include <cstdint>
 #include <limits>
 #include <optional>
 #include <string>
@@ -72,7 +74,7 @@ TEST(WithoutNegativeZero, TurnsMinusZeroIntoZeroAndLeavesEverythingElse) {
   EXPECT_FALSE(std::signbit(qbal::without_negative_zero(0.0)));
   for (const double x : {-1e-300, 1e-300, -2.5, 3.0, -5e-324})
     EXPECT_EQ(qbal::without_negative_zero(x), x);
-  static_assert(qbal::without_negative_zero(-0.0) == 0.0);
+  static_assert(std::bit_cast<std::uint64_t>(qbal::without_negative_zero(-0.0)) == 0);  // +0, not -0
 }
 
 }  // namespace
