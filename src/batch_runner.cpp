@@ -7,6 +7,7 @@
 #include <exception>
 #include <fmt/compile.h>
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <mutex>
 #include <thread>
 #include <type_traits>
@@ -29,7 +30,8 @@ constexpr std::string_view optimize_columns =
     "a_km,e,i_deg,h_deg,g_deg,model,dipole,shadow,srp_accel_m_s2,theta_lo_deg,theta_hi_deg,q_max_C_kg,"
     "objective,perigee_altitude_min_km,pipeline,seed,"
     "opt_a_km,opt_e,opt_i_deg,opt_h_deg,opt_g_deg,peak_q_h_C_kg,peak_q_g_C_kg,peak_q_C_kg,objective_C_kg,"
-    "feasible,usable,margin_C_kg,margin_rel,status,evaluations,quadrature_relative_difference,verification_status,"
+    "feasible,usable,active_constraints,margin_C_kg,margin_rel,status,evaluations,quadrature_relative_difference,"
+    "verification_status,"
     "message,";
 
 void append_margin(CsvBuffer& out, const BatchRow& row) {
@@ -69,8 +71,11 @@ void append_optimized(CsvBuffer& out, const BatchRow& row) {
                 units::m_to_km(p.constraints.perigee_altitude_min_m), p.solver.pipeline.text);
   fmt::format_to(fmt::appender(out), FMT_COMPILE("{},"), s.seed);
   for (const double x : s.orbit_edge_units) append_fields(out, x);
+  // ";" between names, as limits' CSV has them; "none" where nothing binds.
+  const std::vector<std::string> active = active_constraint_names(s.constraints);
   append_fields(out, s.peaks.q_h.q_C_kg, s.peaks.q_g.q_C_kg, s.peaks.q.q_C_kg, s.objective_value.q_C_kg,
-                s.feasible ? "true" : "false", s.usable ? "true" : "false");
+                s.feasible ? "true" : "false", s.usable ? "true" : "false",
+                active.empty() ? std::string("none") : fmt::format("{}", fmt::join(active, ";")));
   append_margin(out, row);
   append_fields(out, to_string(s.status));
   fmt::format_to(fmt::appender(out), FMT_COMPILE("{},"), s.evaluations);

@@ -271,6 +271,13 @@ Termination usable_summary_status(Termination run_termination) {
   return run_termination == Termination::infeasible ? Termination::failure : run_termination;
 }
 
+std::vector<std::string> active_constraint_names(const std::vector<ConstraintReport>& constraints) {
+  std::vector<std::string> names;
+  for (const ConstraintReport& c : constraints)
+    if (c.active) names.push_back(c.name);
+  return names;
+}
+
 ConstraintReport charge_limit_report(const std::optional<double>& peak_C_kg, double q_max_C_kg) {
   if (!peak_C_kg) return {ConstraintKind::q_max, "q_max", "C/kg", std::nullopt, q_max_C_kg, true, false};
   return bound_report(ConstraintKind::q_max, "q_max", "C/kg", *peak_C_kg, q_max_C_kg, q_max_C_kg);

@@ -78,6 +78,10 @@ struct ConstraintReport {
 // there: failure. Every other termination stands.
 Termination usable_summary_status(Termination run_termination);
 
+// The names of the active (binding) constraints among `constraints`, in their order: what holds an
+// optimum where it is ("perigee_altitude_min", "e_max", ...).
+std::vector<std::string> active_constraint_names(const std::vector<ConstraintReport>& constraints);
+
 // The q_max entry of Summary::constraints for an objective peak (empty where undefined: then
 // active and not satisfied); limits studies call it to judge one optimum at many q_max.
 ConstraintReport charge_limit_report(const std::optional<double>& peak_C_kg, double q_max_C_kg);

@@ -176,6 +176,7 @@ ordered_json optimized_json(const BatchRow& row) {
   j["peak"] = {{"q_h", charge_json(s.peaks.q_h)}, {"q_g", charge_json(s.peaks.q_g)}, {"q", charge_json(s.peaks.q)}};
   j["feasible"] = s.feasible;
   j["usable"] = s.usable;
+  j["active_constraints"] = active_constraint_names(s.constraints);
   j.update(margin_json(row));
   j["status"] = to_string(s.status);
   j["message"] = s.message;

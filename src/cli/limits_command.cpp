@@ -85,12 +85,6 @@ std::string csv_field(std::string_view text) {
   return out + "\"";
 }
 
-std::vector<std::string> active_names(const std::vector<ConstraintReport>& constraints) {
-  std::vector<std::string> names;
-  for (const auto& c : constraints)
-    if (c.active) names.push_back(c.name);
-  return names;
-}
 std::string joined_or_none(const std::vector<std::string>& names, std::string_view separator) {
   return names.empty() ? std::string("none") : fmt::format("{}", fmt::join(names, separator));
 }
@@ -224,7 +218,7 @@ std::string limits_csv(const Problem& problem, const LimitsStudy& study, const V
   for (const ChargeLimitPoint& p : study.points) {
     const FractionEstimate& f = p.fraction;
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", p.q_max_C_kg, p.feasible ? "true" : "false",
-                       to_string(p.role), joined_or_none(active_names(p.constraints), ";"), least, orbit, f.fraction,
+                       to_string(p.role), joined_or_none(active_constraint_names(p.constraints), ";"), least, orbit, f.fraction,
                        f.standard_error, f.lower, f.upper, f.feasible, f.samples);
   }
   return out;
@@ -263,7 +257,7 @@ nlohmann::json limits_record(const Problem& problem, const LimitsStudy& study, c
     points.push_back({{"q_max_C_kg", p.q_max_C_kg},
                       {"feasible", p.feasible},
                       {"q_max_role", to_string(p.role)},
-                      {"active_constraints", active_names(p.constraints)},
+                      {"active_constraints", active_constraint_names(p.constraints)},
                       {"feasible_fraction",
                        {{"fraction", p.fraction.fraction},
                         {"standard_error", p.fraction.standard_error},
@@ -360,7 +354,7 @@ void print_limits(const Problem& problem, const LimitsStudy& study) {
              describe_window(problem.window));
   if (const auto least = least_peak_C_kg(study.optimum)) {
     fmt::print("least {} = {:.6e} C/kg at {}; active there: {}\n", objective, *least, orbit_text(study.optimum),
-               joined_or_none(active_names(constraints_but_q_max(study.optimum)), ", "));
+               joined_or_none(active_constraint_names(constraints_but_q_max(study.optimum)), ", "));
     fmt::print("feasible exactly for q_max >= {:.6e} C/kg; below it q_max blocks\n", *least);
   } else {
     fmt::print("no usable optimum, so no q_max makes the problem feasible: {}\n", study.optimum.message);
@@ -478,7 +472,7 @@ std::string sweep_csv(const Problem& problem, const ElementSweep& sweep, const s
     const auto& x = s.orbit_edge_units;
     out += fmt::format("{},{},{},{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{}\n",
                        least_peak_C_kg(s) ? fmt::format("{}", *least_peak_C_kg(s)) : std::string(), s.feasible ? "true" : "false",
-                       joined_or_none(active_names(s.constraints), ";"), to_string(s.status), x[0], x[1], x[2], x[3], x[4],
+                       joined_or_none(active_constraint_names(s.constraints), ";"), to_string(s.status), x[0], x[1], x[2], x[3], x[4],
                        s.usable ? std::string() : csv_field(s.message));
   }
   return out;
@@ -504,7 +498,7 @@ nlohmann::json sweep_record(const Problem& problem, const ElementSweep& sweep) {
     nlohmann::json point{{std::string(element_key(el)), to_edge_units(el, p.value_si)}};
     if (p.optimum) {
       point["feasible"] = p.optimum->feasible;
-      point["active_constraints"] = active_names(p.optimum->constraints);
+      point["active_constraints"] = active_constraint_names(p.optimum->constraints);
       point["optimum"] = optimum_json(*p.optimum, p.optimum->constraints);
     } else {
       point["feasible"] = false;
@@ -592,7 +586,7 @@ void print_sweep(const Problem& problem, const ElementSweep& sweep) {
     const auto least = least_peak_C_kg(*p.optimum);
     fmt::print("{:>12.6g}  {:>14}  {:<8}  {}\n", shown, format_optional(least),
                p.optimum->feasible ? "yes" : "no",
-               p.optimum->usable ? joined_or_none(active_names(p.optimum->constraints), ", ") : p.optimum->message);
+               p.optimum->usable ? joined_or_none(active_constraint_names(p.optimum->constraints), ", ") : p.optimum->message);
   }
 }
 

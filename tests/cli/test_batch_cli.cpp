@@ -451,6 +451,22 @@ TEST_F(BatchCli, OptimizeSolvesEachRowsBoxAndReportsTheOptimum) {
   EXPECT_EQ(rows[0].at("usable"), "true");
   EXPECT_EQ(number(rows[0].at("objective_C_kg")), number(rows[0].at("peak_q_C_kg")));  // the larger of q_h, q_g
   EXPECT_EQ(rows[2].at("error"), "e = 0.3:0.1 is not allowed: a range [lo, hi] with lo <= hi");
+  // What holds the optimum: as qbal optimize marks it for the same box, written as a problem file.
+  write(dir_ / "leo.toml",
+        "name = \"leo\"\n[environment]\nsrp_accel_m_s2 = 9.2e-5\nsun_longitude_deg = [0, 360]\n"
+        "[orbit]\na_km = [6878, 7378]\ne = [0.001, 0.1]\ni_deg = 45\nh_deg = [0, 360]\ng_deg = [0, 360]\n"
+        "[objective]\nminimize = \"larger_single_element_charge\"\n[constraints]\nperigee_altitude_min_km = 300\n");
+  const CliRun single = qbal({"optimize", (dir_ / "leo.toml").string(), "--json"});
+  ASSERT_EQ(single.exit_code, 0) << single.err;
+  std::vector<std::string> active;
+  const nlohmann::json solved = nlohmann::json::parse(single.out);
+  for (const auto& c : solved.at("constraints"))
+    if (c.at("active").get<bool>()) active.push_back(c.at("name").get<std::string>());
+  std::string expected = active.empty() ? "none" : active.front();
+  for (std::size_t k = 1; k < active.size(); ++k) expected += ";" + active[k];
+  EXPECT_EQ(rows[0].at("active_constraints"), expected);
+  EXPECT_NE(expected, "none") << "this box's optimum sits on the perigee limit";
+  EXPECT_EQ(rows[1].at("active_constraints").empty(), false);
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "results.json"));
   EXPECT_EQ(j["mode"], "optimize");
   EXPECT_EQ(j["rows"][0]["optimum"]["a_km"].get<double>(), a);
