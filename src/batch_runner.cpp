@@ -63,8 +63,13 @@ void append_optimized(CsvBuffer& out, const BatchRow& row) {
   const Summary& s = row.optimum->summary;
   const CaseValues& v = row.values;
   for (std::size_t k = 0; k < element_count; ++k) {
-    if (v.lo[k] == v.hi[k]) append_fields(out, v.lo[k]);
-    else fmt::format_to(fmt::appender(out), FMT_COMPILE("{}:{},"), v.lo[k], v.hi[k]);
+    if (v.lo[k] == v.hi[k]) {
+      append_fields(out, v.lo[k]);
+    } else {
+      append_number(out, v.lo[k]);
+      out.push_back(':');
+      append_fields(out, v.hi[k]);
+    }
   }
   append_fields(out, to_string(p.law_set), to_string(p.env.dipole), to_string(p.shadow), p.env.srp_accel_m_s2, v.theta_lo_deg,
                 v.theta_hi_deg, p.constraints.q_max_C_kg, objective_key(p.objective),

@@ -1,7 +1,7 @@
 #pragma once
 // The fields of the large CSV outputs (results.csv of a batch, a map's cells), appended to one
 // buffer: computed numbers in shortest round-trip form, so that the file holds exactly the doubles
-// the library returned, and text quoted as RFC 4180 asks. (Coordinates the user typed, and the
+// the library returned (but -0, written as 0, equal as a number), and text quoted as RFC 4180 asks. (Coordinates the user typed, and the
 // small CSVs of limits and figures, are written with %.12g where they are made.)
 #include <fmt/format.h>
 #include <optional>

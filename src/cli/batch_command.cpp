@@ -129,7 +129,7 @@ ordered_json evaluated_json(const BatchRow& row) {
   j["dipole"] = to_string(ev.request.env.dipole);
   j["shadow"] = to_string(row.shadow_model());
   j["srp_accel_m_s2"] = ev.request.env.srp_accel_m_s2;
-  j["sun_longitude_deg"] = {v.theta_lo_deg, v.theta_hi_deg};
+  j["sun_longitude_deg"] = {without_negative_zero(v.theta_lo_deg), without_negative_zero(v.theta_hi_deg)};
   j["q_max_C_kg"] = ev.request.q_max_C_kg;
   j["srp_rates"] = {{"hdot", json_or_null(ev.srp_hdot_rad_s)}, {"gdot", json_or_null(ev.srp_gdot_rad_s)}};
   j["lorentz_rates_per_q"] = {{"hdot", json_or_null(ev.lorentz_hdot_rad_s_per_C_kg)},
@@ -159,14 +159,15 @@ ordered_json optimized_json(const BatchRow& row) {
   for (const Element el : {Element::a, Element::e, Element::i, Element::h, Element::g}) {
     const auto k = static_cast<std::size_t>(el);
     const std::string key(element_key(el));
-    j["box"][key] = v.lo[k] == v.hi[k] ? ordered_json(v.lo[k]) : ordered_json{v.lo[k], v.hi[k]};
+    const double lo = without_negative_zero(v.lo[k]), hi = without_negative_zero(v.hi[k]);
+    j["box"][key] = lo == hi ? ordered_json(lo) : ordered_json{lo, hi};
     j["optimum"][key] = s.orbit_edge_units[k];
   }
   j["model"] = to_string(p.law_set);
   j["dipole"] = to_string(p.env.dipole);
   j["shadow"] = to_string(p.shadow);
   j["srp_accel_m_s2"] = p.env.srp_accel_m_s2;
-  j["sun_longitude_deg"] = {v.theta_lo_deg, v.theta_hi_deg};
+  j["sun_longitude_deg"] = {without_negative_zero(v.theta_lo_deg), without_negative_zero(v.theta_hi_deg)};
   j["q_max_C_kg"] = p.constraints.q_max_C_kg;
   j["objective"] = objective_key(p.objective);
   j["perigee_altitude_min_km"] = units::m_to_km(p.constraints.perigee_altitude_min_m);

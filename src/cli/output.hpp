@@ -21,7 +21,7 @@ inline constexpr int exit_failure = 3;
 // Parses "T" or "LO:HI" (degrees) into a window; throws InputError naming `field`.
 SunWindow parse_sun_window_deg(std::string_view text, std::string_view field);
 
-// null for an empty optional, the number otherwise.
+// null for an empty optional, the number otherwise (-0 as 0, number_text.hpp's rule).
 nlohmann::json json_or_null(const std::optional<double>& value);
 
 // The constants in force, in edge units, for every output's record.

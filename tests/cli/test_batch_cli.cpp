@@ -145,6 +145,17 @@ TEST_F(BatchCli, AValueTypedAsMinusZeroIsWrittenAsZero) {
   EXPECT_FALSE(std::signbit(j["rows"][0]["orbit"]["h_deg"].get<double>()));
 }
 
+// With no good row there is no share of good rows to give: said so, and null in the JSON.
+TEST_F(BatchCli, AFileOfBadRowsOnlyGivesNoShareOfGoodRows) {
+  write(dir_ / "bad.csv", "a_km,e,i_deg,h_deg,g_deg\n7100,1.5,45,40,63\n7100,x,45,40,63\n");
+  const CliRun r = qbal({"batch", (dir_ / "bad.csv").string(), "--out", (dir_ / "bad").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("0 of 0 good rows (no good rows)"), std::string::npos) << r.out;
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir_ / "bad" / "results.json"));
+  EXPECT_TRUE(j["summary"]["feasible_fraction_of_good_rows"].is_null()) << j["summary"].dump();
+  EXPECT_NE(slurp(dir_ / "bad" / "report.html").find("0 (no good rows)"), std::string::npos);
+}
+
 // A few rows: gnuplot's own steps on a count axis under ten are halves; a row count is whole.
 TEST_F(BatchCli, TheReportsCountAxesTickWholeNumbersOnly) {
   write(dir_ / "three.csv", "a_km,e,i_deg,h_deg,g_deg\n7100,0.05,45,40,63\n7100,0.02,45,40,63\n7100,0.01,98,40,63\n");
@@ -466,9 +477,11 @@ TEST_F(BatchCli, OptimizeSolvesEachRowsBoxAndReportsTheOptimum) {
   for (std::size_t k = 1; k < active.size(); ++k) expected += ";" + active[k];
   EXPECT_EQ(rows[0].at("active_constraints"), expected);
   EXPECT_NE(expected, "none") << "this box's optimum sits on the perigee limit";
-  EXPECT_EQ(rows[1].at("active_constraints").empty(), false);
+  // The GSO box is infeasible at 0.03 C/kg (problems/gso_infeasible.toml): q_max is violated there.
+  EXPECT_NE(rows[1].at("active_constraints").find("q_max"), std::string::npos) << rows[1].at("active_constraints");
   const nlohmann::json j = nlohmann::json::parse(slurp(out / "results.json"));
   EXPECT_EQ(j["mode"], "optimize");
+  EXPECT_EQ(j["rows"][0]["active_constraints"], nlohmann::json(active));
   EXPECT_EQ(j["rows"][0]["optimum"]["a_km"].get<double>(), a);
   EXPECT_EQ(j["rows"][0]["box"]["a_km"], nlohmann::json::array({6878.0, 7378.0}));
   // Ranges without --optimize are bad rows, optimize-only columns an unusable file.
