@@ -11,7 +11,6 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <random>
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -162,14 +161,20 @@ TEST_F(BatchCli, TheReportsCountAxesTickWholeNumbersOnly) {
   const CliRun r = qbal({"batch", (dir_ / "three.csv").string(), "--out", (dir_ / "three").string()});
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const std::string report = slurp(dir_ / "three" / "report.html");
-  const std::regex text_element("<text[^>]*>([\\s\\S]*?)</text>"), tag("<[^>]+>"), number("\\s*(-?[0-9.]+)\\s*");
+  // Each SVG <text> element's words, tags inside dropped; a tick label is all digits and points.
   std::size_t numbers = 0;
-  for (auto it = std::sregex_iterator(report.begin(), report.end(), text_element); it != std::sregex_iterator(); ++it) {
-    const std::string text = std::regex_replace((*it)[1].str(), tag, "");
-    std::smatch m;
-    if (!std::regex_match(text, m, number)) continue;  // labels, "2 (66.7%)", "10^-3"
+  for (std::size_t at = report.find("<text"); at != std::string::npos; at = report.find("<text", at + 1)) {
+    const std::size_t begin = report.find('>', at) + 1, end = report.find("</text>", begin);
+    std::string text;
+    bool in_tag = false;
+    for (const char c : report.substr(begin, end - begin)) {
+      if (c == '<') in_tag = true;
+      else if (c == '>') in_tag = false;
+      else if (!in_tag && c != ' ' && c != '\n') text += c;
+    }
+    if (text.empty() || text.find_first_not_of("0123456789.-") != std::string::npos) continue;  // "2 (66.7%)"
     ++numbers;
-    EXPECT_EQ(m[1].str().find('.'), std::string::npos) << "a count tick of " << m[1].str();
+    EXPECT_EQ(text.find('.'), std::string::npos) << "a count tick of " << text;
   }
   EXPECT_GE(numbers, 4u) << "the count axes of both panels";
 }

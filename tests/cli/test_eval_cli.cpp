@@ -6,9 +6,9 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <optional>
-#include <regex>
 #include <sstream>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
@@ -289,8 +289,16 @@ TEST(EvalCli, AnEccentricityTypedAsMinusZeroIsShownAsZero) {
   const CliRun table = qbal(args);
   ASSERT_EQ(table.exit_code, 0) << table.err;
   EXPECT_NE(table.out.find("e = 0, "), std::string::npos) << table.out;
-  const std::regex negative_zero(R"((^|[\s=,(\[])-0(\.0+)?(e[+-]0+)?($|[\s,)\]]))");
-  EXPECT_FALSE(std::regex_search(table.out, negative_zero)) << table.out;
+  // No token of the text is a negative zero: "-0", "-0.000000e+00" (tokens end at spaces and = , ( ) [ ]).
+  std::string token;
+  for (const char c : table.out + "\n") {
+    if (std::string_view(" \n=,()[]").find(c) == std::string_view::npos) {
+      token += c;
+      continue;
+    }
+    EXPECT_FALSE(token.starts_with("-0") && token.find_first_not_of("-0.e+") == std::string::npos) << token;
+    token.clear();
+  }
   std::vector<std::string> with_json = args;
   with_json.push_back("--json");
   const json record = qbal_json(with_json);

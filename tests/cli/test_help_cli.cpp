@@ -2,7 +2,6 @@
 // every verb's option lines keep each name apart from its description; h is named as the RAAN.
 #include <gtest/gtest.h>
 
-#include <regex>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -42,12 +41,13 @@ TEST(HelpCli, NoOptionNameRunsIntoItsDescription) {
   // CLI11's name column is 30 characters wide. A name of 29 left one space, and the description
   // ran on from column 30 as if part of it: limits --help printed "--range TEXT Needs: --sweep
   // LO:HI for --sweep". Its mark: a name character at column 28, a space, a character at 30.
-  const std::regex run_together(R"(^  -.{25}[^ ] [^ ].*$)");
+  const auto run_together = [](const std::string& line) {
+    return line.rfind("  -", 0) == 0 && line.size() > 30 && line[28] != ' ' && line[29] == ' ' && line[30] != ' ';
+  };
   for (const std::string& verb : verbs) {
     const CliRun run = qbal({verb, "--help"});
     ASSERT_EQ(run.exit_code, 0) << verb << ": " << run.err;
-    for (const std::string& line : lines_of(run.out))
-      EXPECT_FALSE(std::regex_match(line, run_together)) << verb << ": " << line;
+    for (const std::string& line : lines_of(run.out)) EXPECT_FALSE(run_together(line)) << verb << ": " << line;
   }
 }
 
