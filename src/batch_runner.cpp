@@ -197,9 +197,10 @@ void transfer(Archive& ar, T& x) {
     ar.count(x);
     for (auto& item : x) transfer(ar, item);
   } else if constexpr (std::is_same_v<Plain, ConstraintReport>) {
-    transfer_all(ar, x.kind, x.name, x.units, x.value, x.limit, x.active, x.satisfied);
+    transfer_all(ar, x.kind, x.name, x.units, x.value, x.limit, x.active, x.satisfied, x.element);
   } else if constexpr (std::is_same_v<Plain, RunReport>) {
-    transfer_all(ar, x.stage, x.solver, x.termination, x.usable, x.message, x.evaluations, x.objective_C_kg);
+    transfer_all(ar, x.stage, x.solver, x.termination, x.usable, x.message, x.evaluations, x.objective_C_kg,
+                 x.meets_perigee);
   } else if constexpr (std::is_same_v<Plain, Verification>) {
     transfer_all(ar, x.law_set, x.objective_C_kg, x.difference_C_kg, x.relative_difference, x.skipped);
   } else if constexpr (std::is_same_v<Plain, Problem>) {
@@ -209,7 +210,7 @@ void transfer(Archive& ar, T& x) {
   } else {
     static_assert(std::is_same_v<Plain, Summary>, "a type the batch row encoding does not know");
     transfer_all(ar, x.status, x.usable, x.feasible, x.message, x.orbit, x.orbit_edge_units, x.objective,
-                 x.objective_value, x.peaks, x.constraints, x.pipeline, x.seed, x.evaluations, x.gradients,
+                 x.objective_value, x.peaks, x.constraints, x.srp_scale_C_kg, x.srp_drift_vanishes, x.pipeline, x.seed, x.evaluations, x.gradients,
                  x.wall_time_s, x.runs, x.verification);
   }
 }

@@ -6,6 +6,7 @@
 #include <boost/random/uniform_01.hpp>
 #include <chrono>
 #include <cmath>
+#include <tuple>
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -14,6 +15,7 @@
 #include "qbal/formulation.hpp"
 #include "qbal/ipopt_driver.hpp"
 #include "qbal/nlopt_driver.hpp"
+#include "qbal/vanishing_drift.hpp"
 
 namespace qbal {
 
@@ -179,6 +181,7 @@ class Pipeline {
       outcome = Outcome{std::vector<double>(u.begin(), u.end()), formulation_.peak_charge(u),
                         formulation_.perigee_margin(u, {}) <= perigee_tolerance, result.usable, runs_.size()};
       report.objective_C_kg = outcome->peak_C_kg;
+      report.meets_perigee = outcome->meets_perigee;
     }
     runs_.push_back(std::move(report));
     return outcome;
@@ -245,8 +248,11 @@ std::vector<ConstraintReport> constraint_reports(const Problem& problem, const O
     const std::string key(info.key), unit(info.unit);
     const double width = info.to_user(r.hi) - info.to_user(r.lo);
     const double value = info.to_user(x[k]);
-    out.push_back(bound_report(ConstraintKind::element_min, key + "_min", unit, value, info.to_user(r.lo), width));
-    out.push_back(bound_report(ConstraintKind::element_max, key + "_max", unit, value, info.to_user(r.hi), width));
+    for (const auto& [kind, end, limit] : {std::tuple{ConstraintKind::element_min, "_min", r.lo},
+                                           std::tuple{ConstraintKind::element_max, "_max", r.hi}}) {
+      out.push_back(bound_report(kind, key + end, unit, value, info.to_user(limit), width));
+      out.back().element = el;
+    }
   }
   return out;
 }
@@ -254,13 +260,14 @@ std::vector<ConstraintReport> constraint_reports(const Problem& problem, const O
 // Only where the objective comes from the balance laws: a charge profile is the same computation
 // under every law set (Gauss rates of the actual force, secular SRP rates), so re-running it with
 // another would check nothing; its referees are the LP and the propagation tests.
-Verification verify(const EvaluationRequest& request, const Charge& objective, const Objective& kind) {
+Verification verify(const EvaluationRequest& request, const Charge& objective, const Objective& kind,
+                    bool drift_vanishes) {
   EvaluationRequest referee = request;
   referee.law_set = LawSet::quadrature;
   Verification v;
   v.objective_C_kg = objective_charge(evaluate(referee).peak, kind).q_C_kg;
   if (v.objective_C_kg && objective.q_C_kg) v.difference_C_kg = *v.objective_C_kg - *objective.q_C_kg;
-  if (v.objective_C_kg && objective.q_C_kg && *objective.q_C_kg > 0.0)
+  if (v.objective_C_kg && objective.q_C_kg && *objective.q_C_kg > 0.0 && !drift_vanishes)
     v.relative_difference = std::abs(*v.objective_C_kg - *objective.q_C_kg) / *objective.q_C_kg;
   return v;
 }
@@ -276,6 +283,18 @@ std::vector<std::string> active_constraint_names(const std::vector<ConstraintRep
   for (const ConstraintReport& c : constraints)
     if (c.active) names.push_back(c.name);
   return names;
+}
+
+std::size_t runs_agreeing(const Summary& optimum) {
+  const std::optional<double> least = least_peak_C_kg(optimum);
+  if (!least) return 0;
+  // At a zero of the drift every run at or below the noise floor found the zero.
+  const double floor = optimum.srp_drift_vanishes ? srp_noise_floor_C_kg(*optimum.srp_scale_C_kg) : 0.0;
+  const double tolerance = std::max(run_agreement_tolerance * std::abs(*least), floor);
+  return static_cast<std::size_t>(std::count_if(optimum.runs.begin(), optimum.runs.end(), [&](const RunReport& r) {
+    return r.stage.starts_with("polish") && r.usable && r.meets_perigee && r.objective_C_kg &&
+           std::abs(*r.objective_C_kg - *least) <= tolerance;
+  }));
 }
 
 ConstraintReport charge_limit_report(const std::optional<double>& peak_C_kg, double q_max_C_kg) {
@@ -334,6 +353,10 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
                                           : objective_peak(problem.objective, problem.law_set, problem.shadow,
                                                            out.orbit, problem.env, problem.window)
                                                 .charge;
+    out.srp_scale_C_kg =
+        srp_charge_scale_C_kg(problem.objective, problem.law_set, problem.shadow, out.orbit, problem.env);
+    ++final_evaluations;
+    out.srp_drift_vanishes = srp_drift_vanishes(out.objective_value.q_C_kg, out.srp_scale_C_kg);
   }
   out.constraints = constraint_reports(problem, out.orbit, x, out.objective_value);
   // The box centre stands in for an orbit when no run returned one: evaluated, never a result.
@@ -359,13 +382,15 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
                       : fmt::format("{}; least reachable {} = {} C/kg exceeds q_max = {} C/kg: the technology "
                                     "limit q_max blocks",
                                     head, objective_name, format_number(q), q_max_text);
+    if (out.srp_drift_vanishes)
+      out.message += "; " + describe_vanishing_drift(q, *out.srp_scale_C_kg, "sun_longitude_deg = [lo, hi]");
     if (!on_balance_laws) {
       out.verification.skipped =
           "a charge profile is computed alike under every law set; its referees are the LP cross-check and "
           "Cartesian propagation (tests)";
     } else {
       pipeline.stage("verifying with the quadrature law set");
-      out.verification = verify(request, out.objective_value, problem.objective);
+      out.verification = verify(request, out.objective_value, problem.objective, out.srp_drift_vanishes);
       ++final_evaluations;
     }
   }

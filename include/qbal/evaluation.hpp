@@ -31,6 +31,12 @@ struct Evaluation {
   BalancingCharges at_lo;       // q_h, q_g at window.lo_rad
   PeakBalancingCharges peak;    // max |q| over the window
   bool feasible = false;        // peak.q defined and <= q_max
+  // The SRP scale of peak.q (vanishing_drift.hpp): the larger of q_h and q_g peaked over a full
+  // year, from the rates already at hand (srp_charge_scale_C_kg of larger_single_element_charge).
+  std::optional<double> srp_scale_C_kg;
+  // peak.q is a zero of the SRP drift (at most the scale's noise floor): the charge is zero, the
+  // value shown rounding.
+  bool srp_drift_vanishes = false;
 };
 
 // Validates everything (throws InputError naming the field) and evaluates.

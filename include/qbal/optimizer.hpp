@@ -70,6 +70,7 @@ struct ConstraintReport {
   double limit = 0.0;
   bool active = false;         // binding: within active_tolerance of the limit, or beyond it
   bool satisfied = false;      // on the allowed side of the limit
+  std::optional<Element> element;  // the element whose range it bounds (element_min, element_max)
 };
 
 // Summary::status of a usable result from the termination of the run that found it. A solver
@@ -95,13 +96,17 @@ struct RunReport {
   std::string message;
   std::size_t evaluations = 0;
   std::optional<double> objective_C_kg;  // the objective's peak at the run's point, as the formulation sees it
+  bool meets_perigee = false;            // the run's point meets the perigee limit (perigee_tolerance)
 };
 
 struct Verification {
   LawSet law_set = LawSet::quadrature;
   std::optional<double> objective_C_kg;       // the objective re-evaluated with law_set
   std::optional<double> difference_C_kg;      // that - Summary::objective: meaningful where the optimum is near 0
-  std::optional<double> relative_difference;  // |that - Summary::objective| / Summary::objective (objective > 0)
+  // |that - Summary::objective| / Summary::objective, where the objective is > 0 and not a zero of
+  // the SRP drift (Summary::srp_drift_vanishes: there both values are noise, and difference_C_kg
+  // against the noise floor is the comparison)
+  std::optional<double> relative_difference;
   std::string skipped;  // why none ran (a charge profile is the same under every law set); empty when one did
 };
 
@@ -123,6 +128,12 @@ struct Summary {
   Charge objective_value;          // C/kg, or why it is undefined
   PeakBalancingCharges peaks;      // exact peaks of q_h, q_g and q over the window (qbal::evaluate)
   std::vector<ConstraintReport> constraints;
+  // The objective's SRP scale (vanishing_drift.hpp), and whether the least charge is a zero of the SRP
+  // drift: at a single date a solver can find an orbit where the drift it cancels vanishes, and
+  // then the least charge is zero and objective_value is rounding and tolerance (the message says
+  // so). Usable still: the orbit is real; a window of dates is the meaningful question.
+  std::optional<double> srp_scale_C_kg;
+  bool srp_drift_vanishes = false;
 
   std::string pipeline;
   std::uint64_t seed = 0;
@@ -132,6 +143,13 @@ struct Summary {
   std::vector<RunReport> runs;
   Verification verification;
 };
+
+// How many polish runs reached the least peak reported: usable, meeting the perigee limit, and
+// within run_agreement_tolerance of it on either side, relatively, or, at a zero of the SRP drift
+// (Summary::srp_drift_vanishes), at or below the noise floor. Several polishes from separated
+// starts meeting at one value are evidence of a global minimum; one alone is a solver's word.
+inline constexpr double run_agreement_tolerance = 1e-6;
+std::size_t runs_agreeing(const Summary& optimum);
 
 // The optimum's objective peak when the optimum is worth reporting (Summary::usable), else empty.
 inline std::optional<double> least_peak_C_kg(const Summary& optimum) {

@@ -155,7 +155,9 @@ class Summary:
     usable: the orbit meets the perigee limit and its objective is defined; feasible: usable and the
     objective's peak <= q_max; orbit: {a_km, e, i_deg, h_deg, g_deg}; objective ('switched:h+g', ...) and
     objective_C_kg (C/kg, None where undefined, objective_status says why); peak_q_C_kg,
-    peak_q_h_C_kg, peak_q_g_C_kg: the exact peaks over the sun window (C/kg); constraints: one dict
+    peak_q_h_C_kg, peak_q_g_C_kg: the exact peaks over the sun window (C/kg); srp_drift_vanishes:
+    the least charge is a zero of the SRP drift at a single date (at most 1e-6 of srp_scale_C_kg, the
+    objective's own peak over a full year at that orbit), so it is zero and the value noise; constraints: one dict
     per constraint (name, units, value, limit, active, satisfied); pipeline, seed, evaluations,
     gradients, wall_time_s (s); runs: one dict per solver run; verification: the objective
     re-evaluated with the quadrature law set (objective_C_kg, difference_C_kg, relative_difference).
@@ -175,6 +177,8 @@ class Summary:
     peak_q_status: str
     peak_q_h_status: str
     peak_q_g_status: str
+    srp_scale_C_kg: Optional[float]
+    srp_drift_vanishes: bool
     constraints: List[Dict[str, Any]]
     pipeline: str
     seed: int
@@ -192,6 +196,8 @@ class Summary:
         orbit = ", ".join(f"{key} = {value:.10g}" for key, value in self.orbit.items())
         charge = "undefined" if self.objective_C_kg is None else f"{self.objective_C_kg:.6e} C/kg"
         verdict = "FEASIBLE" if self.feasible else "usable, above q_max" if self.usable else "NOT USABLE"
+        if self.srp_drift_vanishes:
+            verdict += " (SRP drift vanishes here: the least charge is zero at this date)"
         return (f"<qbal.Summary {verdict}: least {self.objective} = {charge} at {orbit}; "
                 f"status {self.status}, pipeline {self.pipeline}, seed {self.seed}, "
                 f"{self.evaluations} evaluations in {self.wall_time_s:.3g} s>")

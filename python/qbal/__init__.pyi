@@ -99,6 +99,8 @@ class Summary:
     peak_q_status: str
     peak_q_h_status: str
     peak_q_g_status: str
+    srp_scale_C_kg: Optional[float]
+    srp_drift_vanishes: bool
     constraints: List[Dict[str, Any]]
     pipeline: str
     seed: int

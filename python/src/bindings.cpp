@@ -660,6 +660,8 @@ py::dict summary_dict(const Summary& s) {
   out["peak_q_status"] = std::string(to_string(s.peaks.q.status));
   out["peak_q_h_status"] = std::string(to_string(s.peaks.q_h.status));
   out["peak_q_g_status"] = std::string(to_string(s.peaks.q_g.status));
+  out["srp_scale_C_kg"] = optional_value(s.srp_scale_C_kg);
+  out["srp_drift_vanishes"] = s.srp_drift_vanishes;
   out["constraints"] = constraint_list(s.constraints);
   out["pipeline"] = s.pipeline;
   out["seed"] = s.seed;

@@ -145,6 +145,9 @@ ordered_json evaluated_json(const BatchRow& row) {
                                 : ordered_json(nullptr);
   j["feasible"] = row.feasible();
   j.update(margin_json(row));
+  // As qbal eval --json, of the lit peak: null for a shadowed row, judged by shadow_peak, whose
+  // full-year scale is not computed here.
+  j["srp_drift"] = row.shadow ? ordered_json(nullptr) : ordered_json(srp_drift_json(ev.srp_drift_vanishes, ev.srp_scale_C_kg));
   j["status"] = {{"q_h", to_string(ev.peak.q_h.status)}, {"q_g", to_string(ev.peak.q_g.status)}};
   return j;
 }
@@ -183,6 +186,7 @@ ordered_json optimized_json(const BatchRow& row) {
   j["message"] = s.message;
   j["evaluations"] = s.evaluations;
   j["quadrature_relative_difference"] = json_or_null(s.verification.relative_difference);
+  j["srp_drift"] = srp_drift_json(s.srp_drift_vanishes, s.srp_scale_C_kg);
   j["verification"] = verification_json(s.verification);
   return j;
 }

@@ -3,6 +3,7 @@
 // InputError for bad input (exit 2) or anything else for a failure (exit 3), see main.cpp.
 #include <CLI/CLI.hpp>
 #include <string>
+#include <vector>
 
 namespace qbal::cli {
 
@@ -21,5 +22,7 @@ void register_commands(CLI::App& app);
 // The problem file every verb that reads one takes first, named alike in each one's usage line
 // ("qbal map [OPTIONS] FILE"); required.
 CLI::Option* add_problem_file(CLI::App& cmd, std::string& file);
+// The same for a verb that takes one or more ("qbal optimize [OPTIONS] FILE..."); required.
+CLI::Option* add_problem_files(CLI::App& cmd, std::vector<std::string>& files);
 
 }  // namespace qbal::cli

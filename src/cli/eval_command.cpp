@@ -14,11 +14,13 @@
 #include "output.hpp"
 #include "paper_cases.hpp"
 #include "shadow_output.hpp"
+#include "summary_json.hpp"
 #include "workflow_outputs.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/evaluation.hpp"
 #include "qbal/objective.hpp"
 #include "qbal/problem.hpp"
+#include "qbal/vanishing_drift.hpp"
 
 namespace qbal::cli {
 
@@ -72,6 +74,7 @@ void print_json(const Evaluation& ev, const std::optional<ShadowEvaluation>& sha
       {"peak", {{"q_h", charge_json(ev.peak.q_h)}, {"q_g", charge_json(ev.peak.q_g)}, {"q", charge_json(ev.peak.q)}}},
       {"q_max", rq.q_max_C_kg},
       {"feasible", ev.feasible},
+      {"srp_drift", srp_drift_json(ev.srp_drift_vanishes, ev.srp_scale_C_kg)},
       {"status", status},
       {"units",
        {{"srp_rates", "rad/s (at the window's first longitude)"},
@@ -114,6 +117,8 @@ void print_table(const Evaluation& ev, const std::optional<ShadowEvaluation>& sh
   fmt::print("\npeak q = {}{} · limit q_max = {} C/kg · {}\n", format_charge(ev.peak.q), ev.peak.q.q_C_kg ? " C/kg" : "",
              rq.q_max_C_kg,
              ev.feasible ? "FEASIBLE" : "NOT FEASIBLE");
+  if (ev.srp_drift_vanishes)
+    fmt::print("note: {}\n", describe_vanishing_drift(*ev.peak.q.q_C_kg, *ev.srp_scale_C_kg, "--theta-deg LO:HI"));
   for (const auto& [element, st] : {std::pair{"h", ev.peak.q_h.status}, std::pair{"g", ev.peak.q_g.status}})
     if (st != ChargeStatus::ok) fmt::print("note: q_{} {}\n", element, describe(st, element));
   if (shadow) print_shadow_block(*shadow);

@@ -170,7 +170,7 @@ std::string figure_csv(const FigureSpec& spec, const Environment& env) {
 // The footnote every picture carries: the qbal version and where its numbers are.
 std::string footnote_label(const std::filesystem::path& csv) {
   return fmt::format("set label 1 {} at screen 0.01, screen 0.02 font ',8'\n",
-                     gnuplot_quote(fmt::format("qbal {} | data in {}; constants in figures.json", QBAL_VERSION,
+                     gnuplot_quote(fmt::format("qbal {} · data in {}; constants in figures.json", QBAL_VERSION,
                                                csv.filename().string())));
 }
 

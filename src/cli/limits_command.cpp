@@ -136,6 +136,7 @@ nlohmann::json optimum_json(const Summary& s, const std::vector<ConstraintReport
           {"orbit", orbit_json(s)},
           {"constraints", constraints_json(constraints)},
           {"evaluations", s.evaluations},
+          {"srp_drift", srp_drift_json(s.srp_drift_vanishes, s.srp_scale_C_kg)},
           {"verification", verification_json(s.verification)}};
 }
 
@@ -145,7 +146,7 @@ std::string plot_number(const std::optional<double>& value) {
 }
 
 std::string footnote(const Problem& problem, std::string_view method, std::string_view record_name) {
-  return fmt::format("qbal {} | {} | everything in {}\n{}\n{}", QBAL_VERSION, describe_model(problem), record_name,
+  return fmt::format("qbal {} · {} · everything in {}\n{}\n{}", QBAL_VERSION, describe_model(problem), record_name,
                      constants_text(problem.env), method);
 }
 

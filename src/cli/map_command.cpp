@@ -400,7 +400,7 @@ nlohmann::json render_map_picture(StagedOutputs& outputs, const std::string& ste
       "{} over the {}\n{}\n{}\nheld: {}", objective_name, describe_window(problem.window), describe_model(problem),
       problem.name, result.held);
   const std::string footnote =
-      fmt::format("qbal {} | R_c = {} m/s^2 | {} x {} cells{} | constants in {}.json", QBAL_VERSION,
+      fmt::format("qbal {} · R_c = {} m/s^2 · {} x {} cells{} · constants in {}.json", QBAL_VERSION,
                   problem.env.srp_accel_m_s2, map.x.count, map.y.count,
                   px.size() < map.x.count || py.size() < map.y.count
                       ? fmt::format(" (picture drawn from {} x {} of them)", px.size(), py.size())

@@ -69,8 +69,8 @@ void print_json(const Problem& problem, const FeasibleRegion& region, const Regi
 void print_text(const Problem& problem, const FeasibleRegion& region, const RegionOptions& options) {
   const Element el = region.element;
   const auto shown = [&](double si) { return fmt::format("{:.12g}", to_edge_units(el, si)); };
-  fmt::print("qbal {} region of {} | problem: {} ({})\n", QBAL_VERSION, element_key(el), problem.name, problem.source);
-  fmt::print("{} <= q_max = {} C/kg | {}\n", describe_model(problem), problem.constraints.q_max_C_kg,
+  fmt::print("qbal {} region of {} · problem: {} ({})\n", QBAL_VERSION, element_key(el), problem.name, problem.source);
+  fmt::print("{} <= q_max = {} C/kg · {}\n", describe_model(problem), problem.constraints.q_max_C_kg,
              describe_window(problem.window));
   fmt::print("held: {}\n", describe_held_elements(problem, region.reference, {el}));
   fmt::print("scanned {} over [{}, {}] with {} points; boundaries root-found to {} relative\n\n", element_label(el),

@@ -4,6 +4,7 @@
 #include <string>
 
 #include "output.hpp"
+#include "qbal/vanishing_drift.hpp"
 
 namespace qbal::cli {
 
@@ -36,6 +37,12 @@ nlohmann::json verification_json(const Verification& v) {
           {"difference_C_kg", json_or_null(v.difference_C_kg)},
           {"relative_difference", json_or_null(v.relative_difference)},
           {"skipped", ran ? nlohmann::json(nullptr) : nlohmann::json(v.skipped)}};
+}
+
+nlohmann::json srp_drift_json(bool vanishes, const std::optional<double>& scale_C_kg) {
+  const std::optional<double> floor =
+      scale_C_kg ? std::optional<double>(srp_noise_floor_C_kg(*scale_C_kg)) : std::nullopt;
+  return {{"vanishes", vanishes}, {"scale_C_kg", json_or_null(scale_C_kg)}, {"noise_floor_C_kg", json_or_null(floor)}};
 }
 
 }  // namespace qbal::cli

@@ -3,6 +3,7 @@
 // limits records both print, so that the two spell them alike: edge units, C/kg, null where a
 // value is undefined.
 #include <nlohmann/json.hpp>
+#include <optional>
 #include <vector>
 
 #include "qbal/optimizer.hpp"
@@ -20,5 +21,9 @@ nlohmann::json constraints_json(const std::vector<ConstraintReport>& constraints
 // "ran", or "skipped" (model and the numbers null, skipped saying why) where no referee ran: a
 // charge profile is the same under every law set, so naming one would claim a check never made.
 nlohmann::json verification_json(const Verification& v);
+// {"vanishes", "scale_C_kg", "noise_floor_C_kg"}: whether a least charge or peak is a zero of the
+// SRP drift (vanishing_drift.hpp), against the orbit's SRP scale and its noise floor (null where
+// the scale is undefined). eval prints it for its peak, optimize, limits and batch for the optimum.
+nlohmann::json srp_drift_json(bool vanishes, const std::optional<double>& scale_C_kg);
 
 }  // namespace qbal::cli

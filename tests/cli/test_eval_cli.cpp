@@ -72,6 +72,10 @@ void expect_contract(const json& j, const qbal::EvaluationRequest& rq) {
   expect_charge(j.at("peak").at("q"), ev.peak.q);
   EXPECT_EQ(j.at("q_max").get<double>(), rq.q_max_C_kg);
   EXPECT_EQ(j.at("feasible").get<bool>(), ev.feasible);
+  EXPECT_EQ(j.at("srp_drift").at("vanishes").get<bool>(), ev.srp_drift_vanishes);
+  expect_rate(j.at("srp_drift").at("scale_C_kg"), ev.srp_scale_C_kg);
+  expect_rate(j.at("srp_drift").at("noise_floor_C_kg"),
+              ev.srp_scale_C_kg ? std::optional<double>(1e-6 * *ev.srp_scale_C_kg) : std::nullopt);
   EXPECT_EQ(j.at("status").at("q_h"), std::string(qbal::to_string(ev.peak.q_h.status)));
   EXPECT_EQ(j.at("status").at("q_g"), std::string(qbal::to_string(ev.peak.q_g.status)));
   EXPECT_EQ(j.at("environment").at("srp_accel_m_s2").get<double>(), rq.env.srp_accel_m_s2);
@@ -303,6 +307,25 @@ TEST(EvalCli, AnEccentricityTypedAsMinusZeroIsShownAsZero) {
   with_json.push_back("--json");
   const json record = qbal_json(with_json);
   EXPECT_FALSE(std::signbit(record.at("orbit").at("e").get<double>())) << record.at("orbit").dump();
+}
+
+// The README's second example: g's SRP drift vanishes at that orbit and date, and its 4.3e-18 C/kg
+// is rounding. The table says so beside FEASIBLE, the JSON flags it, and a window does not.
+TEST(EvalCli, AZeroOfTheSrpDriftIsNamedNotReportedAsACharge) {
+  const std::vector<std::string> args = {"eval", "--preset", "gso", "--e", "0.3", "--h-deg", "90", "--g-deg", "0",
+                                         "--model", "paper", "--dipole", "paper"};
+  const CliRun table = qbal(args);
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  for (const char* part : {"FEASIBLE\nnote: the SRP drift vanishes here: ", "at or below the noise floor",
+                           "a window of dates (--theta-deg LO:HI)"})
+    EXPECT_NE(table.out.find(part), std::string::npos) << "missing \"" << part << "\" in\n" << table.out;
+  const json j = qbal_json(args);
+  EXPECT_TRUE(j.at("srp_drift").at("vanishes").get<bool>());
+  EXPECT_LE(j.at("peak").at("q").get<double>(), j.at("srp_drift").at("noise_floor_C_kg").get<double>());
+  std::vector<std::string> windowed = args;
+  windowed.insert(windowed.end(), {"--theta-deg", "0:30"});
+  EXPECT_FALSE(qbal_json(windowed).at("srp_drift").at("vanishes").get<bool>());
+  EXPECT_EQ(qbal(windowed).out.find("vanishes"), std::string::npos);
 }
 
 }  // namespace

@@ -62,7 +62,9 @@ TEST(HelpCli, EveryVerbThatReadsAProblemFileNamesItAlike) {
   for (const std::string verb : {"map", "region", "limits", "optimize"}) {
     const CliRun run = qbal({verb, "--help"});
     ASSERT_EQ(run.exit_code, 0) << verb << ": " << run.err;
-    EXPECT_NE(run.out.find("Usage: qbal " + verb + " [OPTIONS] FILE\n"), std::string::npos) << run.out;
+    // optimize takes several, one after the other.
+    const std::string files = verb == "optimize" ? "FILE..." : "FILE";
+    EXPECT_NE(run.out.find("Usage: qbal " + verb + " [OPTIONS] " + files + "\n"), std::string::npos) << run.out;
   }
   const CliRun batch = qbal({"batch", "--help"});
   EXPECT_NE(batch.out.find("Usage: qbal batch [OPTIONS] CASES\n"), std::string::npos) << batch.out;

@@ -1,9 +1,11 @@
 // qbal optimize as a user runs it: the JSON contract, checked against qbal eval at the reported
 // orbit; the exit statuses (0 for any result, feasible or not; 2 for bad input); the table; and the
-// same JSON, bar the wall time, for the same input and seed.
+// same JSON, bar the wall time, for the same input and seed; several files in turn; what would make
+// an infeasible optimum feasible; a zero of the SRP drift named.
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -161,6 +163,85 @@ TEST(OptimizeCli, HelpShowsAnExample) {
   EXPECT_EQ(run.exit_code, 0);
   EXPECT_NE(run.out.find("qbal optimize problems/leo_least_peak.toml"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("--pipeline"), std::string::npos);
+}
+
+// The paper's GSO box at one date: the optimum is a zero of g's SRP drift. The status line and the
+// verification say so, and the JSON gives the scale and noise floor it was judged against.
+TEST(OptimizeCli, AZeroOfTheSrpDriftIsAStatusWithItsNoiseFloor) {
+  const workflow_cli::CliRun table = qbal({"optimize", problems + "gso_paper.toml"});
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  for (const char* part : {"usable yes · SRP drift vanishes here", "at or below the noise floor",
+                           "(sun_longitude_deg = [lo, hi])", "relative difference undefined (the SRP drift vanishes here"})
+    EXPECT_NE(table.out.find(part), std::string::npos) << "missing \"" << part << "\" in\n" << table.out;
+  const json j = parsed(qbal({"optimize", problems + "gso_paper.toml", "--json"}));
+  const json& drift = j.at("srp_drift");
+  EXPECT_TRUE(drift.at("vanishes").get<bool>());
+  EXPECT_DOUBLE_EQ(drift.at("noise_floor_C_kg").get<double>(), 1e-6 * drift.at("scale_C_kg").get<double>());
+  EXPECT_LE(j.at("objective").at("value_C_kg").get<double>(), drift.at("noise_floor_C_kg").get<double>());
+  EXPECT_TRUE(j.at("verification").at("relative_difference").is_null());
+  const json leo = parsed(qbal({"optimize", problems + "leo_least_peak.toml", "--json"}));
+  EXPECT_FALSE(leo.at("srp_drift").at("vanishes").get<bool>());
+}
+
+// An infeasible optimum says what would make it feasible: q_max at the least peak, and the active
+// e_max raised to where the least peak meets q_max (0.716..0.728 by qbal limits --sweep e), with the
+// sweep that traces it; and how many runs agreed on the optimum.
+TEST(OptimizeCli, AnInfeasibleOptimumSaysWhatWouldMakeItFeasible) {
+  const workflow_cli::CliRun table = qbal({"optimize", problems + "gso_infeasible.toml"});
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  const json j = parsed(qbal({"optimize", problems + "gso_infeasible.toml", "--json"}));
+  const std::string least = fmt::format("{:.10g}", j.at("objective").at("value_C_kg").get<double>());
+  for (const std::string part : {"what would make it feasible:\n  q_max >= " + least + " C/kg (the least peak)\n",
+                                 std::string("  raising e_max from 0.5 to 0.72"), std::string("trace it: qbal limits "),
+                                 std::string("--sweep e --range=0.5:0.999\n"),
+                                 std::string(" polishes at the least peak (within 1e-06 relative)")})
+    EXPECT_NE(table.out.find(part), std::string::npos) << "missing \"" << part << "\" in\n" << table.out;
+  const json& remedies = j.at("remedies");
+  EXPECT_EQ(remedies.at("q_max_needed_C_kg"), j.at("objective").at("value_C_kg"));
+  ASSERT_EQ(remedies.at("limits").size(), 1u);
+  const json& e_max = remedies.at("limits")[0];
+  EXPECT_EQ(e_max.at("name"), "e_max");
+  EXPECT_GT(e_max.at("feasible_at").get<double>(), 0.716);
+  EXPECT_LT(e_max.at("feasible_at").get<double>(), 0.728);
+  EXPECT_LE(e_max.at("least_peak_there_C_kg").get<double>(), 0.03);
+  EXPECT_EQ(e_max.at("searched"), true);
+  EXPECT_TRUE(remedies.at("not_searched").is_null());
+  // --no-remedies lists the limit with its sweep, and runs no optimization for it.
+  const json listed = parsed(qbal({"optimize", problems + "gso_infeasible.toml", "--json", "--no-remedies"}));
+  EXPECT_EQ(listed.at("remedies").at("not_searched"), "--no-remedies");
+  EXPECT_EQ(listed.at("remedies").at("limits")[0].at("searched"), false);
+  EXPECT_EQ(listed.at("remedies").at("limits")[0].at("optimizations"), 0);
+  EXPECT_EQ(listed.at("remedies").at("limits")[0].at("trace"), e_max.at("trace"));
+  const std::size_t agreeing = j.at("solver").at("runs_agreeing").get<std::size_t>();
+  EXPECT_GE(agreeing, 1u);
+  EXPECT_LE(agreeing, j.at("solver").at("runs").size());
+  // A feasible optimum has no remedies.
+  EXPECT_TRUE(parsed(qbal({"optimize", problems + "leo_least_peak.toml", "--json"})).at("remedies").is_null());
+}
+
+// Several files are optimized in turn: the tables in the order given, or a JSON array of the
+// one-file objects; a bad file among them is refused before any runs, so nothing is printed.
+TEST(OptimizeCli, SeveralFilesAreOptimizedInTurnAndABadOneStopsThemAllBeforeAnyRuns) {
+  const std::string first = problems + "gso_paper.toml", second = problems + "gso_infeasible.toml";
+  const workflow_cli::CliRun table = qbal({"optimize", first, second});
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  const std::size_t at_first = table.out.find("(" + first + ")"), at_second = table.out.find("(" + second + ")");
+  ASSERT_NE(at_first, std::string::npos) << table.out;
+  ASSERT_NE(at_second, std::string::npos) << table.out;
+  EXPECT_LT(at_first, at_second);
+  const json both = parsed(qbal({"optimize", first, second, "--json"}));
+  ASSERT_TRUE(both.is_array());
+  ASSERT_EQ(both.size(), 2u);
+  const json alone = parsed(qbal({"optimize", second, "--json"}));
+  for (const char* key : {"orbit", "objective", "remedies", "constraints"}) EXPECT_EQ(both[1].at(key), alone.at(key)) << key;
+  EXPECT_EQ(both[0].at("srp_drift").at("vanishes"), true);
+  workflow_cli::ScratchDir dir;
+  const std::filesystem::path bad = dir / "bad.toml";
+  workflow_cli::write(bad, workflow_cli::slurp(first) + "\nstray = 1\n");
+  const workflow_cli::CliRun refused = qbal({"optimize", first, bad.string()});
+  EXPECT_EQ(refused.exit_code, 2) << refused.err;
+  EXPECT_EQ(refused.out, "");
+  EXPECT_NE(refused.err.find("bad.toml"), std::string::npos) << refused.err;
 }
 
 }  // namespace

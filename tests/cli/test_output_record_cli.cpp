@@ -61,6 +61,13 @@ void expect_names_model(const std::string& text, const std::string& what) {
   EXPECT_NE(text.find(objective_named), std::string::npos) << what << ":\n" << text;
 }
 
+// Fields of a line are separated by " · " in every text and picture, as eval and optimize print
+// them; " | " is left to lists of alternatives ("slack | binding"), which these outputs do not hold.
+void expect_dot_separators(const std::string& text, const std::string& what) {
+  EXPECT_EQ(text.find(" | "), std::string::npos) << what << ":\n" << text;
+  EXPECT_NE(text.find(" · "), std::string::npos) << what << ":\n" << text;
+}
+
 // Runs a verb that writes STEM.csv and, where gnuplot is installed, STEM.svg into `out`, and checks
 // that its text, its CSV and its picture all name the model and the objective.
 void expect_outputs_name_model(std::vector<std::string> args, const fs::path& out, const std::string& stem) {
@@ -71,7 +78,11 @@ void expect_outputs_name_model(std::vector<std::string> args, const fs::path& ou
   ASSERT_EQ(run.exit_code, 0) << run.err;
   expect_names_model(run.out, args.front() + " text");
   expect_names_model(slurp(out / (stem + ".csv")), stem + ".csv");
-  if (pictures) expect_names_model(slurp(out / (stem + ".svg")), stem + ".svg");
+  if (pictures) {
+    const std::string svg = slurp(out / (stem + ".svg"));
+    expect_names_model(svg, stem + ".svg");
+    expect_dot_separators(svg, stem + ".svg");
+  }
 }
 
 TEST_F(OutputRecordCli, MapSummaryCsvAndPictureNameShadowAndObjective) {
@@ -83,6 +94,7 @@ TEST_F(OutputRecordCli, RegionTextNamesShadowAndObjective) {
   const CliRun run = qbal({"region", problem().string(), "--vary", "e", "--scan", "5"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   expect_names_model(run.out, "region text");
+  expect_dot_separators(run.out, "region text");
 }
 
 TEST_F(OutputRecordCli, LimitsCsvTextAndPicturesNameShadowAndObjective) {

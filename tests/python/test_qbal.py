@@ -407,6 +407,18 @@ def test_verification_says_whether_a_referee_ran_as_the_cli_json_does(cli, tmp_p
     assert balance["status"] == "ran" and balance["model"] == "quadrature" and balance["skipped"] is None
 
 
+def test_a_zero_of_the_srp_drift_is_flagged_as_the_cli_json_flags_it(cli):
+    gso = LEO_PROBLEM.parent / "gso_paper.toml"
+    summary = qbal.optimize(qbal.Problem.from_toml(gso))
+    drift = cli("optimize", gso, "--json", json_output=True)["srp_drift"]
+    assert summary.srp_drift_vanishes and drift["vanishes"]
+    assert summary.srp_scale_C_kg == drift["scale_C_kg"]
+    assert summary.objective_C_kg <= 1e-6 * summary.srp_scale_C_kg
+    assert "SRP drift vanishes here" in repr(summary)
+    assert summary.verification["relative_difference"] is None
+    assert not qbal.optimize(qbal.Problem.from_toml(LEO_PROBLEM)).srp_drift_vanishes
+
+
 def test_optimize_without_a_usable_orbit_raises_solver_error():
     with pytest.raises(qbal.SolverError) as caught:
         qbal.optimize(qbal.Problem(**{**LEO_FIELDS, "i_deg": 0, "perigee_altitude_min_km": 0}))

@@ -10,6 +10,8 @@
 
 #include "qbal/optimizer.hpp"
 #include "qbal/problem.hpp"
+#include "qbal/units.hpp"
+#include "qbal/vanishing_drift.hpp"
 
 namespace {
 
@@ -105,6 +107,67 @@ TEST(OptimizerPipelines, AugmentedLagrangianPolishesAgreeWithAuto) {
         << pipeline << ": " << s.message;
     EXPECT_NE(s.message.find("AUGLAG"), std::string::npos) << pipeline << ": " << s.message;
   }
+}
+
+// At a single date the paper's GSO box holds an orbit where g's SRP drift vanishes (and h's, at
+// h = 0, under the paper's laws): the least charge is zero there, and the optimizer says so
+// instead of reporting its 1e-11 C/kg of tolerance as an optimum with a relative verification
+// difference of 38. Over a quarter year of dates the same box has a real least charge.
+TEST(OptimizerSrpDrift, AZeroOfTheDriftAtASingleDateIsNamedAndItsRelativeDifferenceLeftUndefined) {
+  const qbal::Problem problem = qbal::load_problem(std::filesystem::path(QBAL_SOURCE_DIR) / "problems" / "gso_paper.toml");
+  const qbal::Summary s = qbal::optimize(problem);
+  ASSERT_TRUE(s.usable) << s.message;
+  ASSERT_TRUE(s.objective_value.q_C_kg && s.srp_scale_C_kg);
+  EXPECT_TRUE(s.srp_drift_vanishes) << *s.objective_value.q_C_kg << " against " << *s.srp_scale_C_kg;
+  EXPECT_LE(*s.objective_value.q_C_kg, qbal::srp_noise_floor_C_kg(*s.srp_scale_C_kg));
+  EXPECT_NE(s.message.find("the SRP drift vanishes here"), std::string::npos) << s.message;
+  EXPECT_NE(s.message.find("a window of dates"), std::string::npos) << s.message;
+  EXPECT_TRUE(s.verification.difference_C_kg.has_value());
+  EXPECT_FALSE(s.verification.relative_difference.has_value());
+
+  qbal::Problem quarter = problem;
+  quarter.window = {0.0, qbal::units::deg_to_rad(90.0)};
+  const qbal::Summary q = qbal::optimize(quarter);
+  ASSERT_TRUE(q.usable && q.objective_value.q_C_kg) << q.message;
+  EXPECT_FALSE(q.srp_drift_vanishes) << *q.objective_value.q_C_kg;
+  EXPECT_EQ(q.message.find("vanishes"), std::string::npos) << q.message;
+  EXPECT_TRUE(q.verification.relative_difference.has_value());
+}
+
+// runs_agreeing counts the polish runs at the least peak, on either side within
+// run_agreement_tolerance relative, usable and meeting the perigee limit; at a zero of the SRP
+// drift, every polish within the noise floor.
+TEST(OptimizerRunsAgreeing, CountsThePolishRunsAtTheLeastPeak) {
+  qbal::Summary s;
+  s.usable = true;
+  s.objective_value.q_C_kg = 2e-3;
+  const auto run = [](const char* stage, bool usable, bool perigee, std::optional<double> q) {
+    qbal::RunReport r;
+    r.stage = stage;
+    r.usable = usable;
+    r.meets_perigee = perigee;
+    r.objective_C_kg = q;
+    return r;
+  };
+  s.runs = {run("polish 1/7", true, true, 2e-3),         run("polish 2/7", true, true, 2e-3 * (1 + 0.5e-6)),
+            run("polish 3/7", true, true, 2e-3 * (1 - 0.5e-6)), run("polish 4/7", true, true, 2e-3 * (1 + 2e-6)),
+            run("polish 5/7", false, true, 2e-3),        run("polish 6/7", true, false, 1.9e-3),
+            run("polish 7/7", true, true, std::nullopt), run("global", true, true, 2e-3)};
+  EXPECT_EQ(qbal::runs_agreeing(s), 3u);
+  s.usable = false;
+  EXPECT_EQ(qbal::runs_agreeing(s), 0u);
+  // A zero of the drift: 1e-11 and 3e-10 both found it, under a noise floor of 1e-9.
+  s.usable = true;
+  s.objective_value.q_C_kg = 1e-11;
+  s.srp_scale_C_kg = 1e-3;
+  s.srp_drift_vanishes = true;
+  s.runs = {run("polish 1/3", true, true, 1e-11), run("polish 2/3", true, true, 3e-10),
+            run("polish 3/3", true, true, 5e-5)};
+  EXPECT_EQ(qbal::runs_agreeing(s), 2u);
+  // On the bundled problem, at least the run that gave the optimum agrees with it.
+  const qbal::Summary leo = qbal::optimize(qbal::load_problem(std::filesystem::path(QBAL_SOURCE_DIR) / "problems" / "leo_least_peak.toml"));
+  EXPECT_GE(qbal::runs_agreeing(leo), 1u);
+  EXPECT_LE(qbal::runs_agreeing(leo), leo.runs.size());
 }
 
 }  // namespace
