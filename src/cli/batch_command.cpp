@@ -444,7 +444,7 @@ h1 { font-size: 1.6em; margin-bottom: 0.2em; }
 h2 { font-size: 1.2em; margin-top: 1.6em; border-bottom: 1px solid #ccc; }
 table { border-collapse: collapse; margin: 0.5em 0; font-size: 0.85em; }
 th, td { border: 1px solid #ccc; padding: 0.2em 0.45em; text-align: right; white-space: nowrap; }
-td.reason { white-space: normal; text-align: left; }
+td.reason, #defaults td.text { white-space: normal; text-align: left; }
 .wide { overflow-x: auto; }
 #worst-cases { font-size: 0.8em; }
 th { background: #f0f0f0; }
@@ -511,41 +511,42 @@ std::string defaults_table(const BatchOptions& options, const CasesFile& cases) 
 
 std::string worst_table(const BatchSummary& s, BatchMode mode, bool with_name) {
   if (s.worst().empty()) return "<p>No good row has a defined peak charge.</p>\n";
+  // An optimized row is judged by its objective: its constant single-element peaks (in
+  // results.csv) would widen the table past a 1400 px window.
   const bool optimizing = mode == BatchMode::optimize;
   std::string t = fmt::format(
       "{}<div class=\"wide\"><table id=\"worst-cases\">\n<tr><th>line</th>{}<th>a<br>(km)</th><th>e</th>"
-      "<th>i<br>(deg)</th><th>h<br>(deg)</th><th>g<br>(deg)</th><th class=\"text\">model</th>{}"
-      "<th>peak q_h<br>(C/kg)</th><th>peak q_g<br>(C/kg)</th><th>peak q<br>(C/kg)</th><th>q_max<br>(C/kg)</th>"
+      "<th>i<br>(deg)</th><th>h<br>(deg)</th><th>g<br>(deg)</th><th class=\"text\">model</th>{}<th>q_max<br>(C/kg)</th>"
       "<th>margin<br>(C/kg)</th><th>margin<br>/ q_max</th><th class=\"text\">feasible</th></tr>\n",
       optimizing ? "<p class=\"note\">a, e, i, h, g: the optimum found in the row's box (6 digits here; all of "
-                   "them in results.csv).</p>\n"
+                   "them, and the constant single-element peaks q_h, q_g, in results.csv).</p>\n"
                  : "",
       with_name ? "<th class=\"text\">name</th>" : "",
-      optimizing ? "<th class=\"text\">objective</th><th>objective<br>(C/kg)</th>" : "");
+      optimizing ? "<th class=\"text\">objective</th><th>objective<br>(C/kg)</th>"
+                 : "<th>peak q_h<br>(C/kg)</th><th>peak q_g<br>(C/kg)</th><th>peak q<br>(C/kg)</th>");
   for (const BatchRow& row : s.worst()) {
     const Margin m = *margin(row);
     std::array<double, element_count> orbit = row.values.lo;
     std::string_view model;
-    std::string objective;
-    PeakBalancingCharges peaks;
+    std::string charges;
     if (row.evaluation) {
       model = to_string(row.evaluation->request.law_set);
-      peaks = row.shadow ? row.shadow->peak : row.evaluation->peak;
+      const PeakBalancingCharges& peaks = row.shadow ? row.shadow->peak : row.evaluation->peak;
+      charges = fmt::format("<td>{}</td><td>{}</td><td>{}</td>", shown(peaks.q_h.q_C_kg), shown(peaks.q_g.q_C_kg),
+                            shown(peaks.q.q_C_kg));
     } else {
       const OptimizedCase& o = *row.optimum;
       orbit = o.summary.orbit_edge_units;
       model = to_string(o.problem.law_set);
-      peaks = o.summary.peaks;
-      objective = fmt::format("<td class=\"text\">{}</td><td>{}</td>", objective_key(o.problem.objective),
-                              shown(o.summary.objective_value.q_C_kg));
+      charges = fmt::format("<td class=\"text\">{}</td><td>{}</td>", objective_key(o.problem.objective),
+                            shown(o.summary.objective_value.q_C_kg));
     }
     t += fmt::format(
         "<tr{}><td>{}</td>{}<td>{:.6g}</td><td>{:.6g}</td><td>{:.6g}</td><td>{:.6g}</td><td>{:.6g}</td><td class=\"text\">{}</td>{}"
-        "<td>{}</td><td>{}</td><td>{}</td><td>{}</td><td>{:.4g}</td><td>{}</td><td class=\"text\">{}</td></tr>\n",
+        "<td>{}</td><td>{:.4g}</td><td>{}</td><td class=\"text\">{}</td></tr>\n",
         row.feasible() ? "" : " class=\"infeasible\"", row.line,
         with_name ? fmt::format("<td class=\"text\">{}</td>", html_escape(row.name)) : "", orbit[0], orbit[1],
-        orbit[2], orbit[3], orbit[4], model, objective, shown(peaks.q_h.q_C_kg), shown(peaks.q_g.q_C_kg),
-        shown(peaks.q.q_C_kg), row.q_max_C_kg(), m.C_kg,
+        orbit[2], orbit[3], orbit[4], model, charges, row.q_max_C_kg(), m.C_kg,
         m.relative ? fmt::format("{:.3g}", *m.relative) : "undefined (overflows)", row.feasible() ? "yes" : "no");
   }
   return t + "</table></div>\n";

@@ -489,6 +489,19 @@ TEST_F(BatchCli, OptimizeSolvesEachRowsBoxAndReportsTheOptimum) {
   EXPECT_EQ(j["rows"][0]["active_constraints"], nlohmann::json(active));
   EXPECT_EQ(j["rows"][0]["optimum"]["a_km"].get<double>(), a);
   EXPECT_EQ(j["rows"][0]["box"]["a_km"], nlohmann::json::array({6878.0, 7378.0}));
+  EXPECT_EQ(j["rows"][0]["srp_drift"]["vanishes"], false);
+  // The report's worst cases of an optimize batch: judged by the objective, without the constant
+  // single-element peaks, 14 columns with the name (they overflowed a 1400 px window at 17;
+  // docs/figures/batch_report_optimize_1400px.png).
+  const std::string report = slurp(out / "report.html");
+  const std::size_t table = report.find("<table id=\"worst-cases\">");
+  ASSERT_NE(table, std::string::npos);
+  const std::string header = report.substr(table, report.find("</tr>", table) - table);
+  std::size_t columns = 0;
+  for (std::size_t at = header.find("<th"); at != std::string::npos; at = header.find("<th", at + 1)) ++columns;
+  EXPECT_EQ(columns, 14u) << header;
+  EXPECT_EQ(header.find("peak q_h"), std::string::npos) << header;
+  EXPECT_NE(header.find("objective<br>(C/kg)"), std::string::npos) << header;
   // Ranges without --optimize are bad rows, optimize-only columns an unusable file.
   const CliRun plain = qbal({"batch", (dir_ / "boxes.csv").string(), "--out", (dir_ / "plain").string()});
   EXPECT_EQ(plain.exit_code, 2);
