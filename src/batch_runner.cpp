@@ -7,7 +7,6 @@
 #include <exception>
 #include <fmt/compile.h>
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 #include <mutex>
 #include <thread>
 #include <type_traits>
@@ -76,11 +75,9 @@ void append_optimized(CsvBuffer& out, const BatchRow& row) {
                 units::m_to_km(p.constraints.perigee_altitude_min_m), p.solver.pipeline.text);
   fmt::format_to(fmt::appender(out), FMT_COMPILE("{},"), s.seed);
   for (const double x : s.orbit_edge_units) append_fields(out, x);
-  // ";" between names, as limits' CSV has them; "none" where nothing binds.
-  const std::vector<std::string> active = active_constraint_names(s.constraints);
+  // ";" between names, as limits' CSV has them.
   append_fields(out, s.peaks.q_h.q_C_kg, s.peaks.q_g.q_C_kg, s.peaks.q.q_C_kg, s.objective_value.q_C_kg,
-                s.feasible ? "true" : "false", s.usable ? "true" : "false",
-                active.empty() ? std::string("none") : fmt::format("{}", fmt::join(active, ";")));
+                s.feasible ? "true" : "false", s.usable ? "true" : "false", active_constraints_text(s.constraints, ";"));
   append_margin(out, row);
   append_fields(out, to_string(s.status));
   fmt::format_to(fmt::appender(out), FMT_COMPILE("{},"), s.evaluations);

@@ -285,6 +285,11 @@ std::vector<std::string> active_constraint_names(const std::vector<ConstraintRep
   return names;
 }
 
+std::string active_constraints_text(const std::vector<ConstraintReport>& constraints, std::string_view separator) {
+  const std::vector<std::string> names = active_constraint_names(constraints);
+  return names.empty() ? std::string("none") : fmt::format("{}", fmt::join(names, separator));
+}
+
 std::size_t runs_agreeing(const Summary& optimum) {
   const std::optional<double> least = least_peak_C_kg(optimum);
   if (!least) return 0;

@@ -32,6 +32,11 @@ class BatchSummary {
   std::size_t infeasible() const { return infeasible_; }          // judged peak defined and above q_max
   std::size_t undefined_peak() const { return undefined_peak_; }  // singular orbit, or no usable optimum
   std::size_t zero_peak() const { return zero_peak_; }            // feasible with peak 0 (R_c = 0): off a log axis
+  // part / good_rows(), or empty when there are no good rows: no share of nothing is 0%.
+  std::optional<double> share_of_good_rows(std::size_t part) const {
+    if (good_rows() == 0) return std::nullopt;
+    return static_cast<double>(part) / static_cast<double>(good_rows());
+  }
   const std::map<int, Bin>& histogram() const { return histogram_; }
   // Smallest and largest defined judged peak (C/kg); empty while there is none.
   const std::optional<double>& min_peak() const { return min_peak_; }

@@ -82,6 +82,8 @@ Termination usable_summary_status(Termination run_termination);
 // The names of the active (binding) constraints among `constraints`, in their order: what holds an
 // optimum where it is ("perigee_altitude_min", "e_max", ...).
 std::vector<std::string> active_constraint_names(const std::vector<ConstraintReport>& constraints);
+// Those names joined by `separator` (";" in CSV columns, ", " in text), or "none" where nothing binds.
+std::string active_constraints_text(const std::vector<ConstraintReport>& constraints, std::string_view separator);
 
 // The q_max entry of Summary::constraints for an objective peak (empty where undefined: then
 // active and not satisfied); limits studies call it to judge one optimum at many q_max.

@@ -124,12 +124,12 @@ ordered_json evaluated_json(const BatchRow& row) {
   ordered_json j;
   j["orbit"] = ordered_json::object();
   for (const Element el : {Element::a, Element::e, Element::i, Element::h, Element::g})
-    j["orbit"][std::string(element_key(el))] = without_negative_zero(v.element(el));
+    j["orbit"][std::string(element_key(el))] = v.element(el);
   j["model"] = to_string(ev.request.law_set);
   j["dipole"] = to_string(ev.request.env.dipole);
   j["shadow"] = to_string(row.shadow_model());
   j["srp_accel_m_s2"] = ev.request.env.srp_accel_m_s2;
-  j["sun_longitude_deg"] = {without_negative_zero(v.theta_lo_deg), without_negative_zero(v.theta_hi_deg)};
+  j["sun_longitude_deg"] = {v.theta_lo_deg, v.theta_hi_deg};
   j["q_max_C_kg"] = ev.request.q_max_C_kg;
   j["srp_rates"] = {{"hdot", json_or_null(ev.srp_hdot_rad_s)}, {"gdot", json_or_null(ev.srp_gdot_rad_s)}};
   j["lorentz_rates_per_q"] = {{"hdot", json_or_null(ev.lorentz_hdot_rad_s_per_C_kg)},
@@ -162,7 +162,7 @@ ordered_json optimized_json(const BatchRow& row) {
   for (const Element el : {Element::a, Element::e, Element::i, Element::h, Element::g}) {
     const auto k = static_cast<std::size_t>(el);
     const std::string key(element_key(el));
-    const double lo = without_negative_zero(v.lo[k]), hi = without_negative_zero(v.hi[k]);
+    const double lo = v.lo[k], hi = v.hi[k];
     j["box"][key] = lo == hi ? ordered_json(lo) : ordered_json{lo, hi};
     j["optimum"][key] = s.orbit_edge_units[k];
   }
@@ -170,7 +170,7 @@ ordered_json optimized_json(const BatchRow& row) {
   j["dipole"] = to_string(p.env.dipole);
   j["shadow"] = to_string(p.shadow);
   j["srp_accel_m_s2"] = p.env.srp_accel_m_s2;
-  j["sun_longitude_deg"] = {without_negative_zero(v.theta_lo_deg), without_negative_zero(v.theta_hi_deg)};
+  j["sun_longitude_deg"] = {v.theta_lo_deg, v.theta_hi_deg};
   j["q_max_C_kg"] = p.constraints.q_max_C_kg;
   j["objective"] = objective_key(p.objective);
   j["perigee_altitude_min_km"] = units::m_to_km(p.constraints.perigee_altitude_min_m);
@@ -221,8 +221,7 @@ ordered_json summary_json(const BatchSummary& s) {
           {"feasible", s.feasible()},
           {"infeasible", s.infeasible()},
           {"undefined_peak", s.undefined_peak()},
-          {"feasible_fraction_of_good_rows",
-           s.good_rows() == 0 ? nlohmann::json() : nlohmann::json(fraction(s.feasible(), s.good_rows()))},
+          {"feasible_fraction_of_good_rows", json_or_null(s.share_of_good_rows(s.feasible()))},
           {"min_peak_C_kg", json_or_null(s.min_peak())},
           {"max_peak_C_kg", json_or_null(s.max_peak())},
           {"peak_histogram",
@@ -295,14 +294,14 @@ ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& optio
 // `rows_text` holds the rows' objects, one per line, each followed by ",\n"; empty when the rows
 // are left out. The head is dumped by nlohmann and the rows array spliced in before its closing
 // brace, so that the rows never become one large JSON tree in memory (about 3 kB a row).
-std::string json_text(ordered_json head, bool rows_included, std::size_t rows, std::size_t json_max_rows,
+std::string results_json_text(ordered_json head, bool rows_included, std::size_t rows, std::size_t json_max_rows,
                       std::string& rows_text) {
   if (!rows_included) {
     head["rows_omitted"] = fmt::format("{} rows exceed --json-max-rows {}; every row is in results.csv", rows,
                                        json_max_rows);
-    return head.dump(2) + "\n";
+    return json_text(head, 2) + "\n";
   }
-  std::string text = head.dump(2);
+  std::string text = json_text(head, 2);
   text.pop_back();  // the closing brace
   text += ",\n  \"rows\": [\n";
   if (!rows_text.empty()) rows_text.resize(rows_text.size() - 2);  // the last ",\n"
@@ -466,8 +465,9 @@ std::string summary_table(const BatchSummary& s, BatchMode mode) {
     return fmt::format("{} ({:.1f}% of all rows)", part, 100.0 * fraction(part, s.rows()));
   };
   const auto of_good = [&](std::size_t part) {
-    if (s.good_rows() == 0) return fmt::format("{} (no good rows)", part);
-    return fmt::format("{} ({:.1f}% of good rows, {:.1f}% of all rows)", part, 100.0 * fraction(part, s.good_rows()),
+    const std::optional<double> share = s.share_of_good_rows(part);
+    if (!share) return fmt::format("{} (no good rows)", part);
+    return fmt::format("{} ({:.1f}% of good rows, {:.1f}% of all rows)", part, 100.0 * *share,
                        100.0 * fraction(part, s.rows()));
   };
   std::string t = "<table id=\"summary\">\n";
@@ -697,7 +697,7 @@ void run_batch_command(const BatchCommandOptions& opt) {
   // sends the others nothing but the stop.
   if (world.serves(farms.solve())) return;
   if (opt.optimize) options.farm = farms.farm();
-  const fs::path dir = opt.out.empty() ? fs::path(fs::path(opt.cases).stem().string() + "-batch") : fs::path(opt.out);
+  const fs::path dir = output_dir(opt.out, opt.cases, "batch");
   const bool with_name = cases.layout.has(CaseColumn::name);
   const bool json_rows = !opt.no_json && cases.rows.size() <= opt.json_max_rows;
 
@@ -719,13 +719,13 @@ void run_batch_command(const BatchCommandOptions& opt) {
                   fmt::format("writing {} failed: {}", (dir / "results.csv").string(), std::strerror(errno)));
             summary.add(block.rows);
             if (json_rows)
-              for (const BatchRow& row : block.rows) json_rows_text += "    " + row_json(row, with_name).dump() + ",\n";
+              for (const BatchRow& row : block.rows) json_rows_text += "    " + json_text(row_json(row, with_name)) + ",\n";
           },
           [&](std::size_t done) { progress.advance(done); });
     });
   }
   if (!opt.no_json)
-    outputs.add("results.json", json_text(json_head(opt, options, cases, summary), json_rows, cases.rows.size(),
+    outputs.add("results.json", results_json_text(json_head(opt, options, cases, summary), json_rows, cases.rows.size(),
                                           opt.json_max_rows, json_rows_text));
   outputs.add("report.html", html_report(opt, options, cases, summary));
   outputs.commit();
@@ -734,10 +734,10 @@ void run_batch_command(const BatchCommandOptions& opt) {
   fmt::print("qbal batch: {} · {} rows: {} good, {} bad (their reason is in the error column)\n", opt.cases,
              summary.rows(), summary.good_rows(), summary.bad_rows());
   const Words w = words(cases.mode);
+  const std::optional<double> feasible_share = summary.share_of_good_rows(summary.feasible());
   fmt::print("feasible ({} <= q_max): {} of {} good rows ({}) · infeasible {} · {} {}\n", w.judged,
              summary.feasible(), summary.good_rows(),
-             summary.good_rows() == 0 ? std::string("no good rows")
-                                      : fmt::format("{:.1f}%", 100.0 * fraction(summary.feasible(), summary.good_rows())),
+             feasible_share ? fmt::format("{:.1f}%", 100.0 * *feasible_share) : std::string("no good rows"),
              summary.infeasible(), w.undefined, summary.undefined_peak());
   if (!summary.worst().empty()) {
     const BatchRow& worst = summary.worst().front();
@@ -763,7 +763,7 @@ void register_batch_command(CLI::App& app) {
       "Writes DIR/results.csv, DIR/results.json and DIR/report.html. Example:\n"
       "  qbal batch problems/cases_example.csv --out results --theta-deg 0:360");
   cmd->add_option("CASES", opt->cases, "the cases file (CSV with a header line)")->required();
-  cmd->add_option("--out", opt->out, "output directory (default: CASES's stem + \"-batch\")");
+  add_out_option(*cmd, opt->out, "CASES's stem + \"-batch\"");
   cmd->add_option("--model", opt->model, "law set for rows without a model column: secular (default) | paper | quadrature");
   cmd->add_option("--dipole", opt->dipole, "polarity for rows without a dipole column: earth (m = -z, default) | paper (m = +z)");
   cmd->add_option("--srp-accel", opt->srp_accel, "R_c (m/s^2) for rows without srp_accel_m_s2; default 9.2e-5");

@@ -1,9 +1,23 @@
 #include "commands.hpp"
 
+#include <filesystem>
+#include <fmt/format.h>
+
 namespace qbal::cli {
 
 CLI::Option* add_problem_file(CLI::App& cmd, std::string& file) {
   return cmd.add_option("FILE", file, "problem file (TOML, see docs/problems.md)")->required();
+}
+
+std::string output_dir(const std::string& given_out, std::string_view input, std::string_view verb) {
+  if (!given_out.empty()) return given_out;
+  if (input.empty()) return std::string(verb);
+  return std::filesystem::path(input).stem().string() + "-" + std::string(verb);
+}
+
+CLI::Option* add_out_option(CLI::App& cmd, std::string& out, std::string_view default_spelled) {
+  return cmd.add_option("--out", out, fmt::format("directory for the outputs, created if missing (default: {})",
+                                                  default_spelled));
 }
 
 CLI::Option* add_problem_files(CLI::App& cmd, std::vector<std::string>& files) {

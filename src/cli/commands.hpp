@@ -3,6 +3,7 @@
 // InputError for bad input (exit 2) or anything else for a failure (exit 3), see main.cpp.
 #include <CLI/CLI.hpp>
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace qbal::cli {
@@ -22,6 +23,14 @@ void register_commands(CLI::App& app);
 // The problem file every verb that reads one takes first, named alike in each one's usage line
 // ("qbal map [OPTIONS] FILE"); required.
 CLI::Option* add_problem_file(CLI::App& cmd, std::string& file);
+// Where a verb writes its files: `given_out` (--out), or without it the directory
+// "<input stem>-<verb>" in the working directory (problems/leo_paper.toml -> leo_paper-map), one
+// rule for map, limits and batch, so that no run scatters files into the working directory or
+// overwrites another verb's; without an input (figures reads none), "<verb>".
+std::string output_dir(const std::string& given_out, std::string_view input, std::string_view verb);
+// The --out option of every verb that writes files, its default said as default_out_dir makes it.
+CLI::Option* add_out_option(CLI::App& cmd, std::string& out, std::string_view default_spelled);
+
 // The same for a verb that takes one or more ("qbal optimize [OPTIONS] FILE..."); required.
 CLI::Option* add_problem_files(CLI::App& cmd, std::vector<std::string>& files);
 

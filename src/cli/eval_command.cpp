@@ -61,7 +61,7 @@ void print_json(const Evaluation& ev, const std::optional<ShadowEvaluation>& sha
       {"dipole", to_string(rq.env.dipole)},
       {"orbit",
        {{"a_km", units::m_to_km(rq.orbit.a_m)},
-        {"e", without_negative_zero(rq.orbit.e)},
+        {"e", rq.orbit.e},
         {"i_deg", degrees_shown(rq.orbit.i_rad)},
         {"h_deg", degrees_shown(rq.orbit.h_rad)},
         {"g_deg", degrees_shown(rq.orbit.g_rad)}}},
@@ -87,7 +87,7 @@ void print_json(const Evaluation& ev, const std::optional<ShadowEvaluation>& sha
     out["quadrature_average"] = rq.quadrature.over == AnomalyAverage::mean ? "mean_anomaly" : "true_anomaly";
   // Named even when off: every output says which shadow model its numbers assume.
   out["shadow"] = shadow ? shadow_json(*shadow) : nlohmann::json{{"model", to_string(ShadowModel::none)}};
-  fmt::print("{}\n", out.dump(2));
+  fmt::print("{}\n", json_text(out, 2));
 }
 
 void print_table(const Evaluation& ev, const std::optional<ShadowEvaluation>& shadow) {

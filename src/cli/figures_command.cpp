@@ -149,7 +149,7 @@ std::string figure_csv(const FigureSpec& spec, const Environment& env) {
       "# constants: {}\n"
       "# empty: the charge is undefined there\n",
       QBAL_VERSION, spec.number, spec.caption, charge_key(spec.balanced), sun_longitude_deg, setting_text(spec),
-      describe_polarity(DipolePolarity::paper), environment_json(env).dump());
+      describe_polarity(DipolePolarity::paper), json_text(environment_json(env)));
   out += element_key(spec.varied);
   for (const double f : spec.family_values)
     for (const LawSet law : law_sets) out += "," + column_name(spec, law, f);
@@ -324,7 +324,7 @@ std::string year_csv(const Environment& env) {
       "th_deg",
       QBAL_VERSION, year_caption, year_setting_text(), orbit_text(year_orbit()), describe_polarity(env.dipole),
       fmt::join(year_shadow_names(), ", "), status,
-      environment_json(env).dump());
+      json_text(environment_json(env)));
   for (const Balanced charge : year_charges)
     for (const ShadowModel model : year_shadow_models) out += "," + year_column(charge, model);
   for (std::size_t m = 1; m < year_shadow_models.size(); ++m)
@@ -458,7 +458,7 @@ std::string hold_csv(const ChargeProfile& p, const Environment& env) {
       "# constants: {}\n"
       "M_deg,q_C_kg\n{}",
       QBAL_VERSION, hold_caption, fmt::join(hold_setting_lines(p), "\n# "), p.peak_C_kg, p.sign_at_perigee * p.peak_C_kg,
-      fmt::join(switches_deg(p), ", "), p.fraction_positive, environment_json(env).dump(), rows);
+      fmt::join(switches_deg(p), ", "), p.fraction_positive, json_text(environment_json(env)), rows);
 }
 
 // The switches are dotted lines; an arc too narrow to see at this scale gets a label pointing at it.
@@ -546,7 +546,7 @@ OwnFigure hold_figure() {
 }
 
 void run_figures(const std::string& out) {
-  StagedOutputs outputs(out, "--out");
+  StagedOutputs outputs(output_dir(out, "", "figures"), "--out");
   Environment env;
   env.dipole = DipolePolarity::paper;
   nlohmann::json record{{"qbal_version", QBAL_VERSION},
@@ -591,7 +591,7 @@ void run_figures(const std::string& out) {
     record["qbal_figures"].push_back(entry);
   }
   outputs.render(script);
-  outputs.add("figures.json", record.dump(2) + "\n");
+  outputs.add("figures.json", json_text(record, 2) + "\n");
   const auto written = outputs.commit();
   fmt::print("qbal figures: the paper's Figures 1-16 (paper law set, solid; secular, dashed; dipole {})\n",
              describe_polarity(DipolePolarity::paper));
@@ -604,7 +604,7 @@ void run_figures(const std::string& out) {
 }  // namespace
 
 void register_figures_command(CLI::App& app) {
-  auto out = std::make_shared<std::string>(".");
+  auto out = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand(
       "figures",
       "Redraw the paper's Figures 1-16: Mostafa et al. 2020, section 7, the balancing charge q_h (Figs. 1-10)\n"
@@ -619,7 +619,7 @@ void register_figures_command(CLI::App& app) {
       "    anomaly M 0..360 deg, +-t* with the switches marked) at the optimum of\n"
       "    problems/leo_hold_node_perigee.toml, at the sun longitude of its peak over the year.\n"
       "Each as .csv, .png and .svg, all recorded in figures.json. Example:  qbal figures --out figures/");
-  cmd->add_option("--out", *out, "directory for the outputs (default: the current directory)");
+  add_out_option(*cmd, *out, "\"figures\"");
   cmd->callback([out] { run_figures(*out); });
 }
 

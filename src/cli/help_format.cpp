@@ -31,10 +31,18 @@ std::string QbalHelpFormatter::make_subcommand(const CLI::App* sub) const {
   return out.str();
 }
 
-std::string QbalHelpFormatter::make_option_opts(const CLI::Option* opt) const {
-  // The space keeps a name column filled to its last character apart from the description: CLI11
-  // starts the description on the next line only when the column overflows.
-  return CLI::Formatter::make_option_opts(opt) + " ";
+std::string QbalHelpFormatter::make_option(const CLI::Option* opt, bool is_positional) const {
+  const std::string name = make_option_name(opt, is_positional) + make_option_opts(opt);
+  const std::string description = make_option_desc(opt);
+  std::stringstream out;
+  // CLI11 starts the description on the next line only when the name column overflows; a name that
+  // fills it to its last character or one short left a single space ("--sweep LO:HI" read as one list).
+  constexpr std::size_t indent = 2, least_gap = 2;
+  if (description.empty() || indent + name.size() + least_gap <= get_column_width())
+    CLI::detail::format_help(out, name, description, get_column_width());
+  else
+    CLI::detail::format_help(out << std::string(indent, ' ') << name << "\n", "", description, get_column_width());
+  return out.str();
 }
 
 }  // namespace qbal::cli

@@ -16,7 +16,7 @@ std::string verb_summary(std::string_view description);
 class QbalHelpFormatter : public CLI::Formatter {
  public:
   std::string make_subcommand(const CLI::App* sub) const override;
-  std::string make_option_opts(const CLI::Option* opt) const override;
+  std::string make_option(const CLI::Option* opt, bool is_positional) const override;
 };
 
 }  // namespace qbal::cli

@@ -47,7 +47,7 @@ struct LimitsCommandOptions {
   std::uint64_t seed = 0;
   bool seed_given = false;
   std::string pipeline;
-  std::string out = ".";
+  std::string out;  // output_dir() says where, when empty
   bool json = false;
   bool no_picture = false;
 };
@@ -83,10 +83,6 @@ std::string csv_field(std::string_view text) {
     out += c == '\n' ? ' ' : c;
   }
   return out + "\"";
-}
-
-std::string joined_or_none(const std::vector<std::string>& names, std::string_view separator) {
-  return names.empty() ? std::string("none") : fmt::format("{}", fmt::join(names, separator));
 }
 
 // The optimum's constraints other than q_max, whose role a q_max sweep gives per point.
@@ -219,7 +215,7 @@ std::string limits_csv(const Problem& problem, const LimitsStudy& study, const V
   for (const ChargeLimitPoint& p : study.points) {
     const FractionEstimate& f = p.fraction;
     out += fmt::format("{},{},{},{},{},{},{},{},{},{},{},{}\n", p.q_max_C_kg, p.feasible ? "true" : "false",
-                       to_string(p.role), joined_or_none(active_constraint_names(p.constraints), ";"), least, orbit, f.fraction,
+                       to_string(p.role), active_constraints_text(p.constraints, ";"), least, orbit, f.fraction,
                        f.standard_error, f.lower, f.upper, f.feasible, f.samples);
   }
   return out;
@@ -355,7 +351,7 @@ void print_limits(const Problem& problem, const LimitsStudy& study) {
              describe_window(problem.window));
   if (const auto least = least_peak_C_kg(study.optimum)) {
     fmt::print("least {} = {:.6e} C/kg at {}; active there: {}\n", objective, *least, orbit_text(study.optimum),
-               joined_or_none(active_constraint_names(constraints_but_q_max(study.optimum)), ", "));
+               active_constraints_text(constraints_but_q_max(study.optimum), ", "));
     fmt::print("feasible exactly for q_max >= {:.6e} C/kg; below it q_max blocks\n", *least);
   } else {
     fmt::print("no usable optimum, so no q_max makes the problem feasible: {}\n", study.optimum.message);
@@ -383,7 +379,7 @@ void run_q_max_study(const LimitsCommandOptions& opt, const Problem& problem) {
   const ValueSweep sweep{lo, hi, static_cast<std::size_t>(opt.steps), opt.log};
   validate(sweep, "--q-max");
   if (!(lo > 0.0)) throw InputError("--q-max", opt.q_max, "a range LO:HI of charges with 0 < LO < HI (C/kg)");
-  StagedOutputs outputs(opt.out, "--out");
+  StagedOutputs outputs(output_dir(opt.out, opt.file, "limits"), "--out");
 
   LimitsStudyOptions options;
   options.q_max_C_kg = sweep;
@@ -420,11 +416,11 @@ void run_q_max_study(const LimitsCommandOptions& opt, const Problem& problem) {
       {"feasible_samples,samples", "the counts"}};
   outputs.add(stem + ".csv", limits_csv(problem, study, sweep, stem + ".json"));
   if (!opt.no_picture) record["picture"] = render_limits_picture(outputs, stem, problem, study, sweep);
-  outputs.add(stem + ".json", record.dump(2) + "\n");
+  outputs.add(stem + ".json", json_text(record, 2) + "\n");
   const auto written = outputs.commit();
   warn_if_sample_beats_optimum(study);
   if (opt.json) {
-    fmt::print("{}\n", record.dump(2));
+    fmt::print("{}\n", json_text(record, 2));
     return;
   }
   print_limits(problem, study);
@@ -473,7 +469,7 @@ std::string sweep_csv(const Problem& problem, const ElementSweep& sweep, const s
     const auto& x = s.orbit_edge_units;
     out += fmt::format("{},{},{},{},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{}\n",
                        least_peak_C_kg(s) ? fmt::format("{}", *least_peak_C_kg(s)) : std::string(), s.feasible ? "true" : "false",
-                       joined_or_none(active_constraint_names(s.constraints), ";"), to_string(s.status), x[0], x[1], x[2], x[3], x[4],
+                       active_constraints_text(s.constraints, ";"), to_string(s.status), x[0], x[1], x[2], x[3], x[4],
                        s.usable ? std::string() : csv_field(s.message));
   }
   return out;
@@ -587,13 +583,13 @@ void print_sweep(const Problem& problem, const ElementSweep& sweep) {
     const auto least = least_peak_C_kg(*p.optimum);
     fmt::print("{:>12.6g}  {:>14}  {:<8}  {}\n", shown, format_optional(least),
                p.optimum->feasible ? "yes" : "no",
-               p.optimum->usable ? joined_or_none(active_constraint_names(p.optimum->constraints), ", ") : p.optimum->message);
+               p.optimum->usable ? active_constraints_text(p.optimum->constraints, ", ") : p.optimum->message);
   }
 }
 
 void run_element_sweep(const LimitsCommandOptions& opt, const Problem& problem) {
   const ResolvedSweep resolved = resolve_sweep(opt, problem);
-  StagedOutputs outputs(opt.out, "--out");
+  StagedOutputs outputs(output_dir(opt.out, opt.file, "limits"), "--out");
   ElementSweepOptions options;
   options.element = resolved.element;
   options.values = resolved.values;
@@ -615,10 +611,10 @@ void run_element_sweep(const LimitsCommandOptions& opt, const Problem& problem) 
   nlohmann::json record = sweep_record(problem, sweep);
   outputs.add(stem + ".csv", sweep_csv(problem, sweep, stem + ".json"));
   if (!opt.no_picture) record["picture"] = render_sweep_picture(outputs, stem, problem, sweep);
-  outputs.add(stem + ".json", record.dump(2) + "\n");
+  outputs.add(stem + ".json", json_text(record, 2) + "\n");
   const auto written = outputs.commit();
   if (opt.json) {
-    fmt::print("{}\n", record.dump(2));
+    fmt::print("{}\n", json_text(record, 2));
     return;
   }
   print_sweep(problem, sweep);
@@ -671,7 +667,7 @@ void register_limits_command(CLI::App& app) {
   add_integer_option(*cmd, "--seed", opt->seed, "seed of the optimizer and of the sample (default: the problem's solver.seed)",
                      0, max_seed);
   cmd->add_option("--pipeline", opt->pipeline, "optimizer pipeline (default: the problem's solver.pipeline)");
-  cmd->add_option("--out", opt->out, "directory for the outputs (default: the current directory)");
+  add_out_option(*cmd, opt->out, "FILE's stem + \"-limits\"");
   cmd->add_flag("--json", opt->json, "print the JSON record on stdout instead of the table");
   cmd->add_flag("--no-picture", opt->no_picture, "write the CSV and JSON only (no gnuplot)");
   q_max->excludes(sweep);

@@ -21,6 +21,7 @@
 #include "progress.hpp"
 #include "csv_fields.hpp"
 #include "interrupt_cleanup.hpp"
+#include "output.hpp"
 #include "worker_threads.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/feasible_map.hpp"
@@ -44,7 +45,7 @@ struct MapCommandOptions {
   std::string x, y;
   int nx = 400, ny = 400;
   std::string x_range, y_range;
-  std::string out = ".";
+  std::string out;  // output_dir() says where, when empty
   int threads = 0;
   bool optimize_rest = false;
   bool no_picture = false;
@@ -484,7 +485,7 @@ void run_map(const MapCommandOptions& opt) {
     return cell_bytes(optimal_cell(problem, x, y, map_cell_point(reference, x, cell % x.count, y, cell / x.count)));
   };
   if (world.serves(solve_cell)) return;
-  StagedOutputs outputs(opt.out, "--out");
+  StagedOutputs outputs(output_dir(opt.out, opt.file, "map"), "--out");
   const unsigned threads =
       opt.threads > 0 ? static_cast<unsigned>(opt.threads) : std::max(1u, std::thread::hardware_concurrency());
 
@@ -578,7 +579,7 @@ void run_map(const MapCommandOptions& opt) {
       for (const CsvBuffer& part : csv) out.write(part.data(), static_cast<std::streamsize>(part.size()));
     });
   }
-  const std::string record_text = record.dump(2) + "\n";
+  const std::string record_text = json_text(record, 2) + "\n";
   outputs.add(stem + ".json", record_text);
   const auto written = outputs.commit();
   if (opt.json) {
@@ -644,7 +645,7 @@ void register_map_command(CLI::App& app) {
                   "LO:HI in the element's units (km, deg): overrides the problem's range; needed when the\n"
                   "element is fixed in the problem (write --x-range=-10:10 for a negative LO)");
   cmd->add_option("--y-range", opt->y_range, "LO:HI for the y element");
-  cmd->add_option("--out", opt->out, "directory for the outputs (default: the current directory)");
+  add_out_option(*cmd, opt->out, "FILE's stem + \"-map\"");
   add_integer_option(*cmd, "--threads", opt->threads, "worker threads (default 0: one per core)", 0, max_threads,
                      " (0: one per core)");
   cmd->add_flag("--optimize-rest", opt->optimize_rest,

@@ -230,7 +230,7 @@ void run_optimize(const CLI::App& cmd, const OptimizeCommandOptions& opt) {
     if (!summary.usable && summary.objective_value.status == ChargeStatus::ok)
       failed.push_back(fmt::format("{}: {}", problem.source, summary.message));
   }
-  if (opt.json) fmt::print("{}\n", (results.size() == 1 ? results.front() : results).dump(2));
+  if (opt.json) fmt::print("{}\n", json_text(results.size() == 1 ? results.front() : results, 2));
   if (!failed.empty())
     throw std::runtime_error(fmt::format("no usable orbit was found for {} of {} problem files: {}", failed.size(),
                                          problems.size(), fmt::join(failed, "; ")));

@@ -18,7 +18,7 @@ SunWindow parse_sun_window_deg(std::string_view text, std::string_view field) {
 }
 
 nlohmann::json json_or_null(const std::optional<double>& value) {
-  return value ? nlohmann::json(without_negative_zero(*value)) : nlohmann::json(nullptr);
+  return value ? nlohmann::json(*value) : nlohmann::json(nullptr);
 }
 
 nlohmann::json environment_json(const Environment& env) {

@@ -21,8 +21,21 @@ inline constexpr int exit_failure = 3;
 // Parses "T" or "LO:HI" (degrees) into a window; throws InputError naming `field`.
 SunWindow parse_sun_window_deg(std::string_view text, std::string_view field);
 
-// null for an empty optional, the number otherwise (-0 as 0, number_text.hpp's rule).
+// null for an empty optional, the number otherwise.
 nlohmann::json json_or_null(const std::optional<double>& value);
+
+// `j` as text (nlohmann's dump with `indent`), every -0 written as 0 (number_text.hpp's rule): the
+// one writer of qbal's JSON, so that no output reads "-0.0" whatever computed the zero.
+template <class Json>
+std::string json_text(Json j, int indent = -1) {
+  const auto positive_zeros = [](auto& self, Json& node) -> void {
+    if (node.is_number_float()) node = without_negative_zero(node.template get<double>());
+    else if (node.is_structured())
+      for (auto& child : node) self(self, child);
+  };
+  positive_zeros(positive_zeros, j);
+  return j.dump(indent);
+}
 
 // The constants in force, in edge units, for every output's record.
 nlohmann::json environment_json(const Environment& env);

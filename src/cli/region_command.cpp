@@ -63,7 +63,7 @@ void print_json(const Problem& problem, const FeasibleRegion& region, const Regi
     out["intervals"].push_back(
         {{"lo", boundary_json(problem, region, interval.lo)}, {"hi", boundary_json(problem, region, interval.hi)}});
   out["units"] = {{"values", element_label(region.element)}, {"peak_C_kg", "C/kg (the objective's peak charge)"}};
-  fmt::print("{}\n", out.dump(2));
+  fmt::print("{}\n", json_text(out, 2));
 }
 
 void print_text(const Problem& problem, const FeasibleRegion& region, const RegionOptions& options) {

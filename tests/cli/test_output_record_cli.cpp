@@ -4,6 +4,7 @@
 // that print as typed.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -224,6 +225,31 @@ TEST_F(OutputRecordCli, OptimizeAndMapRecordsPrintTheTypedSunLongitude) {
   EXPECT_NE(map.out.find("sun longitude 30 deg"), std::string::npos) << map.out;
   for (const char* file : {"map_e_g_deg.csv", "map_e_g_deg.json"})
     EXPECT_EQ(slurp(dir_ / "out" / file).find("29.99999"), std::string::npos) << file;
+}
+
+// Without --out, each verb writes into "<input stem>-<verb>" in the working directory, and nothing
+// beside it: one rule for map, limits and batch (batch had it alone; the others wrote into ".").
+TEST(OutputDirCli, WithoutOutEachVerbWritesIntoADirectoryNamedAfterItsInputAndItself) {
+  ScratchDir cwd;
+  const std::string in_cwd = "cd '" + cwd.path().string() + "'";
+  const std::string leo = problems + "leo_paper.toml", cases = problems + "cases_example.csv";
+  const std::vector<std::vector<std::string>> runs = {
+      {"map", leo, "--x", "e", "--y", "g_deg", "--nx", "3", "--ny", "3", "--no-picture"},
+      {"limits", leo, "--sweep", "e", "--range", "0.01:0.1", "--steps", "2", "--no-picture"},
+      {"batch", cases}};
+  for (const auto& args : runs) {
+    const CliRun run = qbal_after(in_cwd, args);
+    EXPECT_TRUE(run.exit_code == 0) << args.front() << ": " << run.err;
+  }
+  EXPECT_TRUE(fs::is_regular_file(cwd / "leo_paper-map" / "map_e_g_deg.csv"));
+  EXPECT_TRUE(fs::is_regular_file(cwd / "leo_paper-limits" / "limits_sweep_e.csv"));
+  EXPECT_TRUE(fs::is_regular_file(cwd / "cases_example-batch" / "results.csv"));
+  std::vector<std::string> entries;
+  for (const auto& entry : fs::directory_iterator(cwd.path())) entries.push_back(entry.path().filename().string());
+  std::sort(entries.begin(), entries.end());
+  EXPECT_EQ(entries, (std::vector<std::string>{"cases_example-batch", "leo_paper-limits", "leo_paper-map"}));
+  const CliRun help = qbal({"figures", "--help"});
+  EXPECT_NE(help.out.find("(default: \"figures\")"), std::string::npos) << help.out;
 }
 
 }  // namespace

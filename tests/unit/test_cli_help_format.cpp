@@ -36,6 +36,14 @@ TEST(QbalHelpFormatter, AnOptionsNameNeverRunsIntoItsDescription) {
   const std::string help = app.help();
   EXPECT_EQ(help.find("--sweep LO:HI"), std::string::npos) << help;
   EXPECT_NE(help.find("LO:HI of the sweep"), std::string::npos) << help;
+  // The name alone on its line, without a trailing space, and the description under the column.
+  EXPECT_NE(help.find("  --range TEXT Needs: --sweep\n                              LO:HI of the sweep\n"),
+            std::string::npos)
+      << help;
+  // A short name keeps its description on its line.
+  EXPECT_NE(help.find("  --sweep TEXT                the element\n"), std::string::npos) << help;
+  for (std::size_t at = help.find(" \n"); at != std::string::npos; at = help.find(" \n", at + 1))
+    ADD_FAILURE() << "a line ends in a space at " << at << ":\n" << help;
 }
 
 }  // namespace

@@ -43,6 +43,16 @@ TEST(CliOutput, NegativeZeroIsShownAsZero) {
   EXPECT_EQ(qbal::cli::format_optional(-0.0), "0.000000e+00");
 }
 
+// The one JSON writer: a -0 anywhere in the tree, whatever computed it, is written as 0; other
+// numbers, integers and strings are as nlohmann writes them.
+TEST(CliOutput, JsonTextWritesEveryNegativeZeroAsZero) {
+  const nlohmann::json plain{{"e", -0.0}, {"peaks", {-0.0, -1.5, 2.0}}, {"nested", {{"x", -0.0}, {"n", -3}}},
+                             {"text", "-0"}};
+  EXPECT_EQ(qbal::cli::json_text(plain), R"({"e":0.0,"nested":{"n":-3,"x":0.0},"peaks":[0.0,-1.5,2.0],"text":"-0"})");
+  const nlohmann::ordered_json ordered{{"b", -0.0}, {"a", {{"c", -0.0}}}};
+  EXPECT_EQ(qbal::cli::json_text(ordered, 1), "{\n \"b\": 0.0,\n \"a\": {\n  \"c\": 0.0\n }\n}");
+}
+
 TEST(CliOutput, AnAbsentValueIsNamedNotPrintedAsANumber) {
   EXPECT_EQ(qbal::cli::format_optional(std::nullopt), "undefined");
   EXPECT_TRUE(qbal::cli::json_or_null(std::nullopt).is_null());
