@@ -207,8 +207,8 @@ void transfer(Archive& ar, T& x) {
   } else {
     static_assert(std::is_same_v<Plain, Summary>, "a type the batch row encoding does not know");
     transfer_all(ar, x.status, x.usable, x.feasible, x.message, x.orbit, x.orbit_edge_units, x.objective,
-                 x.objective_value, x.peaks, x.constraints, x.srp_scale_C_kg, x.srp_drift_vanishes, x.pipeline, x.seed, x.evaluations, x.gradients,
-                 x.wall_time_s, x.runs, x.verification);
+                 x.objective_value, x.peaks, x.constraints, x.srp_scale_C_kg, x.srp_drift_vanishes, x.pipeline,
+                 x.seed, x.evaluations, x.gradients, x.wall_time_s, x.runs, x.verification);
   }
 }
 

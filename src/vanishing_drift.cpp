@@ -12,7 +12,9 @@ std::optional<double> srp_charge_scale_C_kg(const Objective& objective, LawSet l
 }
 
 bool srp_drift_vanishes(const std::optional<double>& peak_C_kg, const std::optional<double>& scale_C_kg) {
-  return peak_C_kg && scale_C_kg && *peak_C_kg <= srp_noise_floor_C_kg(*scale_C_kg);
+  // A zero scale (R_c = 0, or h at h = 0 under the paper's laws) is a charge zero at every date:
+  // its own scale, not a zero of a drift that a window of dates would escape.
+  return peak_C_kg && scale_C_kg && *scale_C_kg > 0.0 && *peak_C_kg <= srp_noise_floor_C_kg(*scale_C_kg);
 }
 
 std::string describe_vanishing_drift(double peak_C_kg, double scale_C_kg, const std::string& window_spelling) {

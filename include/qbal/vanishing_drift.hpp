@@ -32,8 +32,10 @@ std::optional<double> srp_charge_scale_C_kg(const Objective& objective, LawSet l
 // srp_drift_vanishes_fraction of the scale: at or below it a peak is a zero of the drift.
 inline double srp_noise_floor_C_kg(double scale_C_kg) { return srp_drift_vanishes_fraction * scale_C_kg; }
 
-// Whether `peak_C_kg` is a zero of the SRP drift: at most the noise floor of `scale_C_kg`. False
-// where either is undefined (a singular place is a status of its own, not a vanishing drift).
+// Whether `peak_C_kg` is a zero of the SRP drift: at most the noise floor of a positive
+// `scale_C_kg`. False where either is undefined (a singular place is a status of its own, not a
+// vanishing drift) and where the scale is 0 (no SRP drift at any date: R_c = 0, or h at h = 0
+// under the paper's laws).
 bool srp_drift_vanishes(const std::optional<double>& peak_C_kg, const std::optional<double>& scale_C_kg);
 
 // The sentence every output gives for a zero of the drift: the peak against the noise floor and

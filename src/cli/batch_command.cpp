@@ -292,10 +292,10 @@ ordered_json json_head(const BatchCommandOptions& opt, const BatchOptions& optio
 }
 
 // `rows_text` holds the rows' objects, one per line, each followed by ",\n"; empty when the rows
-// are left out. The head is dumped by nlohmann and the rows array spliced in before its closing
+// are left out. The head is written by json_text and the rows array spliced in before its closing
 // brace, so that the rows never become one large JSON tree in memory (about 3 kB a row).
 std::string results_json_text(ordered_json head, bool rows_included, std::size_t rows, std::size_t json_max_rows,
-                      std::string& rows_text) {
+                              std::string& rows_text) {
   if (!rows_included) {
     head["rows_omitted"] = fmt::format("{} rows exceed --json-max-rows {}; every row is in results.csv", rows,
                                        json_max_rows);
@@ -725,8 +725,8 @@ void run_batch_command(const BatchCommandOptions& opt) {
     });
   }
   if (!opt.no_json)
-    outputs.add("results.json", results_json_text(json_head(opt, options, cases, summary), json_rows, cases.rows.size(),
-                                          opt.json_max_rows, json_rows_text));
+    outputs.add("results.json", results_json_text(json_head(opt, options, cases, summary), json_rows,
+                                                  cases.rows.size(), opt.json_max_rows, json_rows_text));
   outputs.add("report.html", html_report(opt, options, cases, summary));
   outputs.commit();
 
@@ -763,7 +763,7 @@ void register_batch_command(CLI::App& app) {
       "Writes DIR/results.csv, DIR/results.json and DIR/report.html. Example:\n"
       "  qbal batch problems/cases_example.csv --out results --theta-deg 0:360");
   cmd->add_option("CASES", opt->cases, "the cases file (CSV with a header line)")->required();
-  add_out_option(*cmd, opt->out, "CASES's stem + \"-batch\"");
+  add_out_option(*cmd, opt->out, "CASES");
   cmd->add_option("--model", opt->model, "law set for rows without a model column: secular (default) | paper | quadrature");
   cmd->add_option("--dipole", opt->dipole, "polarity for rows without a dipole column: earth (m = -z, default) | paper (m = +z)");
   cmd->add_option("--srp-accel", opt->srp_accel, "R_c (m/s^2) for rows without srp_accel_m_s2; default 9.2e-5");

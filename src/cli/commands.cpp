@@ -15,9 +15,18 @@ std::string output_dir(const std::string& given_out, std::string_view input, std
   return std::filesystem::path(input).stem().string() + "-" + std::string(verb);
 }
 
-CLI::Option* add_out_option(CLI::App& cmd, std::string& out, std::string_view default_spelled) {
-  return cmd.add_option("--out", out, fmt::format("directory for the outputs, created if missing (default: {})",
-                                                  default_spelled));
+CLI::Option* add_out_option(CLI::App& cmd, std::string& out, std::string_view input_name) {
+  const std::string verb = cmd.get_name();
+  const std::string default_dir = input_name.empty() ? std::string(verb) : fmt::format("<{} stem>-{}", input_name, verb);
+  return cmd
+      .add_option("--out", out,
+                  fmt::format("directory for the outputs, created if missing\n(default: {} in the working directory)",
+                              default_dir))
+      ->type_name("DIR")
+      ->check([](const std::string& dir) {
+        return dir.empty() ? std::string("an empty DIR names no directory: give one, or . for the working directory")
+                           : std::string();
+      });
 }
 
 CLI::Option* add_problem_files(CLI::App& cmd, std::vector<std::string>& files) {

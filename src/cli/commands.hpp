@@ -23,15 +23,17 @@ void register_commands(CLI::App& app);
 // The problem file every verb that reads one takes first, named alike in each one's usage line
 // ("qbal map [OPTIONS] FILE"); required.
 CLI::Option* add_problem_file(CLI::App& cmd, std::string& file);
+// The same for a verb that takes one or more ("qbal optimize [OPTIONS] FILE..."); required.
+CLI::Option* add_problem_files(CLI::App& cmd, std::vector<std::string>& files);
+
 // Where a verb writes its files: `given_out` (--out), or without it the directory
 // "<input stem>-<verb>" in the working directory (problems/leo_paper.toml -> leo_paper-map), one
 // rule for map, limits and batch, so that no run scatters files into the working directory or
 // overwrites another verb's; without an input (figures reads none), "<verb>".
 std::string output_dir(const std::string& given_out, std::string_view input, std::string_view verb);
-// The --out option of every verb that writes files, its default said as default_out_dir makes it.
-CLI::Option* add_out_option(CLI::App& cmd, std::string& out, std::string_view default_spelled);
-
-// The same for a verb that takes one or more ("qbal optimize [OPTIONS] FILE..."); required.
-CLI::Option* add_problem_files(CLI::App& cmd, std::vector<std::string>& files);
+// The --out option of every verb that writes files, its help saying output_dir's default for the
+// verb `cmd`, whose input its usage line calls `input_name` ("FILE", "CASES"; empty for none). An
+// empty DIR is refused: it would name no directory.
+CLI::Option* add_out_option(CLI::App& cmd, std::string& out, std::string_view input_name);
 
 }  // namespace qbal::cli

@@ -619,7 +619,7 @@ void register_figures_command(CLI::App& app) {
       "    anomaly M 0..360 deg, +-t* with the switches marked) at the optimum of\n"
       "    problems/leo_hold_node_perigee.toml, at the sun longitude of its peak over the year.\n"
       "Each as .csv, .png and .svg, all recorded in figures.json. Example:  qbal figures --out figures/");
-  add_out_option(*cmd, *out, "\"figures\"");
+  add_out_option(*cmd, *out, "");
   cmd->callback([out] { run_figures(*out); });
 }
 

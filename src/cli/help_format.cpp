@@ -35,10 +35,12 @@ std::string QbalHelpFormatter::make_option(const CLI::Option* opt, bool is_posit
   const std::string name = make_option_name(opt, is_positional) + make_option_opts(opt);
   const std::string description = make_option_desc(opt);
   std::stringstream out;
-  // CLI11 starts the description on the next line only when the name column overflows; a name that
-  // fills it to its last character or one short left a single space ("--sweep LO:HI" read as one list).
+  // CLI11 starts the description on the next line only when the name overflows its column; a name
+  // one short of it left a single space ("--sweep LO:HI" read as one list). Without a description,
+  // CLI11 would pad the name with spaces to the column's end.
   constexpr std::size_t indent = 2, least_gap = 2;
-  if (description.empty() || indent + name.size() + least_gap <= get_column_width())
+  if (description.empty()) return std::string(indent, ' ') + name + "\n";
+  if (indent + name.size() + least_gap <= get_column_width())
     CLI::detail::format_help(out, name, description, get_column_width());
   else
     CLI::detail::format_help(out << std::string(indent, ' ') << name << "\n", "", description, get_column_width());

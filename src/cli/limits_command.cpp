@@ -667,7 +667,7 @@ void register_limits_command(CLI::App& app) {
   add_integer_option(*cmd, "--seed", opt->seed, "seed of the optimizer and of the sample (default: the problem's solver.seed)",
                      0, max_seed);
   cmd->add_option("--pipeline", opt->pipeline, "optimizer pipeline (default: the problem's solver.pipeline)");
-  add_out_option(*cmd, opt->out, "FILE's stem + \"-limits\"");
+  add_out_option(*cmd, opt->out, "FILE");
   cmd->add_flag("--json", opt->json, "print the JSON record on stdout instead of the table");
   cmd->add_flag("--no-picture", opt->no_picture, "write the CSV and JSON only (no gnuplot)");
   q_max->excludes(sweep);

@@ -645,7 +645,7 @@ void register_map_command(CLI::App& app) {
                   "LO:HI in the element's units (km, deg): overrides the problem's range; needed when the\n"
                   "element is fixed in the problem (write --x-range=-10:10 for a negative LO)");
   cmd->add_option("--y-range", opt->y_range, "LO:HI for the y element");
-  add_out_option(*cmd, opt->out, "FILE's stem + \"-map\"");
+  add_out_option(*cmd, opt->out, "FILE");
   add_integer_option(*cmd, "--threads", opt->threads, "worker threads (default 0: one per core)", 0, max_threads,
                      " (0: one per core)");
   cmd->add_flag("--optimize-rest", opt->optimize_rest,

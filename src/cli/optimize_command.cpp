@@ -183,9 +183,11 @@ void print_table(const Problem& problem, const Summary& s, const Remedies& remed
                c.active ? "yes" : "no", c.satisfied ? "yes" : "no");
   fmt::print("(active: within {} of the limit, relative to its scale, or beyond it)\n\n", active_tolerance);
   const std::size_t agreeing = runs_agreeing(s);
-  fmt::print("solver: pipeline {} · seed {} · {} runs, {} {} at the least peak (within {:g} relative) · {} law "
-             "evaluations · gradients by {} · {:.3f} s\n",
-             s.pipeline, s.seed, s.runs.size(), agreeing, agreeing == 1 ? "polish" : "polishes", run_agreement_tolerance,
+  const std::string agreement = s.srp_drift_vanishes ? std::string("within the noise floor")
+                                                     : fmt::format("within {:g} relative", run_agreement_tolerance);
+  fmt::print("solver: pipeline {} · seed {} · {} runs, {} {} at the least peak ({}) · {} law evaluations · "
+             "gradients by {} · {:.3f} s\n",
+             s.pipeline, s.seed, s.runs.size(), agreeing, agreeing == 1 ? "polish" : "polishes", agreement,
              s.evaluations,
              to_string(s.gradients), s.wall_time_s);
   if (!s.verification.skipped.empty()) fmt::print("verification: not run: {}\n", s.verification.skipped);
@@ -277,10 +279,12 @@ void register_optimize_command(CLI::App& app) {
                               fmt::join(pipeline_names(), " | ")));
   add_integer_option(*cmd, "--seed", opt->seed, "override the file's [solver] seed (the multi-start and stochastic solvers)",
                      0, max_seed);
-  cmd->add_flag("--json", opt->json, "print one JSON object instead of the table");
+  cmd->add_flag("--json", opt->json, "print one JSON object instead of the table (an array of them for several files)");
   cmd->add_flag("--no-remedies", opt->no_remedies,
-                "for an infeasible optimum, list the active limits without searching how far each must move\n"
-                "(the search runs up to 36 optimizations per limit; it is skipped for charge-profile objectives)");
+                fmt::format("for an infeasible optimum, list the active limits without searching how far each must\n"
+                            "move (the search runs up to {} optimizations per limit; it is skipped for charge-profile\n"
+                            "objectives)",
+                            remedy_most_optimizations));
   cmd->callback([cmd, opt] { run_optimize(*cmd, *opt); });
 }
 

@@ -171,7 +171,7 @@ TEST(OptimizeCli, AZeroOfTheSrpDriftIsAStatusWithItsNoiseFloor) {
   const workflow_cli::CliRun table = qbal({"optimize", problems + "gso_paper.toml"});
   ASSERT_EQ(table.exit_code, 0) << table.err;
   for (const char* part : {"usable yes · SRP drift vanishes here", "at or below the noise floor",
-                           "(sun_longitude_deg = [lo, hi])", "relative difference undefined (the SRP drift vanishes here"})
+                           "a window of dates (a range of sun longitude, not one)", "relative difference undefined (the SRP drift vanishes here"})
     EXPECT_NE(table.out.find(part), std::string::npos) << "missing \"" << part << "\" in\n" << table.out;
   const json j = parsed(qbal({"optimize", problems + "gso_paper.toml", "--json"}));
   const json& drift = j.at("srp_drift");

@@ -249,7 +249,7 @@ TEST(OutputDirCli, WithoutOutEachVerbWritesIntoADirectoryNamedAfterItsInputAndIt
   std::sort(entries.begin(), entries.end());
   EXPECT_EQ(entries, (std::vector<std::string>{"cases_example-batch", "leo_paper-limits", "leo_paper-map"}));
   const CliRun help = qbal({"figures", "--help"});
-  EXPECT_NE(help.out.find("(default: \"figures\")"), std::string::npos) << help.out;
+  EXPECT_NE(help.out.find("(default: figures in the working directory)"), std::string::npos) << help.out;
 }
 
 }  // namespace

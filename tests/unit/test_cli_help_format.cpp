@@ -33,6 +33,8 @@ TEST(QbalHelpFormatter, AnOptionsNameNeverRunsIntoItsDescription) {
   auto* s = app.add_option("--sweep", sweep, "the element");
   // "  --range TEXT Needs: --sweep" is 29 characters: one short of CLI11's 30-column name field.
   app.add_option("--range", range, "LO:HI of the sweep")->needs(s);
+  std::string bare;
+  app.add_option("--bare", bare);  // no description: the name alone, unpadded
   const std::string help = app.help();
   EXPECT_EQ(help.find("--sweep LO:HI"), std::string::npos) << help;
   EXPECT_NE(help.find("LO:HI of the sweep"), std::string::npos) << help;
@@ -42,6 +44,7 @@ TEST(QbalHelpFormatter, AnOptionsNameNeverRunsIntoItsDescription) {
       << help;
   // A short name keeps its description on its line.
   EXPECT_NE(help.find("  --sweep TEXT                the element\n"), std::string::npos) << help;
+  EXPECT_NE(help.find("  --bare TEXT\n"), std::string::npos) << help;
   for (std::size_t at = help.find(" \n"); at != std::string::npos; at = help.find(" \n", at + 1))
     ADD_FAILURE() << "a line ends in a space at " << at << ":\n" << help;
 }

@@ -65,8 +65,8 @@ TEST(SrpDriftVanishes, AtMostTheNoiseFloorOfTheScale) {
   EXPECT_TRUE(qbal::srp_drift_vanishes(floor, scale));
   EXPECT_FALSE(qbal::srp_drift_vanishes(std::nextafter(floor, 1.0), scale));
   EXPECT_FALSE(qbal::srp_drift_vanishes(1e-4, scale));
-  // SRP that drifts neither element at any date: every peak is a zero of the drift.
-  EXPECT_TRUE(qbal::srp_drift_vanishes(0.0, 0.0));
+  // SRP that drifts the element at no date (R_c = 0): no window escapes it, so it is not flagged.
+  EXPECT_FALSE(qbal::srp_drift_vanishes(0.0, 0.0));
   // A singular place is a status of its own.
   EXPECT_FALSE(qbal::srp_drift_vanishes(std::nullopt, scale));
   EXPECT_FALSE(qbal::srp_drift_vanishes(1e-20, std::nullopt));
@@ -94,6 +94,16 @@ TEST(EvaluateSrpDrift, ASingleDateAtAZeroOfTheDriftIsFlagged) {
   EXPECT_TRUE(at_zero.srp_drift_vanishes);
   EXPECT_TRUE(at_zero.feasible);  // no charge is needed: that is within any q_max
   EXPECT_FALSE(year.srp_drift_vanishes);
+}
+
+// Without SRP (R_c = 0) every charge is 0 at every date: not a zero of a drift that a window escapes.
+TEST(EvaluateSrpDrift, NoSrpAtAllIsNotFlagged) {
+  qbal::EvaluationRequest rq = readme_gso_point(qbal::SunWindow::at(0.0));
+  rq.env.srp_accel_m_s2 = 0.0;
+  const qbal::Evaluation ev = qbal::evaluate(rq);
+  ASSERT_TRUE(ev.peak.q.q_C_kg && ev.srp_scale_C_kg);
+  EXPECT_EQ(*ev.srp_scale_C_kg, 0.0);
+  EXPECT_FALSE(ev.srp_drift_vanishes);
 }
 
 TEST(EvaluateSrpDrift, AWindowOfDatesIsNotAZero) {
