@@ -95,7 +95,7 @@ class RemedySearch {
       for (std::size_t b = 0; b < remedy_bisections; ++b) {
         const double mid = knob.geometric ? std::sqrt(infeasible * feasible_value) : std::midpoint(infeasible, feasible_value);
         const std::optional<std::optional<double>> at_mid = least_peak(knob, mid, out);
-        if (!at_mid) return;
+        if (!at_mid) break;  // stopped: the feasible end of the bracket found so far stands
         if (feasible(*at_mid)) {
           feasible_value = mid;
           peak = at_mid;
@@ -111,7 +111,9 @@ class RemedySearch {
 
  private:
   // The least peak of the problem with the knob at `value` (empty when it has no usable optimum),
-  // or nothing when validate() refuses the moved problem: then `out.stopped` says why.
+  // or nothing when the moved problem cannot be optimized (validate() refuses it, or the solver
+  // fails on a box stretched to a domain's end): then `out.stopped` says why, and the optimum
+  // already found is still reported.
   std::optional<std::optional<double>> least_peak(const Knob& knob, double value, LimitRemedy& out) const {
     Problem moved = problem_;
     knob.apply(moved, value);
@@ -119,7 +121,7 @@ class RemedySearch {
     ++out.optimizations;
     try {
       return least_peak_C_kg(optimize(moved, options_.optimize));
-    } catch (const InputError& e) {
+    } catch (const std::exception& e) {
       out.stopped = fmt::format("at {} = {:.10g}: {}", out.constraint.name, edge_units_of(knob, value), e.what());
       return std::nullopt;
     }
@@ -142,8 +144,9 @@ std::optional<FeasibilityRemedies> feasibility_remedies(const Problem& problem, 
   for (const ConstraintReport& c : optimum.constraints) {
     if (!c.active || c.kind == ConstraintKind::q_max) continue;
     const Knob knob = knob_of(problem, c);
-    LimitRemedy remedy{c, edge_units_of(knob, knob.to_si), false, knob.to_si == knob.from_si, std::nullopt,
-                       std::nullopt, 0, {}};
+    // No room also where the move is below the scan's resolution: a bound a rounding short of its end.
+    const bool no_room = std::abs(knob.to_si - knob.from_si) <= 1e-12 * std::max(std::abs(knob.from_si), 1.0);
+    LimitRemedy remedy{c, edge_units_of(knob, knob.to_si), false, no_room, std::nullopt, std::nullopt, 0, {}};
     remedy.searched = options.search && !remedy.no_room;
     if (remedy.searched) search.search(knob, remedy);
     out.limits.push_back(std::move(remedy));

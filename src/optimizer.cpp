@@ -169,7 +169,7 @@ class Pipeline {
   // A run's point, if it has one (a refused run's x is only its start); the epigraph's s is dropped.
   std::optional<Outcome> record(const std::string& stage_name, const DriverResult& result) {
     RunReport report{stage_name,     result.solver,      result.termination, result.usable,
-                     result.message, result.evaluations, std::nullopt};
+                     result.message, result.evaluations, std::nullopt, false};
     const std::size_t n = formulation_.dimension();
     const std::span<const double> x = result.x;
     const bool has_point = result.termination != Termination::invalid_problem && x.size() >= n &&
@@ -223,7 +223,7 @@ ConstraintReport bound_report(ConstraintKind kind, std::string name, std::string
   const bool is_lower = kind == ConstraintKind::perigee_altitude_min || kind == ConstraintKind::element_min;
   const bool satisfied = is_lower ? value >= limit : value <= limit;
   const bool active = !satisfied || std::abs(value - limit) <= active_tolerance * scale;
-  return {kind, std::move(name), std::move(units), value, limit, active, satisfied};
+  return {kind, std::move(name), std::move(units), value, limit, active, satisfied, std::nullopt};
 }
 
 std::vector<ConstraintReport> constraint_reports(const Problem& problem, const Orbit& orbit,
@@ -242,9 +242,10 @@ std::vector<ConstraintReport> constraint_reports(const Problem& problem, const O
     const auto el = static_cast<Element>(k);
     const ElementRange& r = problem.range(el);
     // A free angle over a full turn has no bound that can bind: its ends are the same orbit.
-    const bool full_turn = (el == Element::h || el == Element::g) && r.hi - r.lo >= units::two_pi;
-    if (r.fixed() || full_turn) continue;
+    // Measured in degrees, as the range check measures it: [102, 462] deg is 2 pi - 1 ulp in radians.
     const ElementInfo& info = element_info(el);
+    const bool full_turn = (el == Element::h || el == Element::g) && info.to_user(r.hi) - info.to_user(r.lo) >= 360.0;
+    if (r.fixed() || full_turn) continue;
     const std::string key(info.key), unit(info.unit);
     const double width = info.to_user(r.hi) - info.to_user(r.lo);
     const double value = info.to_user(x[k]);
@@ -303,7 +304,7 @@ std::size_t runs_agreeing(const Summary& optimum) {
 }
 
 ConstraintReport charge_limit_report(const std::optional<double>& peak_C_kg, double q_max_C_kg) {
-  if (!peak_C_kg) return {ConstraintKind::q_max, "q_max", "C/kg", std::nullopt, q_max_C_kg, true, false};
+  if (!peak_C_kg) return {ConstraintKind::q_max, "q_max", "C/kg", std::nullopt, q_max_C_kg, true, false, std::nullopt};
   return bound_report(ConstraintKind::q_max, "q_max", "C/kg", *peak_C_kg, q_max_C_kg, q_max_C_kg);
 }
 
@@ -358,9 +359,14 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
                                           : objective_peak(problem.objective, problem.law_set, problem.shadow,
                                                            out.orbit, problem.env, problem.window)
                                                 .charge;
-    out.srp_scale_C_kg =
-        srp_charge_scale_C_kg(problem.objective, problem.law_set, problem.shadow, out.orbit, problem.env);
-    ++final_evaluations;
+    // Over a full year the objective is its own scale: no second peak search for it.
+    if (problem.window.hi_rad - problem.window.lo_rad >= units::two_pi) {
+      out.srp_scale_C_kg = out.objective_value.q_C_kg;
+    } else {
+      out.srp_scale_C_kg =
+          srp_charge_scale_C_kg(problem.objective, problem.law_set, problem.shadow, out.orbit, problem.env);
+      ++final_evaluations;
+    }
     out.srp_drift_vanishes = srp_drift_vanishes(out.objective_value.q_C_kg, out.srp_scale_C_kg);
   }
   out.constraints = constraint_reports(problem, out.orbit, x, out.objective_value);

@@ -35,7 +35,9 @@ struct LimitRemedy {
   std::optional<double> feasible_at;
   std::optional<double> least_peak_there_C_kg;  // the least peak of the box with the limit moved there
   std::size_t optimizations = 0;
-  std::string stopped;  // why the search stopped early (a widened box that validate() refused), else empty
+  // Why the search stopped early (a widened box refused or failed), else empty; a feasible value
+  // found before the stop stays in feasible_at.
+  std::string stopped;
 };
 
 struct FeasibilityRemedies {

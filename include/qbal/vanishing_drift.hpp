@@ -40,7 +40,8 @@ bool srp_drift_vanishes(const std::optional<double>& peak_C_kg, const std::optio
 
 // The sentence every output gives for a zero of the drift: the peak against the noise floor and
 // the scale, C/kg, and why a window of dates is the question to ask. `window_spelling` is how the
-// front names a window ("sun_longitude_deg = [lo, hi]", "--theta-deg LO:HI").
+// front names a window ("--theta-deg LO:HI" for eval; "a range of sun longitude, not one" where
+// the same message reaches problem files, batch rows and Python alike).
 std::string describe_vanishing_drift(double peak_C_kg, double scale_C_kg, const std::string& window_spelling);
 
 }  // namespace qbal

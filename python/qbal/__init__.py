@@ -157,7 +157,8 @@ class Summary:
     objective_C_kg (C/kg, None where undefined, objective_status says why); peak_q_C_kg,
     peak_q_h_C_kg, peak_q_g_C_kg: the exact peaks over the sun window (C/kg); srp_drift_vanishes:
     the least charge is a zero of the SRP drift at a single date (at most 1e-6 of srp_scale_C_kg, the
-    objective's own peak over a full year at that orbit), so it is zero and the value noise; constraints: one dict
+    objective's own peak over a full year at that orbit), so it is zero and the value noise;
+    runs_agreeing: the polish runs that reached the least peak (within 1e-6, or the noise floor); constraints: one dict
     per constraint (name, units, value, limit, active, satisfied); pipeline, seed, evaluations,
     gradients, wall_time_s (s); runs: one dict per solver run; verification: the objective
     re-evaluated with the quadrature law set (objective_C_kg, difference_C_kg, relative_difference).
@@ -179,6 +180,7 @@ class Summary:
     peak_q_g_status: str
     srp_scale_C_kg: Optional[float]
     srp_drift_vanishes: bool
+    runs_agreeing: int
     constraints: List[Dict[str, Any]]
     pipeline: str
     seed: int

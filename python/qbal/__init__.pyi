@@ -101,6 +101,7 @@ class Summary:
     peak_q_g_status: str
     srp_scale_C_kg: Optional[float]
     srp_drift_vanishes: bool
+    runs_agreeing: int
     constraints: List[Dict[str, Any]]
     pipeline: str
     seed: int

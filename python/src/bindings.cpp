@@ -662,6 +662,7 @@ py::dict summary_dict(const Summary& s) {
   out["peak_q_g_status"] = std::string(to_string(s.peaks.q_g.status));
   out["srp_scale_C_kg"] = optional_value(s.srp_scale_C_kg);
   out["srp_drift_vanishes"] = s.srp_drift_vanishes;
+  out["runs_agreeing"] = runs_agreeing(s);
   out["constraints"] = constraint_list(s.constraints);
   out["pipeline"] = s.pipeline;
   out["seed"] = s.seed;
@@ -678,6 +679,7 @@ py::dict summary_dict(const Summary& s) {
     run["message"] = r.message;
     run["evaluations"] = r.evaluations;
     run["objective_C_kg"] = optional_value(r.objective_C_kg);
+    run["meets_perigee"] = r.meets_perigee;
     runs.append(run);
   }
   out["runs"] = runs;

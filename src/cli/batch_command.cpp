@@ -145,8 +145,8 @@ ordered_json evaluated_json(const BatchRow& row) {
                                 : ordered_json(nullptr);
   j["feasible"] = row.feasible();
   j.update(margin_json(row));
-  // As qbal eval --json, of the lit peak: null for a shadowed row, judged by shadow_peak, whose
-  // full-year scale is not computed here.
+  // Of the lit peak, as qbal eval --json gives it; null for a shadowed row, which is judged by
+  // shadow_peak, whose full-year scale is not computed here.
   j["srp_drift"] = row.shadow ? ordered_json(nullptr) : ordered_json(srp_drift_json(ev.srp_drift_vanishes, ev.srp_scale_C_kg));
   j["status"] = {{"q_h", to_string(ev.peak.q_h.status)}, {"q_g", to_string(ev.peak.q_g.status)}};
   return j;

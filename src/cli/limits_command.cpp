@@ -19,6 +19,7 @@
 #include "qbal/evaluation.hpp"
 #include "qbal/limits_study.hpp"
 #include "qbal/number_text.hpp"
+#include "qbal/vanishing_drift.hpp"
 #include "summary_json.hpp"
 #include "workflow_outputs.hpp"
 
@@ -353,6 +354,9 @@ void print_limits(const Problem& problem, const LimitsStudy& study) {
     fmt::print("least {} = {:.6e} C/kg at {}; active there: {}\n", objective, *least, orbit_text(study.optimum),
                active_constraints_text(constraints_but_q_max(study.optimum), ", "));
     fmt::print("feasible exactly for q_max >= {:.6e} C/kg; below it q_max blocks\n", *least);
+    if (study.optimum.srp_drift_vanishes)
+      fmt::print("note: {}\n", describe_vanishing_drift(*least, *study.optimum.srp_scale_C_kg,
+                                                         "a range of sun longitude, not one"));
   } else {
     fmt::print("no usable optimum, so no q_max makes the problem feasible: {}\n", study.optimum.message);
   }

@@ -48,7 +48,8 @@ Remedies remedies_of(const Problem& problem, const Summary& s, const OptimizeOpt
   Remedies r;
   if (!search_wanted) r.not_searched = "--no-remedies";
   else if (!objective_on_balance_laws(problem.objective, problem.shadow))
-    r.not_searched = fmt::format("a charge-profile objective takes seconds per optimization, up to {} per limit",
+    r.not_searched = fmt::format("an objective off the balance laws (a charge profile, or a constant charge with a "
+                                 "shadow) takes seconds per optimization, up to {} per limit",
                                  remedy_most_optimizations);
   RemedyOptions remedy_options;
   remedy_options.search = r.not_searched.empty();
@@ -109,10 +110,12 @@ void print_remedy(const Problem& problem, const LimitRemedy& l, const std::strin
     fmt::print("  {} to {:.6g}{} (the least peak is then {:.6g} C/kg, the other free elements optimized; {} "
                "optimizations)\n",
                moving, *l.feasible_at, units, *l.least_peak_there_C_kg, l.optimizations);
+  else if (!l.stopped.empty())
+    fmt::print("  {}: the search stopped before a feasible value ({} optimizations)\n", moving, l.optimizations);
   else
     fmt::print("  {} does not: no value {} {:.6g}{} makes the problem feasible ({} optimizations)\n", moving,
                raising ? "up to" : "down to", l.searched_to, units, l.optimizations);
-  if (!l.stopped.empty()) fmt::print("    the search stopped {}\n", l.stopped);
+  if (!l.stopped.empty()) fmt::print("    it stopped {}\n", l.stopped);
   if (l.no_room) return;
   if (const std::string trace = sweep_command(problem, l); !trace.empty()) fmt::print("    trace it: {}\n", trace);
   else if (!l.searched) fmt::print("    no sweep moves it: lower perigee_altitude_min_km in the problem file and optimize again\n");
@@ -130,7 +133,7 @@ nlohmann::json summary_json(const Problem& problem, const Summary& s, const Reme
   for (const RunReport& r : s.runs)
     runs.push_back({{"stage", r.stage}, {"solver", r.solver}, {"termination", to_string(r.termination)},
                     {"usable", r.usable}, {"message", r.message}, {"evaluations", r.evaluations},
-                    {"objective_C_kg", json_or_null(r.objective_C_kg)}});
+                    {"objective_C_kg", json_or_null(r.objective_C_kg)}, {"meets_perigee", r.meets_perigee}});
   out["status"] = to_string(s.status);
   out["usable"] = s.usable;
   out["feasible"] = s.feasible;
@@ -279,11 +282,11 @@ void register_optimize_command(CLI::App& app) {
                               fmt::join(pipeline_names(), " | ")));
   add_integer_option(*cmd, "--seed", opt->seed, "override the file's [solver] seed (the multi-start and stochastic solvers)",
                      0, max_seed);
-  cmd->add_flag("--json", opt->json, "print one JSON object instead of the table (an array of them for several files)");
+  cmd->add_flag("--json", opt->json, "print one JSON object instead of the table (an array of them for\nseveral files)");
   cmd->add_flag("--no-remedies", opt->no_remedies,
-                fmt::format("for an infeasible optimum, list the active limits without searching how far each must\n"
-                            "move (the search runs up to {} optimizations per limit; it is skipped for charge-profile\n"
-                            "objectives)",
+                fmt::format("for an infeasible optimum, list the active limits without searching\n"
+                            "how far each must move (the search runs up to {} optimizations per\n"
+                            "limit; it is skipped off the balance laws)",
                             remedy_most_optimizations));
   cmd->callback([cmd, opt] { run_optimize(*cmd, *opt); });
 }

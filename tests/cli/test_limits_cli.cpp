@@ -160,6 +160,24 @@ TEST_F(LimitsCli, JsonFlagPrintsTheRecordThatWasWritten) {
   EXPECT_EQ(nlohmann::json::parse(r.out), nlohmann::json::parse(slurp(out / "limits_q_max.json")));
 }
 
+// The paper's GSO box at one date: its least peak is a zero of the SRP drift, and the text says
+// so beside the threshold it prints; the record's optimum carries the flag.
+TEST_F(LimitsCli, ALeastPeakThatIsAZeroOfTheDriftIsNamedBesideItsThreshold) {
+  const fs::path out = dir_ / "out";
+  const CliRun r = qbal({"limits", problems + "gso_paper.toml", "--q-max", "1e-9:1e-3", "--steps", "2", "--samples", "20",
+                        "--no-picture", "--out", out.string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  EXPECT_NE(r.out.find("blocks\nnote: the SRP drift vanishes here: "), std::string::npos) << r.out;
+  const nlohmann::json record = nlohmann::json::parse(slurp(out / "limits_q_max.json"));
+  EXPECT_EQ(record.at("optimum").at("srp_drift").at("vanishes"), true);
+  // Over a year of dates (leo_least_peak.toml) the least peak is a charge. (leo_paper.toml, at one
+  // date, has a zero too: 1e-12 C/kg at h = 270 deg.)
+  const CliRun leo = qbal({"limits", problems + "leo_least_peak.toml", "--q-max", "1e-9:1e-3", "--steps", "2",
+                           "--samples", "20", "--no-picture", "--out", (dir_ / "leo").string()});
+  ASSERT_EQ(leo.exit_code, 0) << leo.err;
+  EXPECT_EQ(leo.out.find("vanishes"), std::string::npos) << leo.out;
+}
+
 TEST_F(LimitsCli, ElementSweepTracesTheLeastPeak) {
   if (!workflow_cli::on_path("gnuplot")) GTEST_SKIP() << "gnuplot is not installed";
   const fs::path out = dir_ / "out";

@@ -191,7 +191,7 @@ TEST(OptimizeCli, AnInfeasibleOptimumSaysWhatWouldMakeItFeasible) {
   ASSERT_EQ(table.exit_code, 0) << table.err;
   const json j = parsed(qbal({"optimize", problems + "gso_infeasible.toml", "--json"}));
   const std::string least = fmt::format("{:.10g}", j.at("objective").at("value_C_kg").get<double>());
-  for (const std::string part : {"what would make it feasible:\n  q_max >= " + least + " C/kg (the least peak)\n",
+  for (const std::string& part : {"what would make it feasible:\n  q_max >= " + least + " C/kg (the least peak)\n",
                                  std::string("  raising e_max from 0.5 to 0.72"), std::string("trace it: qbal limits "),
                                  std::string("--sweep e --range=0.5:0.999\n"),
                                  std::string(" polishes at the least peak (within 1e-06 relative)")})
@@ -212,9 +212,17 @@ TEST(OptimizeCli, AnInfeasibleOptimumSaysWhatWouldMakeItFeasible) {
   EXPECT_EQ(listed.at("remedies").at("limits")[0].at("searched"), false);
   EXPECT_EQ(listed.at("remedies").at("limits")[0].at("optimizations"), 0);
   EXPECT_EQ(listed.at("remedies").at("limits")[0].at("trace"), e_max.at("trace"));
-  const std::size_t agreeing = j.at("solver").at("runs_agreeing").get<std::size_t>();
-  EXPECT_GE(agreeing, 1u);
-  EXPECT_LE(agreeing, j.at("solver").at("runs").size());
+  // runs_agreeing recounted from the runs the JSON lists: polishes, usable, meeting the perigee,
+  // within 1e-6 of the least peak on either side.
+  const double least_peak = j.at("objective").at("value_C_kg").get<double>();
+  std::size_t recount = 0;
+  for (const json& run : j.at("solver").at("runs"))
+    if (run.at("stage").get<std::string>().starts_with("polish") && run.at("usable").get<bool>() &&
+        run.at("meets_perigee").get<bool>() && run.at("objective_C_kg").is_number() &&
+        std::abs(run.at("objective_C_kg").get<double>() - least_peak) <= 1e-6 * least_peak)
+      ++recount;
+  EXPECT_GE(recount, 1u);
+  EXPECT_EQ(j.at("solver").at("runs_agreeing").get<std::size_t>(), recount);
   // A feasible optimum has no remedies.
   EXPECT_TRUE(parsed(qbal({"optimize", problems + "leo_least_peak.toml", "--json"})).at("remedies").is_null());
 }

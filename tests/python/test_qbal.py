@@ -416,7 +416,11 @@ def test_a_zero_of_the_srp_drift_is_flagged_as_the_cli_json_flags_it(cli):
     assert summary.objective_C_kg <= 1e-6 * summary.srp_scale_C_kg
     assert "SRP drift vanishes here" in repr(summary)
     assert summary.verification["relative_difference"] is None
-    assert not qbal.optimize(qbal.Problem.from_toml(LEO_PROBLEM)).srp_drift_vanishes
+    leo = qbal.optimize(qbal.Problem.from_toml(LEO_PROBLEM))
+    assert not leo.srp_drift_vanishes
+    solver = cli("optimize", LEO_PROBLEM, "--json", json_output=True)["solver"]
+    assert leo.runs_agreeing == solver["runs_agreeing"] >= 1
+    assert [r["meets_perigee"] for r in leo.runs] == [r["meets_perigee"] for r in solver["runs"]]
 
 
 def test_optimize_without_a_usable_orbit_raises_solver_error():

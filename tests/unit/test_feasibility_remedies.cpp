@@ -39,7 +39,9 @@ TEST(FeasibilityRemedies, RaisingTheActiveEMaxToWhereTheLeastPeakMeetsQMax) {
   EXPECT_GT(*e_max.feasible_at, 0.716);
   EXPECT_LT(*e_max.feasible_at, 0.728);
   EXPECT_LE(*e_max.least_peak_there_C_kg, problem.constraints.q_max_C_kg);
-  EXPECT_LE(e_max.optimizations, qbal::remedy_scan_steps + qbal::remedy_bisections);
+  // The scan's 8th value (0.7495) is the first feasible one, then the 20 bisections.
+  EXPECT_EQ(e_max.optimizations, 8 + qbal::remedy_bisections);
+  EXPECT_TRUE(e_max.stopped.empty()) << e_max.stopped;
   // Feasible at the remedy, and infeasible 1e-5 short of it (the bisection's bracket is 3e-8 wide).
   EXPECT_LE(least_peak_with_e_max(problem, *e_max.feasible_at), problem.constraints.q_max_C_kg);
   EXPECT_GT(least_peak_with_e_max(problem, *e_max.feasible_at - 1e-5), problem.constraints.q_max_C_kg);

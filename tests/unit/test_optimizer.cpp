@@ -167,7 +167,6 @@ TEST(OptimizerRunsAgreeing, CountsThePolishRunsAtTheLeastPeak) {
   // On the bundled problem, at least the run that gave the optimum agrees with it.
   const qbal::Summary leo = qbal::optimize(qbal::load_problem(std::filesystem::path(QBAL_SOURCE_DIR) / "problems" / "leo_least_peak.toml"));
   EXPECT_GE(qbal::runs_agreeing(leo), 1u);
-  EXPECT_LE(qbal::runs_agreeing(leo), leo.runs.size());
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <random>
 
+#include "qbal/evaluation.hpp"
 #include "qbal/law_set.hpp"
 #include "qbal/paper_laws.hpp"
 
@@ -118,6 +119,29 @@ TEST(PaperLaws, NodeRateStaysAccurateAsEccentricityVanishes) {
   const AveragedRates circular = qbal::paper_rates(qbal::orbit_from_km_deg(7100.0, 0.0, 45.0, 90.0, 90.0), env);
   EXPECT_TRUE(std::isfinite(circular.lorentz_gdot_per_q));
   EXPECT_FALSE(std::isfinite(circular.srp_gdot.cos_coeff));  // the documented 1/e of eq. (17)
+}
+
+// Erratum 1 (docs/errata.md) seen from outside: the printed K is sin h cos th - c1 cos h sin th +
+// c1 sin th, whose last two terms cancel at h = 0, so the paper's node law has no SRP drift there
+// at any date. The secular laws, with the corrected term, give a full-year peak q_h of 7.93e-2 C/kg
+// at GSO, e = 0.3, g = 90 deg: `qbal eval --preset gso --e 0.3 --h-deg 0 --g-deg 90 --model secular
+// --dipole paper --theta-deg 0:360` prints it.
+TEST(PaperLaws, ThePrintedNodeLawHasNoSrpDriftAtAZeroNodeAtAnyDate) {
+  Environment env = paper_polarity();
+  env.srp_accel_m_s2 = 4.2e-5;
+  const Orbit o = qbal::orbit_from_km_deg(42160.0, 0.3, 45.0, 0.0, 90.0);
+  const AveragedRates paper = qbal::paper_rates(o, env);
+  EXPECT_EQ(paper.srp_hdot.cos_coeff, 0.0);
+  EXPECT_EQ(paper.srp_hdot.sin_coeff, 0.0);
+  qbal::EvaluationRequest year;
+  year.orbit = o;
+  year.env = env;
+  year.window = qbal::SunWindow::full_year();
+  const qbal::Evaluation secular = qbal::evaluate(year);
+  ASSERT_TRUE(secular.peak.q_h.q_C_kg.has_value());
+  EXPECT_NEAR(*secular.peak.q_h.q_C_kg, 7.93298e-2, 1e-5 * 7.93298e-2);
+  year.law_set = qbal::LawSet::paper;
+  EXPECT_EQ(qbal::evaluate(year).peak.q_h.q_C_kg, 0.0);
 }
 
 }  // namespace
