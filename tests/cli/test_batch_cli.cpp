@@ -144,6 +144,29 @@ TEST_F(BatchCli, AValueTypedAsMinusZeroIsWrittenAsZero) {
   EXPECT_FALSE(std::signbit(j["rows"][0]["orbit"]["h_deg"].get<double>()));
 }
 
+// A row at the README's eval example (GSO, e = 0.3, h = 90 deg, g = 0, paper laws and dipole, one
+// date) is a zero of the SRP drift, as qbal eval says; over a month it is not; a shadowed row is
+// judged by its shadowed peak and has no flag.
+TEST_F(BatchCli, ARowAtAZeroOfTheSrpDriftIsFlaggedAsEvalFlagsIt) {
+  write(dir_ / "zero.csv",
+        "a_km,e,i_deg,h_deg,g_deg,model,dipole,srp_accel_m_s2,sun_longitude_deg,shadow\n"
+        "42160,0.3,45,90,0,paper,paper,4.2e-5,0,none\n"
+        "42160,0.3,45,90,0,paper,paper,4.2e-5,0:30,none\n"
+        "7100,0.05,45,40,63,secular,earth,9.2e-5,0,cylindrical\n");
+  const CliRun r = qbal({"batch", (dir_ / "zero.csv").string(), "--out", (dir_ / "zero").string()});
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json j = nlohmann::json::parse(slurp(dir_ / "zero" / "results.json"));
+  const nlohmann::json& rows = j.at("rows");
+  ASSERT_EQ(rows.size(), 3u);
+  const CliRun eval = qbal({"eval", "--preset", "gso", "--e", "0.3", "--h-deg", "90", "--g-deg", "0", "--model", "paper",
+                            "--dipole", "paper", "--json"});
+  ASSERT_EQ(eval.exit_code, 0) << eval.err;
+  EXPECT_EQ(rows[0].at("srp_drift"), nlohmann::json::parse(eval.out).at("srp_drift"));
+  EXPECT_EQ(rows[0].at("srp_drift").at("vanishes"), true);
+  EXPECT_EQ(rows[1].at("srp_drift").at("vanishes"), false);
+  EXPECT_TRUE(rows[2].at("srp_drift").is_null());
+}
+
 // With no good row there is no share of good rows to give: said so, and null in the JSON.
 TEST_F(BatchCli, AFileOfBadRowsOnlyGivesNoShareOfGoodRows) {
   write(dir_ / "bad.csv", "a_km,e,i_deg,h_deg,g_deg\n7100,1.5,45,40,63\n7100,x,45,40,63\n");

@@ -328,4 +328,15 @@ TEST(EvalCli, AZeroOfTheSrpDriftIsNamedNotReportedAsACharge) {
   EXPECT_EQ(qbal(windowed).out.find("vanishes"), std::string::npos);
 }
 
+// With --shadow the JSON keeps the lit peak's srp_drift (its "peak" block is the lit one), the
+// same as without the shadow, and adds the shadow block beside it.
+TEST(EvalCli, TheSrpDriftFlagWithAShadowIsTheLitPeaksOne) {
+  const std::vector<std::string> args = {"eval", "--preset", "leo", "--e", "0.05", "--h-deg", "40", "--g-deg", "63"};
+  std::vector<std::string> shadowed = args;
+  shadowed.insert(shadowed.end(), {"--shadow", "cylindrical"});
+  const json lit = qbal_json(args), dark = qbal_json(shadowed);
+  EXPECT_EQ(dark.at("srp_drift"), lit.at("srp_drift"));
+  EXPECT_EQ(dark.at("shadow").at("model"), "cylindrical");
+}
+
 }  // namespace
