@@ -4,8 +4,10 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <numeric>
+#include <vector>
 
 #include "qbal/errors.hpp"
+#include "qbal/limits_study.hpp"
 
 namespace qbal {
 
@@ -70,11 +72,10 @@ double edge_units_of(const Knob& knob, double si) {
   return knob.element ? to_edge_units(*knob.element, si) : units::m_to_km(si);
 }
 
-// The k-th of remedy_scan_steps values from the limit (k = 0) to the end of its search, the end exactly.
-double scan_value(const Knob& knob, std::size_t k) {
-  if (k == remedy_scan_steps) return knob.to_si;
-  const double t = static_cast<double>(k) / static_cast<double>(remedy_scan_steps);
-  return knob.geometric ? knob.from_si * std::pow(knob.to_si / knob.from_si, t) : std::lerp(knob.from_si, knob.to_si, t);
+// The remedy_scan_steps + 1 values from the limit (the first, not run again) to the end of its
+// search, both ends exact: the spacing of limits' element sweeps.
+std::vector<double> scan_values(const Knob& knob) {
+  return ValueSweep{knob.from_si, knob.to_si, remedy_scan_steps + 1, knob.geometric}.values();
 }
 
 class RemedySearch {
@@ -83,8 +84,9 @@ class RemedySearch {
 
   void search(const Knob& knob, LimitRemedy& out) const {
     double infeasible = knob.from_si;
-    for (std::size_t k = 1; k <= remedy_scan_steps; ++k) {
-      const double value = scan_value(knob, k);
+    const std::vector<double> values = scan_values(knob);
+    for (std::size_t k = 1; k < values.size(); ++k) {
+      const double value = values[k];
       std::optional<std::optional<double>> peak = least_peak(knob, value, out);
       if (!peak) return;
       if (!feasible(*peak)) {
