@@ -1,7 +1,8 @@
 // A feasibility map of 1000 x 1000 cells (feasible_map.hpp): exact peaks over the sun window, with
 // statuses, of every cell of an e x g grid of the paper's LEO case, on every core, judged by the
-// larger single-element charge (the balance laws' kernel). Target: one map in under 0.5 s on 2
-// cores. The quadrature law set, and the default objective (the switched charge holding h and g,
+// larger single-element charge: under the secular laws, the vectorized batch kernel
+// (batch_peak.hpp), whose target is 5e7 cells/s on 2 cores; the paper's laws go orbit by orbit.
+// The quadrature law set, and the default objective (the switched charge holding h and g,
 // whose peak is a search over the window per cell), are timed on smaller grids for scale.
 //
 //   build/<dir>/bench/bench_map --benchmark_counters_tabular=true

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <fmt/format.h>
 
+#include "peak_classification.hpp"
 #include "qbal/errors.hpp"
 
 namespace qbal {
@@ -42,40 +43,16 @@ std::string describe(ChargeStatus status, std::string_view element) {
 }
 
 // sin i below 1e-15 is i = 0 or 180 deg up to the rounding of a degree-to-radian conversion.
-SingularPlaces singular_places(const Orbit& o) {
-  return {o.e < circular_eccentricity, std::abs(std::sin(o.i_rad)) < 1e-15};
+SingularPlaces singular_places(const Orbit& o) { return singular_places(o.e, std::sin(o.i_rad)); }
+
+SingularPlaces singular_places(double e, double sin_i) {
+  return {e < circular_eccentricity, std::abs(sin_i) < 1e-15};
 }
 
 namespace {
 
-// The status shared by the charge of one element at any date: singular places first, then authority.
-ChargeStatus element_status(ChargeStatus structural, double lorentz_per_q, const Orbit& o, const Environment& env) {
-  if (structural != ChargeStatus::ok) return structural;
-  const double scale = env.dipole_T_m3 / (o.a_m * o.a_m * o.a_m);
-  if (!(std::abs(lorentz_per_q) > no_authority_threshold * scale)) return ChargeStatus::no_authority;
-  return ChargeStatus::ok;
-}
-
-Charge checked_charge(ChargeStatus status, double value, std::string_view what) {
-  if (status != ChargeStatus::ok) return {std::nullopt, status};
-  if (!std::isfinite(value))
-    throw InternalError(fmt::format("{} is {} on a regular orbit; please report this input", what, value));
-  return {value, ChargeStatus::ok};
-}
-
-struct Statuses {
-  ChargeStatus h;
-  ChargeStatus g;
-};
-
 Statuses statuses(const AveragedRates& rates, const Orbit& o, const Environment& env) {
-  const SingularPlaces places = singular_places(o);
-  const ChargeStatus h_structural = places.equatorial ? ChargeStatus::equatorial_orbit : ChargeStatus::ok;
-  const ChargeStatus g_structural = places.equatorial ? ChargeStatus::equatorial_orbit
-                                    : places.circular ? ChargeStatus::circular_orbit
-                                                      : ChargeStatus::ok;
-  return {element_status(h_structural, rates.lorentz_hdot_per_q, o, env),
-          element_status(g_structural, rates.lorentz_gdot_per_q, o, env)};
+  return statuses({rates.lorentz_hdot_per_q, rates.lorentz_gdot_per_q}, singular_places(o), o.a_m, env);
 }
 
 }  // namespace
@@ -89,19 +66,14 @@ BalancingCharges balancing_charges(const AveragedRates& rates, const Orbit& o, c
 
 PeakBalancingCharges peak_balancing_charges(const AveragedRates& rates, const Orbit& o, const Environment& env,
                                             const SunWindow& window) {
-  const Statuses s = statuses(rates, o, env);
-  const PeakCharges raw = peak_charges(rates, window);
   PeakBalancingCharges out;
-  out.q_h = checked_charge(s.h, raw.q_h, "peak |q_h|");
-  out.q_g = checked_charge(s.g, raw.q_g, "peak |q_g|");
-  out.q = larger_charge(out.q_h, out.q_g);
+  classify_peaks(peak_charges(rates, window), {rates.lorentz_hdot_per_q, rates.lorentz_gdot_per_q}, singular_places(o),
+                 o.a_m, env, out);
   return out;
 }
 
-Charge larger_charge(const Charge& q_h, const Charge& q_g) {
-  if (!q_h.q_C_kg) return {std::nullopt, q_h.status};
-  if (!q_g.q_C_kg) return {std::nullopt, q_g.status};
-  return {std::max(*q_h.q_C_kg, *q_g.q_C_kg), ChargeStatus::ok};
+void throw_non_finite_charge(std::string_view what, double value) {
+  throw InternalError(fmt::format("{} is {} on a regular orbit; please report this input", what, value));
 }
 
 }  // namespace qbal

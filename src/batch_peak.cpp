@@ -6,6 +6,7 @@
 #include <cstddef>
 #include <fmt/format.h>
 
+#include "peak_classification.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/law_set.hpp"
 #include "qbal/vector_trig.hpp"
@@ -24,21 +25,78 @@ constexpr std::size_t block_size = 256;
   throw InputError(field("g_rad"), o.g_rad, allowed);
 }
 
-// The laws and the peak for one block, every input a structure of arrays. Straight-line code
-// from end to end (peak_magnitude selects instead of branching), so that GCC vectorizes the
-// loop: the laws are divisions and square roots, which it then does 4 or 8 at a time. One clone
-// per instruction set, picked once at load time through an ifunc (as in vector_trig.cpp).
+// The laws and the peak for one block, every input a structure of arrays; also the Lorentz
+// rates per charge, which the statuses need. Straight-line code from end to end (peak_magnitude
+// selects instead of branching), so that GCC vectorizes the loop: the laws are divisions and
+// square roots, which it then does 4 or 8 at a time. One clone per instruction set, picked once
+// at load time through an ifunc (as in vector_trig.cpp).
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
 __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
-void peak_block(const double* a_m, const double* e, const double* sine, const double* cosine, std::size_t n,
-                ObliquityTrig obliquity, Environment env, PreparedSunWindow window, PeakCharges* out) {
-  // By value: out could otherwise alias the parameters, which would keep the loop scalar.
+void peak_block(const double* __restrict a_m, const double* __restrict e, const double* __restrict sine,
+                const double* __restrict cosine, std::size_t n, ObliquityTrig obliquity, Environment env,
+                PreparedSunWindow window, PeakCharges* __restrict out, double* __restrict lorentz_hdot_per_q,
+                double* __restrict lorentz_gdot_per_q) {
+  // The parameters by value and the pointers restrict: with three outputs, the runtime alias checks
+  // GCC would otherwise need keep the loop scalar. The rates go to a lambda by reference to a
+  // temporary: a named AveragedRates stays in memory, which also keeps the loop scalar.
   for (std::size_t k = 0; k < n; ++k) {
     const OrbitAngles<double> trig{sine[k],     cosine[k],     sine[n + k],
                                    cosine[n + k], sine[2 * n + k], cosine[2 * n + k]};
     const Orbit orbit{a_m[k], e[k], 0.0, 0.0, 0.0};  // the angles enter through trig alone
-    out[k] = peak_charges(secular_rates(orbit, trig, obliquity, env), window);
+    const auto store = [&](const AveragedRates& rates) {
+      out[k] = peak_charges(rates, window);
+      lorentz_hdot_per_q[k] = rates.lorentz_hdot_per_q;
+      lorentz_gdot_per_q[k] = rates.lorentz_gdot_per_q;
+    };
+    store(secular_rates(orbit, trig, obliquity, env));
+  }
+}
+
+// One block's inputs and results, structure of arrays: the block's i, then its h, then its g, so
+// one sincos_many covers all three. 31 kB: it stays in L1 and L2.
+struct Block {
+  std::size_t start = 0;  // index of the block's first orbit
+  std::size_t n = 0;
+  std::array<double, 3 * block_size> angle, sine, cosine;
+  std::array<double, block_size> a_m, e, lorentz_hdot_per_q, lorentz_gdot_per_q;
+  std::array<PeakCharges, block_size> raw;
+
+  double sin_i(std::size_t k) const { return sine[k]; }
+};
+
+// Runs the kernel block by block and hands each finished block to `finish`.
+template <class Finish>
+void for_each_block(std::span<const Orbit> orbits, const Environment& env, const SunWindow& window,
+                    std::size_t out_size, Finish finish) {
+  if (out_size != orbits.size())
+    throw InputError("out", fmt::format("{} elements", out_size),
+                     fmt::format("as many elements as orbits ({})", orbits.size()));
+  validate(window);
+  const ObliquityTrig obliquity = obliquity_trig(env);
+  const PreparedSunWindow prepared = prepare(window);
+  Block b;
+  for (b.start = 0; b.start < orbits.size(); b.start += block_size) {
+    const std::span<const Orbit> block = orbits.subspan(b.start, std::min(block_size, orbits.size() - b.start));
+    const std::size_t n = b.n = block.size();
+    for (std::size_t k = 0; k < n; ++k) {
+      b.angle[k] = block[k].i_rad;
+      b.angle[n + k] = block[k].h_rad;
+      b.angle[2 * n + k] = block[k].g_rad;
+      b.a_m[k] = block[k].a_m;
+      b.e[k] = block[k].e;
+    }
+    const std::span<const double> angles(b.angle.data(), 3 * n);
+    if (!std::all_of(angles.begin(), angles.end(), [](double x) { return std::isfinite(x); })) {
+      const auto bad = std::find_if(block.begin(), block.end(), [](const Orbit& o) {
+        return !std::isfinite(o.i_rad) || !std::isfinite(o.h_rad) || !std::isfinite(o.g_rad);
+      });
+      throw_non_finite_angle(*bad, b.start + static_cast<std::size_t>(bad - block.begin()));
+    }
+    sincos_many(angles, std::span(b.sine.data(), 3 * n), std::span(b.cosine.data(), 3 * n));
+    peak_block(b.a_m.data(), b.e.data(), b.sine.data(), b.cosine.data(), n, obliquity, env, prepared, b.raw.data(),
+               b.lorentz_hdot_per_q.data(), b.lorentz_gdot_per_q.data());
+    finish(b);
   }
 }
 
@@ -46,35 +104,17 @@ void peak_block(const double* a_m, const double* e, const double* sine, const do
 
 void secular_peak_charges(std::span<const Orbit> orbits, const Environment& env, const SunWindow& window,
                           std::span<PeakCharges> out) {
-  if (out.size() != orbits.size())
-    throw InputError("out", fmt::format("{} elements", out.size()),
-                     fmt::format("as many elements as orbits ({})", orbits.size()));
-  validate(window);
-  const ObliquityTrig obliquity = obliquity_trig(env);
-  const PreparedSunWindow prepared = prepare(window);
-  // Structure of arrays: the block's i, then its h, then its g, so one sincos_many covers all three.
-  std::array<double, 3 * block_size> angle, sine, cosine;
-  std::array<double, block_size> a_m, e;
-  for (std::size_t start = 0; start < orbits.size(); start += block_size) {
-    const std::span<const Orbit> block = orbits.subspan(start, std::min(block_size, orbits.size() - start));
-    const std::size_t n = block.size();
-    for (std::size_t k = 0; k < n; ++k) {
-      angle[k] = block[k].i_rad;
-      angle[n + k] = block[k].h_rad;
-      angle[2 * n + k] = block[k].g_rad;
-      a_m[k] = block[k].a_m;
-      e[k] = block[k].e;
-    }
-    const std::span<const double> angles(angle.data(), 3 * n);
-    if (!std::all_of(angles.begin(), angles.end(), [](double x) { return std::isfinite(x); })) {
-      const auto bad = std::find_if(block.begin(), block.end(), [](const Orbit& o) {
-        return !std::isfinite(o.i_rad) || !std::isfinite(o.h_rad) || !std::isfinite(o.g_rad);
-      });
-      throw_non_finite_angle(*bad, start + static_cast<std::size_t>(bad - block.begin()));
-    }
-    sincos_many(angles, std::span(sine.data(), 3 * n), std::span(cosine.data(), 3 * n));
-    peak_block(a_m.data(), e.data(), sine.data(), cosine.data(), n, obliquity, env, prepared, out.data() + start);
-  }
+  for_each_block(orbits, env, window, out.size(),
+                 [&](const Block& b) { std::copy_n(b.raw.begin(), b.n, out.begin() + static_cast<std::ptrdiff_t>(b.start)); });
+}
+
+void secular_peak_balancing_charges(std::span<const Orbit> orbits, const Environment& env, const SunWindow& window,
+                                    std::span<PeakBalancingCharges> out) {
+  for_each_block(orbits, env, window, out.size(), [&](const Block& b) {
+    for (std::size_t k = 0; k < b.n; ++k)
+      classify_peaks(b.raw[k], {b.lorentz_hdot_per_q[k], b.lorentz_gdot_per_q[k]},
+                     singular_places(b.e[k], b.sin_i(k)), b.a_m[k], env, out[b.start + k]);
+  });
 }
 
 }  // namespace qbal

@@ -6,9 +6,11 @@
 #include <limits>
 #include <numeric>
 #include <thread>
+#include <vector>
 
 #include "large_pages.hpp"
 #include "qbal/balance.hpp"
+#include "qbal/batch_peak.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/law_set.hpp"
 #include "worker_threads.hpp"
@@ -50,32 +52,74 @@ double perigee_shortfall(const Problem& problem, const Orbit& orbit) {
   return (floor_m - orbit.a_m * (1.0 - orbit.e)) / floor_m;
 }
 
-PointFeasibility point_feasibility(const Problem& problem, const Orbit& orbit) {
-  const Environment& env = problem.env;
-  const double shortfall = perigee_shortfall(problem, orbit);
+namespace {
+
+bool through_the_earth(const Orbit& orbit, const Environment& env) {
+  return orbit.a_m * (1.0 - orbit.e) < env.earth_radius_m;
+}
+
+PointFeasibility below_the_surface(const Problem& problem, const Orbit& orbit) {
+  // The laws are not defined for an orbit through the Earth (validate() refuses it).
   PointFeasibility out;
-  if (orbit.a_m * (1.0 - orbit.e) < env.earth_radius_m) {
-    // The laws are not defined for an orbit through the Earth (validate() refuses it).
-    out.status = PointStatus::perigee_too_low;
-    out.margin = shortfall;
-    return out;
-  }
-  const AveragedRates rates = averaged_rates(problem.law_set, orbit, env);
-  const PeakBalancingCharges peak = peak_balancing_charges(rates, orbit, env, problem.window);
+  out.status = PointStatus::perigee_too_low;
+  out.margin = perigee_shortfall(problem, orbit);
+  return out;
+}
+
+// Writes every field of `out` in place: a map of a million cells stalls on copying returned ones.
+void set_feasibility(const Problem& problem, const Orbit& orbit, const PeakBalancingCharges& peak,
+                     const Charge& objective, PointFeasibility& out) {
+  const double shortfall = perigee_shortfall(problem, orbit);
   out.peak_q_h_C_kg = peak.q_h.q_C_kg;
   out.peak_q_g_C_kg = peak.q_g.q_C_kg;
   out.peak_q_C_kg = peak.q.q_C_kg;
-  const Charge objective = objective_on_balance_laws(problem.objective, problem.shadow)
-                               ? objective_charge(peak, problem.objective)
-                               : objective_peak(problem.objective, problem.law_set, problem.shadow, orbit, env,
-                                                problem.window)
-                                     .charge;
   out.objective_peak_C_kg = objective.q_C_kg;
   const double charge_margin = objective.q_C_kg ? *objective.q_C_kg / problem.constraints.q_max_C_kg - 1.0
                                                 : std::numeric_limits<double>::infinity();
   out.margin = std::max(charge_margin, shortfall);
   out.status = shortfall > 0.0 ? PointStatus::perigee_too_low : point_status(objective.status);
   out.feasible = out.margin <= 0.0;
+}
+
+// Where every cell's objective is a balance law's charge under the secular laws, a map row goes
+// through the vectorized kernel (batch_peak.hpp) instead of orbit by orbit.
+bool on_the_batch_kernel(const Problem& problem) {
+  return problem.law_set == LawSet::secular && objective_on_balance_laws(problem.objective, problem.shadow);
+}
+
+// Row iy of a map through the kernel; x_values[ix] = x.value(ix).
+void kernel_row(const Problem& problem, const std::array<double, element_count>& reference, const MapAxis& x,
+                const std::vector<double>& x_values, const MapAxis& y, std::size_t iy, PointFeasibility* row) {
+  std::vector<Orbit> orbits(x.count);
+  std::vector<PeakBalancingCharges> peaks(x.count);
+  std::array<double, element_count> point = reference;
+  point[static_cast<std::size_t>(y.element)] = y.value(iy);
+  for (std::size_t ix = 0; ix < x.count; ++ix) {
+    point[static_cast<std::size_t>(x.element)] = x_values[ix];
+    orbits[ix] = orbit_at(point);
+  }
+  secular_peak_balancing_charges(orbits, problem.env, problem.window, peaks);
+  for (std::size_t ix = 0; ix < x.count; ++ix) {
+    if (through_the_earth(orbits[ix], problem.env))
+      row[ix] = below_the_surface(problem, orbits[ix]);
+    else
+      set_feasibility(problem, orbits[ix], peaks[ix], objective_charge(peaks[ix], problem.objective), row[ix]);
+  }
+}
+
+}  // namespace
+
+PointFeasibility point_feasibility(const Problem& problem, const Orbit& orbit) {
+  if (through_the_earth(orbit, problem.env)) return below_the_surface(problem, orbit);
+  const AveragedRates rates = averaged_rates(problem.law_set, orbit, problem.env);
+  const PeakBalancingCharges peak = peak_balancing_charges(rates, orbit, problem.env, problem.window);
+  const Charge objective = objective_on_balance_laws(problem.objective, problem.shadow)
+                               ? objective_charge(peak, problem.objective)
+                               : objective_peak(problem.objective, problem.law_set, problem.shadow, orbit,
+                                                problem.env, problem.window)
+                                     .charge;
+  PointFeasibility out;
+  set_feasibility(problem, orbit, peak, objective, out);
   return out;
 }
 
@@ -128,12 +172,19 @@ FeasibleMap feasible_map(const Problem& problem, const MapAxis& x, const MapAxis
   map.cells.reserve(x.count * y.count);
   prefer_large_pages(map.cells.data(), map.cells.capacity() * sizeof(PointFeasibility));
   map.cells.resize(x.count * y.count);
+  const bool batch_kernel = !options.evaluate_cell && on_the_batch_kernel(problem);
+  std::vector<double> x_values(x.count);
+  for (std::size_t ix = 0; ix < x.count; ++ix) x_values[ix] = x.value(ix);
   const auto evaluate_row = [&](std::size_t iy) {
-    for (std::size_t ix = 0; ix < x.count; ++ix) {
-      const std::array<double, element_count> point = map_cell_point(map.reference, x, ix, y, iy);
-      const std::size_t cell = iy * x.count + ix;
-      map.cells[cell] =
-          options.evaluate_cell ? options.evaluate_cell(cell, point) : point_feasibility(problem, orbit_at(point));
+    PointFeasibility* row = map.cells.data() + iy * x.count;
+    if (batch_kernel) {
+      kernel_row(problem, map.reference, x, x_values, y, iy, row);
+    } else {
+      for (std::size_t ix = 0; ix < x.count; ++ix) {
+        const std::array<double, element_count> point = map_cell_point(map.reference, x, ix, y, iy);
+        row[ix] = options.evaluate_cell ? options.evaluate_cell(iy * x.count + ix, point)
+                                        : point_feasibility(problem, orbit_at(point));
+      }
     }
     if (options.on_cells_done) options.on_cells_done(x.count);
   };

@@ -2,6 +2,7 @@
 // The balance: the charge per unit mass q that makes the Lorentz rate cancel the SRP rate,
 // q = -<rate_SRP> / (<rate_Lorentz> / q), for the node (q_h) and the argument of perigee (q_g).
 // A constant q balances one of the two, not both.
+#include <algorithm>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -43,6 +44,8 @@ struct SingularPlaces {
   bool equatorial = false;
 };
 SingularPlaces singular_places(const Orbit& orbit);
+// The same from e and sin i, for callers that have sin i already (batch_peak.hpp).
+SingularPlaces singular_places(double e, double sin_i);
 
 // |Lorentz rate per q| below this fraction of B0 / a^3 counts as no authority.
 inline constexpr double no_authority_threshold = 1e-12;
@@ -84,6 +87,10 @@ struct PeakBalancingCharges {
 PeakBalancingCharges peak_balancing_charges(const AveragedRates& rates, const Orbit& orbit,
                                             const Environment& env, const SunWindow& window);
 // PeakBalancingCharges::q: the larger of q_h and q_g, or the status of the first undefined one.
-Charge larger_charge(const Charge& q_h, const Charge& q_g);
+inline Charge larger_charge(const Charge& q_h, const Charge& q_g) {
+  if (!q_h.q_C_kg) return {std::nullopt, q_h.status};
+  if (!q_g.q_C_kg) return {std::nullopt, q_g.status};
+  return {std::max(*q_h.q_C_kg, *q_g.q_C_kg), ChargeStatus::ok};
+}
 
 }  // namespace qbal

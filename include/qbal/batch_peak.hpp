@@ -4,7 +4,8 @@
 // (vector_trig.hpp), and the obliquity's and the window's trigonometry once per call; the laws
 // and the peak are the very functions of the one-orbit path. Several times faster than calling
 // secular_rates and peak_charges orbit by orbit; results agree with that path to a few ulp of
-// the trigonometry (vector_trig.hpp), not bit for bit.
+// the trigonometry (vector_trig.hpp), not bit for bit; so may the statuses, within a few ulp of
+// their thresholds.
 #include <span>
 
 #include "qbal/balance.hpp"
@@ -16,11 +17,17 @@ namespace qbal {
 
 // out[k] = peak_charges(secular_rates(orbits[k], env), window), raw as there: infinite where a
 // charge is unbounded (e = 0 for q_g, sin i = 0 for both, no Lorentz authority); classify with
-// singular_places and peak_balancing_charges where statuses matter. Orbits are not validated
+// secular_peak_balancing_charges (below) where statuses matter. Orbits are not validated
 // (validate(orbit, env) is the caller's, as for secular_rates), but a non-finite i, h or g
 // throws InputError, since the vector trigonometry is unspecified there. Throws InputError when
 // out and orbits differ in size, or for a window that validate(window) refuses.
 void secular_peak_charges(std::span<const Orbit> orbits, const Environment& env, const SunWindow& window,
                           std::span<PeakCharges> out);
+
+// out[k] = peak_balancing_charges(secular_rates(orbits[k], env), orbits[k], env, window): the same
+// peaks with the one-orbit path's statuses, for maps. Orbits must be valid (validate(orbit, env)):
+// a regular orbit with a non-finite peak throws InternalError, as there. Throws as above.
+void secular_peak_balancing_charges(std::span<const Orbit> orbits, const Environment& env, const SunWindow& window,
+                                    std::span<PeakBalancingCharges> out);
 
 }  // namespace qbal

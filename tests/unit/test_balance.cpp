@@ -2,7 +2,6 @@
 // statuses at every singular place, and that no NaN leaves evaluate() for any law set there.
 #include <gtest/gtest.h>
 
-#include <boost/math/tools/roots.hpp>
 #include <cmath>
 #include <algorithm>
 #include <limits>
@@ -14,6 +13,7 @@
 #include "qbal/evaluation.hpp"
 #include "qbal/law_set.hpp"
 #include "qbal/lorentz_laws.hpp"
+#include "support/no_authority.hpp"
 
 namespace {
 
@@ -24,6 +24,7 @@ using qbal::LawSet;
 using qbal::Orbit;
 using qbal::orbit_from_km_deg;
 using qbal::SunWindow;
+using qbal::test_support::inclination_of_no_authority;
 
 constexpr double nan = std::numeric_limits<double>::quiet_NaN();
 constexpr double inf = std::numeric_limits<double>::infinity();
@@ -164,19 +165,6 @@ TEST(EvaluateAtSingularPlaces, EquatorialOrbitsLeaveBothChargesUndefined) {
       }
     }
   }
-}
-
-// Orbits where the secular Lorentz rate per q of one element vanishes, found by root-finding in i.
-double inclination_of_no_authority(double a_km, double e, double g_deg, bool node, double lo_deg, double hi_deg) {
-  const Environment env;
-  const auto rate = [&](double i_deg) {
-    const auto r = qbal::secular_lorentz_rates_per_charge(orbit_from_km_deg(a_km, e, i_deg, 10.0, g_deg), env);
-    return node ? r.hdot : r.gdot;
-  };
-  boost::uintmax_t iterations = 200;
-  const auto bracket = boost::math::tools::toms748_solve(rate, lo_deg, hi_deg, boost::math::tools::eps_tolerance<double>(),
-                                                         iterations);
-  return 0.5 * (bracket.first + bracket.second);
 }
 
 void expect_no_authority(double a_km, double e, double i_deg, double g_deg, bool node) {

@@ -16,6 +16,7 @@
 #include "qbal/errors.hpp"
 #include "qbal/law_set.hpp"
 #include "qbal/vector_trig.hpp"
+#include "support/no_authority.hpp"
 #include "support/random_orbits.hpp"
 
 namespace {
@@ -168,6 +169,59 @@ TEST(SecularPeakCharges, RefusesMismatchedSizesNonFiniteAnglesAndBadWindows) {
   }
 
   EXPECT_THROW(qbal::secular_peak_charges(orbits, qbal::Environment{}, {1.0, 0.5}, out), qbal::InputError);
+}
+
+// The statuses are the one-orbit path's, singular places and both kinds of no authority included,
+// and each defined peak is the raw batch peak (which the tests above hold to the one-orbit path).
+TEST(SecularPeakBalancingCharges, TheOneOrbitPathsStatusesOnTheRawBatchPeaks) {
+  using qbal::ChargeStatus;
+  using qbal::test_support::inclination_of_no_authority;
+  std::vector<Orbit> orbits = random_orbits(3000, 4);
+  orbits.push_back(qbal::orbit_from_km_deg(8000.0, 0.0, 40.0, 10.0, 20.0));    // circular
+  orbits.push_back(qbal::orbit_from_km_deg(8000.0, 0.1, 0.0, 10.0, 20.0));     // equatorial
+  orbits.push_back(qbal::orbit_from_km_deg(8000.0, 0.1, 180.0, 10.0, 20.0));   // retrograde equatorial
+  orbits.push_back(qbal::orbit_from_km_deg(8000.0, 0.0, 0.0, 10.0, 20.0));     // both
+  orbits.push_back(qbal::orbit_from_km_deg(45000.0, 0.01, inclination_of_no_authority(45000.0, 0.01, 30.0, true, 1.0, 60.0),
+                                           10.0, 30.0));  // no authority over the node
+  orbits.push_back(qbal::orbit_from_km_deg(7100.0, 0.05, inclination_of_no_authority(7100.0, 0.05, 20.0, false, 80.0, 100.0),
+                                           10.0, 20.0));  // no authority over the perigee
+  const qbal::Environment env;
+  std::size_t statuses_seen[6] = {};
+  for (const SunWindow& w : windows) {
+    SCOPED_TRACE(testing::Message() << "window [" << w.lo_rad << ", " << w.hi_rad << "] rad");
+    std::vector<PeakCharges> raw(orbits.size());
+    std::vector<qbal::PeakBalancingCharges> classified(orbits.size());
+    qbal::secular_peak_charges(orbits, env, w, raw);
+    qbal::secular_peak_balancing_charges(orbits, env, w, classified);
+    for (std::size_t k = 0; k < orbits.size(); ++k) {
+      const qbal::PeakBalancingCharges one =
+          qbal::peak_balancing_charges(qbal::secular_rates(orbits[k], env), orbits[k], env, w);
+      const qbal::PeakBalancingCharges& got = classified[k];
+      ASSERT_EQ(got.q_h.status, one.q_h.status) << "orbit " << k;
+      ASSERT_EQ(got.q_g.status, one.q_g.status) << "orbit " << k;
+      ASSERT_EQ(got.q.status, one.q.status) << "orbit " << k;
+      ASSERT_EQ(got.q_h.q_C_kg.has_value(), got.q_h.status == ChargeStatus::ok);
+      ASSERT_EQ(got.q_g.q_C_kg.has_value(), got.q_g.status == ChargeStatus::ok);
+      if (got.q_h.q_C_kg) {
+        EXPECT_EQ(*got.q_h.q_C_kg, raw[k].q_h);
+      }
+      if (got.q_g.q_C_kg) {
+        EXPECT_EQ(*got.q_g.q_C_kg, raw[k].q_g);
+      }
+      if (got.q.q_C_kg) {
+        EXPECT_EQ(*got.q.q_C_kg, std::max(raw[k].q_h, raw[k].q_g));
+      }
+      ++statuses_seen[static_cast<int>(got.q_h.status)];
+      ++statuses_seen[static_cast<int>(got.q_g.status)];
+    }
+  }
+  // The comparison met each status the secular laws can give.
+  for (const ChargeStatus s : {ChargeStatus::ok, ChargeStatus::circular_orbit, ChargeStatus::equatorial_orbit,
+                               ChargeStatus::no_authority})
+    EXPECT_GT(statuses_seen[static_cast<int>(s)], 0u) << qbal::to_string(s);
+
+  std::vector<qbal::PeakBalancingCharges> short_out(orbits.size() - 1);
+  EXPECT_THROW(qbal::secular_peak_balancing_charges(orbits, env, SunWindow::full_year(), short_out), qbal::InputError);
 }
 
 }  // namespace

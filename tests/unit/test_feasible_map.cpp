@@ -151,6 +151,50 @@ TEST(FeasibleMap, EachCellIsThePointEvaluationAtItsCoordinates) {
   EXPECT_EQ(map.at(5, 4).status, PointStatus::ok);
 }
 
+// The secular laws with a balance law's charge go through the vectorized kernel (batch_peak.hpp),
+// whose trigonometry is a few ulp off std::sin and std::cos: each cell is the point evaluation
+// to that rounding, and its status exactly so, over the singular rows and columns of an e x i grid.
+TEST(FeasibleMap, OnTheBatchKernelEachCellIsThePointEvaluationToRounding) {
+  auto p = leo_problem(LawSet::secular, DipolePolarity::earth);
+  p.constraints.q_max_C_kg = 5e-3;
+  p.range(Element::i) = {0.0, deg_to_rad(180.0)};
+  const MapAxis x{Element::e, {0.0, 0.12}, 31};  // e = 0, and past e = 0.1017 through the Earth
+  const MapAxis y{Element::i, {0.0, deg_to_rad(180.0)}, 19};  // both equatorial rows
+  const auto close = [](const std::optional<double>& got, const std::optional<double>& expected) {
+    if (got.has_value() != expected.has_value()) return false;
+    return !got || std::abs(*got - *expected) <= 1e-12 * std::abs(*expected);
+  };
+  std::size_t by_status[7] = {};
+  for (const SunWindow window : {SunWindow::full_year(), SunWindow{deg_to_rad(10.0), deg_to_rad(80.0)}})
+    for (const Objective& objective : {Objective::larger_single_element(), Objective::constant(Element::g)}) {
+      p.window = window;
+      p.objective = objective;
+      const FeasibleMap map = feasible_map(p, x, y);
+      for (std::size_t iy = 0; iy < y.count; ++iy)
+        for (std::size_t ix = 0; ix < x.count; ++ix) {
+          SCOPED_TRACE(testing::Message() << "cell " << ix << "," << iy << ", " << objective_key(objective));
+          const Orbit o{km_to_m(7100.0), x.value(ix), y.value(iy), deg_to_rad(180.0), deg_to_rad(180.0)};
+          const PointFeasibility expected = point_feasibility(p, o);
+          const PointFeasibility& got = map.at(ix, iy);
+          ASSERT_EQ(got.status, expected.status);
+          EXPECT_EQ(got.feasible, expected.feasible);
+          EXPECT_TRUE(close(got.peak_q_h_C_kg, expected.peak_q_h_C_kg));
+          EXPECT_TRUE(close(got.peak_q_g_C_kg, expected.peak_q_g_C_kg));
+          EXPECT_TRUE(close(got.peak_q_C_kg, expected.peak_q_C_kg));
+          EXPECT_TRUE(close(got.objective_peak_C_kg, expected.objective_peak_C_kg));
+          if (std::isfinite(expected.margin)) {
+            EXPECT_NEAR(got.margin, expected.margin, 1e-12 * (1.0 + std::abs(expected.margin)));
+          } else {
+            EXPECT_EQ(got.margin, expected.margin);
+          }
+          ++by_status[static_cast<int>(got.status)];
+        }
+    }
+  for (const PointStatus s : {PointStatus::ok, PointStatus::circular_orbit, PointStatus::equatorial_orbit,
+                              PointStatus::perigee_too_low})
+    EXPECT_GT(by_status[static_cast<int>(s)], 0u) << to_string(s);
+}
+
 TEST(FeasibleMap, IdenticalWhateverTheThreadCount) {
   auto p = leo_problem(LawSet::secular, DipolePolarity::earth);
   p.constraints.q_max_C_kg = 5e-3;

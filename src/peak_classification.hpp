@@ -1,0 +1,67 @@
+#pragma once
+// The statuses of the balance's charges (balance.hpp), inline: the one-orbit path
+// (peak_balancing_charges) and the map's batch kernel (batch_peak.hpp) classify with these same
+// functions, and a map classifies a million peaks, for which a call per peak costs more than the
+// classification itself.
+#include <cmath>
+#include <string_view>
+
+#include "qbal/balance.hpp"
+#include "qbal/lorentz_laws.hpp"
+
+namespace qbal {
+
+[[noreturn]] void throw_non_finite_charge(std::string_view what, double value);
+
+// The status shared by the charge of one element at any date: singular places first, then authority.
+inline ChargeStatus element_status(ChargeStatus structural, double lorentz_per_q, double authority_floor) {
+  if (structural != ChargeStatus::ok) return structural;
+  if (!(std::abs(lorentz_per_q) > authority_floor)) return ChargeStatus::no_authority;
+  return ChargeStatus::ok;
+}
+
+inline Charge checked_charge(ChargeStatus status, double value, std::string_view what) {
+  if (status != ChargeStatus::ok) return {std::nullopt, status};
+  if (!std::isfinite(value)) throw_non_finite_charge(what, value);
+  return {value, ChargeStatus::ok};
+}
+
+// checked_charge written into `out` field by field: a returned Charge is built on the stack and
+// copied, and that copy reads back bytes just written in pieces, which stalls a map's loop.
+inline void set_checked_charge(Charge& out, ChargeStatus status, double value, std::string_view what) {
+  out.status = status;
+  if (status != ChargeStatus::ok) {
+    out.q_C_kg.reset();
+    return;
+  }
+  if (!std::isfinite(value)) throw_non_finite_charge(what, value);
+  out.q_C_kg = value;
+}
+
+struct Statuses {
+  ChargeStatus h;
+  ChargeStatus g;
+};
+
+inline Statuses statuses(const LorentzRatesPerCharge<double>& lorentz, SingularPlaces places, double a_m,
+                         const Environment& env) {
+  const ChargeStatus h_structural = places.equatorial ? ChargeStatus::equatorial_orbit : ChargeStatus::ok;
+  const ChargeStatus g_structural = places.equatorial ? ChargeStatus::equatorial_orbit
+                                    : places.circular ? ChargeStatus::circular_orbit
+                                                      : ChargeStatus::ok;
+  const double authority_floor = no_authority_threshold * (env.dipole_T_m3 / (a_m * a_m * a_m));
+  return {element_status(h_structural, lorentz.hdot, authority_floor),
+          element_status(g_structural, lorentz.gdot, authority_floor)};
+}
+
+// The statuses of peak_balancing_charges put on raw peaks (peak_charges), given the Lorentz rates
+// per charge (rad/s per C/kg) and the singular places; written into `out` (see set_checked_charge).
+inline void classify_peaks(const PeakCharges& raw, const LorentzRatesPerCharge<double>& lorentz, SingularPlaces places,
+                           double a_m, const Environment& env, PeakBalancingCharges& out) {
+  const Statuses s = statuses(lorentz, places, a_m, env);
+  set_checked_charge(out.q_h, s.h, raw.q_h, "peak |q_h|");
+  set_checked_charge(out.q_g, s.g, raw.q_g, "peak |q_g|");
+  out.q = larger_charge(out.q_h, out.q_g);
+}
+
+}  // namespace qbal
