@@ -28,11 +28,12 @@ void validate_element(Element element, double lo_si, double hi_si) {
 
 void validate_element_edge(Element element, double lo, double hi) {
   const ElementInfo& info = element_info(element);
-  // A fixed element (lo == hi, NaN included) is shown as one value, as it was typed.
-  const bool fixed = lo == hi || (std::isnan(lo) && std::isnan(hi));
-  const std::string shown = fixed ? format_number(lo) : fmt::format("{}:{}", lo, hi);
   const auto refuse = [&](std::string_view allowed) {
-    throw InputError(std::string(info.key), shown, std::string(allowed));
+    // A fixed element (lo == hi, NaN included) is shown as one value, as it was typed. Formatted
+    // here only: a batch checks five elements a row, a million rows a run.
+    const bool fixed = lo == hi || (std::isnan(lo) && std::isnan(hi));
+    throw InputError(std::string(info.key), fixed ? format_number(lo) : fmt::format("{}:{}", lo, hi),
+                     std::string(allowed));
   };
   if (!info.domain.contains(lo) || !info.domain.contains(hi)) refuse(info.allowed);
   if (lo > hi) refuse("a range [lo, hi] with lo <= hi");

@@ -105,9 +105,22 @@ std::string read_cases_text(const std::string& path) {
   std::ifstream in(path, std::ios::binary);
   if (!in || fs::is_directory(path))
     throw InputError("CASES", path, "a readable CSV file, one orbit per row (docs/batch.md)");
-  std::ostringstream text;
-  text << in.rdbuf();
-  return std::move(text).str();
+  // One read into a string of the file's size: a stream copy grows its buffer step by step.
+  std::string text;
+  std::error_code size_error;
+  const std::uintmax_t size = fs::file_size(path, size_error);
+  if (!size_error) {
+    text.resize(static_cast<std::size_t>(size));
+    in.read(text.data(), static_cast<std::streamsize>(size));
+    text.resize(static_cast<std::size_t>(in.gcount()));
+  }
+  // Whatever is left: all of a pipe or a device, whose size says nothing; the rest of a file that grew.
+  if (in) {
+    std::ostringstream rest;
+    rest << in.rdbuf();
+    text += std::move(rest).str();
+  }
+  return text;
 }
 
 ordered_json margin_json(const BatchRow& row) {

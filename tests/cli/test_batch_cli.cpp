@@ -22,6 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using workflow_cli::CliRun;
 using workflow_cli::qbal;
+using workflow_cli::qbal_after;
 using workflow_cli::slurp;
 using workflow_cli::write;
 
@@ -142,6 +143,22 @@ TEST_F(BatchCli, AValueTypedAsMinusZeroIsWrittenAsZero) {
   const nlohmann::json j = nlohmann::json::parse(slurp(dir_ / "zero" / "results.json"));
   EXPECT_FALSE(std::signbit(j["rows"][0]["orbit"]["e"].get<double>()));
   EXPECT_FALSE(std::signbit(j["rows"][0]["orbit"]["h_deg"].get<double>()));
+}
+
+// The file is read in one piece where it has a size; a pipe has none and is read to its end.
+TEST_F(BatchCli, CasesFromAPipeGiveTheFilesResults) {
+  const CliRun from_file = qbal({"batch", example, "--out", (dir_ / "file").string()});
+  ASSERT_EQ(from_file.exit_code, 0) << from_file.err;
+  const CliRun from_pipe =
+      qbal_after("exec < <(cat '" + example + "')", {"batch", "/dev/stdin", "--out", (dir_ / "pipe").string()});
+  ASSERT_EQ(from_pipe.exit_code, 0) << from_pipe.err;
+  const std::string file_csv = slurp(dir_ / "file" / "results.csv");
+  const std::string pipe_csv = slurp(dir_ / "pipe" / "results.csv");
+  // The preamble names the input; the rows below it are the same bytes.
+  const auto rows_of = [](const std::string& csv) { return csv.substr(csv.find("\nline,") + 1); };
+  ASSERT_NE(file_csv.find("\nline,"), std::string::npos);
+  EXPECT_GT(std::count(file_csv.begin(), file_csv.end(), '\n'), 5);
+  EXPECT_EQ(rows_of(pipe_csv), rows_of(file_csv));
 }
 
 // A row at the README's eval example (GSO, e = 0.3, h = 90 deg, g = 0, paper laws and dipole, one
