@@ -1,7 +1,8 @@
 // A feasibility map of 1000 x 1000 cells (feasible_map.hpp): exact peaks over the sun window, with
 // statuses, of every cell of an e x g grid of the paper's LEO case, on every core, judged by the
-// larger single-element charge: under the secular laws, the vectorized batch kernel
-// (batch_peak.hpp), whose target is 5e7 cells/s on 2 cores; the paper's laws go orbit by orbit.
+// larger single-element charge: under the secular laws through the vectorized batch kernel
+// (batch_peak.hpp), the paper's laws orbit by orbit. Targets: a map in under 0.5 s on 2 cores,
+// and 5e7 cells/s on the batch kernel (docs/performance.md).
 // The quadrature law set, and the default objective (the switched charge holding h and g,
 // whose peak is a search over the window per cell), are timed on smaller grids for scale.
 //

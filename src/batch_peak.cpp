@@ -54,7 +54,7 @@ void peak_block(const double* __restrict a_m, const double* __restrict e, const 
 }
 
 // One block's inputs and results, structure of arrays: the block's i, then its h, then its g, so
-// one sincos_many covers all three. 31 kB: it stays in L1 and L2.
+// one sincos_many covers all three. 31 kB, with what a caller classifies into it well within L2.
 struct Block {
   std::size_t start = 0;  // index of the block's first orbit
   std::size_t n = 0;
@@ -65,10 +65,11 @@ struct Block {
   double sin_i(std::size_t k) const { return sine[k]; }
 };
 
-// Runs the kernel block by block and hands each finished block to `finish`.
+// Runs the kernel block by block and hands each finished block to `finish`. The raw peaks go to
+// raw_out where given (each block at its start), to the block's own raw otherwise.
 template <class Finish>
 void for_each_block(std::span<const Orbit> orbits, const Environment& env, const SunWindow& window,
-                    std::size_t out_size, Finish finish) {
+                    std::size_t out_size, PeakCharges* raw_out, Finish finish) {
   if (out_size != orbits.size())
     throw InputError("out", fmt::format("{} elements", out_size),
                      fmt::format("as many elements as orbits ({})", orbits.size()));
@@ -94,8 +95,8 @@ void for_each_block(std::span<const Orbit> orbits, const Environment& env, const
       throw_non_finite_angle(*bad, b.start + static_cast<std::size_t>(bad - block.begin()));
     }
     sincos_many(angles, std::span(b.sine.data(), 3 * n), std::span(b.cosine.data(), 3 * n));
-    peak_block(b.a_m.data(), b.e.data(), b.sine.data(), b.cosine.data(), n, obliquity, env, prepared, b.raw.data(),
-               b.lorentz_hdot_per_q.data(), b.lorentz_gdot_per_q.data());
+    peak_block(b.a_m.data(), b.e.data(), b.sine.data(), b.cosine.data(), n, obliquity, env, prepared,
+               raw_out ? raw_out + b.start : b.raw.data(), b.lorentz_hdot_per_q.data(), b.lorentz_gdot_per_q.data());
     finish(b);
   }
 }
@@ -104,13 +105,12 @@ void for_each_block(std::span<const Orbit> orbits, const Environment& env, const
 
 void secular_peak_charges(std::span<const Orbit> orbits, const Environment& env, const SunWindow& window,
                           std::span<PeakCharges> out) {
-  for_each_block(orbits, env, window, out.size(),
-                 [&](const Block& b) { std::copy_n(b.raw.begin(), b.n, out.begin() + static_cast<std::ptrdiff_t>(b.start)); });
+  for_each_block(orbits, env, window, out.size(), out.data(), [](const Block&) {});
 }
 
 void secular_peak_balancing_charges(std::span<const Orbit> orbits, const Environment& env, const SunWindow& window,
                                     std::span<PeakBalancingCharges> out) {
-  for_each_block(orbits, env, window, out.size(), [&](const Block& b) {
+  for_each_block(orbits, env, window, out.size(), nullptr, [&](const Block& b) {
     for (std::size_t k = 0; k < b.n; ++k)
       classify_peaks(b.raw[k], {b.lorentz_hdot_per_q[k], b.lorentz_gdot_per_q[k]},
                      singular_places(b.e[k], b.sin_i(k)), b.a_m[k], env, out[b.start + k]);

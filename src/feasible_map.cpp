@@ -54,6 +54,11 @@ double perigee_shortfall(const Problem& problem, const Orbit& orbit) {
 
 namespace {
 
+// Sets the axis's element of `point` to the axis's k-th value.
+void place_on_axis(std::array<double, element_count>& point, const MapAxis& axis, std::size_t k) {
+  point[static_cast<std::size_t>(axis.element)] = axis.value(k);
+}
+
 bool through_the_earth(const Orbit& orbit, const Environment& env) {
   return orbit.a_m * (1.0 - orbit.e) < env.earth_radius_m;
 }
@@ -87,24 +92,31 @@ bool on_the_batch_kernel(const Problem& problem) {
   return problem.law_set == LawSet::secular && objective_on_balance_laws(problem.objective, problem.shadow);
 }
 
-// Row iy of a map through the kernel; x_values[ix] = x.value(ix).
+// Row iy of a map through the kernel. Orbits through the Earth are left out of it: the kernel
+// wants valid orbits, and those cells need no law.
 void kernel_row(const Problem& problem, const std::array<double, element_count>& reference, const MapAxis& x,
-                const std::vector<double>& x_values, const MapAxis& y, std::size_t iy, PointFeasibility* row) {
-  std::vector<Orbit> orbits(x.count);
-  std::vector<PeakBalancingCharges> peaks(x.count);
+                const MapAxis& y, std::size_t iy, PointFeasibility* row) {
+  std::vector<Orbit> orbits;
+  std::vector<std::size_t> columns;
+  orbits.reserve(x.count);
+  columns.reserve(x.count);
+  // map_cell_point's point, built once per row: its y once, its x cell by cell.
   std::array<double, element_count> point = reference;
-  point[static_cast<std::size_t>(y.element)] = y.value(iy);
+  place_on_axis(point, y, iy);
   for (std::size_t ix = 0; ix < x.count; ++ix) {
-    point[static_cast<std::size_t>(x.element)] = x_values[ix];
-    orbits[ix] = orbit_at(point);
+    place_on_axis(point, x, ix);
+    const Orbit orbit = orbit_at(point);
+    if (through_the_earth(orbit, problem.env)) {
+      row[ix] = below_the_surface(problem, orbit);
+    } else {
+      orbits.push_back(orbit);
+      columns.push_back(ix);
+    }
   }
+  std::vector<PeakBalancingCharges> peaks(orbits.size());
   secular_peak_balancing_charges(orbits, problem.env, problem.window, peaks);
-  for (std::size_t ix = 0; ix < x.count; ++ix) {
-    if (through_the_earth(orbits[ix], problem.env))
-      row[ix] = below_the_surface(problem, orbits[ix]);
-    else
-      set_feasibility(problem, orbits[ix], peaks[ix], objective_charge(peaks[ix], problem.objective), row[ix]);
-  }
+  for (std::size_t k = 0; k < orbits.size(); ++k)
+    set_feasibility(problem, orbits[k], peaks[k], objective_charge(peaks[k], problem.objective), row[columns[k]]);
 }
 
 }  // namespace
@@ -155,8 +167,8 @@ void validate(const MapAxis& axis, std::string_view field) {
 std::array<double, element_count> map_cell_point(const std::array<double, element_count>& reference, const MapAxis& x,
                                                  std::size_t ix, const MapAxis& y, std::size_t iy) {
   std::array<double, element_count> point = reference;
-  point[static_cast<std::size_t>(x.element)] = x.value(ix);
-  point[static_cast<std::size_t>(y.element)] = y.value(iy);
+  place_on_axis(point, x, ix);
+  place_on_axis(point, y, iy);
   return point;
 }
 
@@ -173,12 +185,10 @@ FeasibleMap feasible_map(const Problem& problem, const MapAxis& x, const MapAxis
   prefer_large_pages(map.cells.data(), map.cells.capacity() * sizeof(PointFeasibility));
   map.cells.resize(x.count * y.count);
   const bool batch_kernel = !options.evaluate_cell && on_the_batch_kernel(problem);
-  std::vector<double> x_values(x.count);
-  for (std::size_t ix = 0; ix < x.count; ++ix) x_values[ix] = x.value(ix);
   const auto evaluate_row = [&](std::size_t iy) {
     PointFeasibility* row = map.cells.data() + iy * x.count;
     if (batch_kernel) {
-      kernel_row(problem, map.reference, x, x_values, y, iy, row);
+      kernel_row(problem, map.reference, x, y, iy, row);
     } else {
       for (std::size_t ix = 0; ix < x.count; ++ix) {
         const std::array<double, element_count> point = map_cell_point(map.reference, x, ix, y, iy);

@@ -20,13 +20,8 @@ inline ChargeStatus element_status(ChargeStatus structural, double lorentz_per_q
   return ChargeStatus::ok;
 }
 
-inline Charge checked_charge(ChargeStatus status, double value, std::string_view what) {
-  if (status != ChargeStatus::ok) return {std::nullopt, status};
-  if (!std::isfinite(value)) throw_non_finite_charge(what, value);
-  return {value, ChargeStatus::ok};
-}
-
-// checked_charge written into `out` field by field: a returned Charge is built on the stack and
+// A peak with its status: the value where the status is ok (where it must be finite), none
+// otherwise. Written into `out` field by field: a returned Charge is built on the stack and
 // copied, and that copy reads back bytes just written in pieces, which stalls a map's loop.
 inline void set_checked_charge(Charge& out, ChargeStatus status, double value, std::string_view what) {
   out.status = status;
@@ -36,6 +31,12 @@ inline void set_checked_charge(Charge& out, ChargeStatus status, double value, s
   }
   if (!std::isfinite(value)) throw_non_finite_charge(what, value);
   out.q_C_kg = value;
+}
+
+inline Charge checked_charge(ChargeStatus status, double value, std::string_view what) {
+  Charge out;
+  set_checked_charge(out, status, value, what);
+  return out;
 }
 
 struct Statuses {
@@ -55,7 +56,8 @@ inline Statuses statuses(const LorentzRatesPerCharge<double>& lorentz, SingularP
 }
 
 // The statuses of peak_balancing_charges put on raw peaks (peak_charges), given the Lorentz rates
-// per charge (rad/s per C/kg) and the singular places; written into `out` (see set_checked_charge).
+// per charge (rad/s per C/kg) and the singular places; q_h and q_g are written into `out` field by
+// field (see set_checked_charge).
 inline void classify_peaks(const PeakCharges& raw, const LorentzRatesPerCharge<double>& lorentz, SingularPlaces places,
                            double a_m, const Environment& env, PeakBalancingCharges& out) {
   const Statuses s = statuses(lorentz, places, a_m, env);

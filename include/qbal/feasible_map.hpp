@@ -97,9 +97,9 @@ struct FeasibleMap {
 
 // The grid x by y: each cell is point_feasibility at map_cell_point, or options.evaluate_cell
 // there. Under the secular laws with a balance law's charge as the objective, rows go through
-// the vectorized kernel (batch_peak.hpp), 2.5 to 3 times as fast: peaks and margins agree with
-// point_feasibility to the vector trigonometry's few ulp, statuses exactly but within a few ulp of
-// their thresholds. Throws InputError for an invalid axis, equal axis elements, or a problem that
+// the vectorized kernel (batch_peak.hpp; docs/performance.md): peaks and margins agree with
+// point_feasibility to the vector trigonometry's few ulp, and statuses and `feasible` exactly but
+// within a few ulp of their thresholds. Throws InputError for an invalid axis, equal axis elements, or a problem that
 // validate(const Problem&) refuses.
 FeasibleMap feasible_map(const Problem& problem, const MapAxis& x, const MapAxis& y, const MapOptions& options = {});
 

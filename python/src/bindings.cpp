@@ -484,9 +484,9 @@ struct EvaluateOutputs {
 };
 
 // Batch charges at most this large (C/kg, 3e4 times the technology limit), finite and nonzero, are
-// taken as the batch computed them. Anything else may sit on or near a singular place, which only
-// the one-orbit path classifies (balance.hpp: sin i below 1e-15, a Lorentz rate per q below
-// 1e-12 B0 / a^3), so those orbits are evaluated again there. (An orbit with no authority whose
+// taken as the batch computed them. Anything else may sit on or near a singular place, which the
+// raw peaks do not classify (balance.hpp: sin i below 1e-15, a Lorentz rate per q below
+// 1e-12 B0 / a^3), so those orbits are evaluated again on the one-orbit path. (An orbit with no authority whose
 // SRP rate also nearly vanishes, below 1e-9 B0 / a^3 rad/s, could pass as ordinary: a coincidence
 // of two measure-zero surfaces.)
 constexpr double batch_charge_limit_C_kg = 1e3;

@@ -5,7 +5,9 @@
 #include <atomic>
 #include <cmath>
 #include <stdexcept>
+#include <vector>
 
+#include "qbal/batch_peak.hpp"
 #include "qbal/evaluation.hpp"
 
 namespace qbal {
@@ -152,12 +154,16 @@ TEST(FeasibleMap, EachCellIsThePointEvaluationAtItsCoordinates) {
 }
 
 // The secular laws with a balance law's charge go through the vectorized kernel (batch_peak.hpp),
-// whose trigonometry is a few ulp off std::sin and std::cos: each cell is the point evaluation
-// to that rounding, and its status exactly so, over the singular rows and columns of an e x i grid.
-TEST(FeasibleMap, OnTheBatchKernelEachCellIsThePointEvaluationToRounding) {
+// whose trigonometry is a few ulp off std::sin and std::cos: each cell is the kernel's own peak of
+// its orbit, bit for bit (so the kernel ran), and the point evaluation to that rounding, its status
+// exactly so, over the singular rows and columns of an e x i grid. h and g are held apart, at
+// generic values, so that a swap of the two would show.
+TEST(FeasibleMap, OnTheBatchKernelEachCellIsTheKernelsPeakAndThePointEvaluationToRounding) {
   auto p = leo_problem(LawSet::secular, DipolePolarity::earth);
   p.constraints.q_max_C_kg = 5e-3;
   p.range(Element::i) = {0.0, deg_to_rad(180.0)};
+  p.range(Element::h) = {deg_to_rad(30.0), deg_to_rad(30.0)};
+  p.range(Element::g) = {deg_to_rad(70.0), deg_to_rad(70.0)};
   const MapAxis x{Element::e, {0.0, 0.12}, 31};  // e = 0, and past e = 0.1017 through the Earth
   const MapAxis y{Element::i, {0.0, deg_to_rad(180.0)}, 19};  // both equatorial rows
   const auto close = [](const std::optional<double>& got, const std::optional<double>& expected) {
@@ -166,18 +172,32 @@ TEST(FeasibleMap, OnTheBatchKernelEachCellIsThePointEvaluationToRounding) {
   };
   std::size_t by_status[7] = {};
   for (const SunWindow window : {SunWindow::full_year(), SunWindow{deg_to_rad(10.0), deg_to_rad(80.0)}})
-    for (const Objective& objective : {Objective::larger_single_element(), Objective::constant(Element::g)}) {
+    for (const Objective& objective :
+         {Objective::larger_single_element(), Objective::constant(Element::h), Objective::constant(Element::g)}) {
       p.window = window;
       p.objective = objective;
       const FeasibleMap map = feasible_map(p, x, y);
-      for (std::size_t iy = 0; iy < y.count; ++iy)
+      for (std::size_t iy = 0; iy < y.count; ++iy) {
+        std::vector<Orbit> row(x.count);
+        for (std::size_t ix = 0; ix < x.count; ++ix)
+          row[ix] = {km_to_m(7100.0), x.value(ix), y.value(iy), deg_to_rad(30.0), deg_to_rad(70.0)};
+        // The row's cells above the surface, as the kernel sees them (those through it get no law).
+        std::vector<Orbit> above;
+        for (const Orbit& o : row)
+          if (o.a_m * (1.0 - o.e) >= p.env.earth_radius_m) above.push_back(o);
+        std::vector<PeakBalancingCharges> kernel(above.size());
+        secular_peak_balancing_charges(above, p.env, p.window, kernel);
         for (std::size_t ix = 0; ix < x.count; ++ix) {
           SCOPED_TRACE(testing::Message() << "cell " << ix << "," << iy << ", " << objective_key(objective));
-          const Orbit o{km_to_m(7100.0), x.value(ix), y.value(iy), deg_to_rad(180.0), deg_to_rad(180.0)};
-          const PointFeasibility expected = point_feasibility(p, o);
+          const PointFeasibility expected = point_feasibility(p, row[ix]);
           const PointFeasibility& got = map.at(ix, iy);
           ASSERT_EQ(got.status, expected.status);
           EXPECT_EQ(got.feasible, expected.feasible);
+          if (ix < above.size()) {  // e grows along the row: the cells above the surface come first
+            EXPECT_EQ(got.peak_q_h_C_kg, kernel[ix].q_h.q_C_kg);
+            EXPECT_EQ(got.peak_q_g_C_kg, kernel[ix].q_g.q_C_kg);
+            EXPECT_EQ(got.peak_q_C_kg, kernel[ix].q.q_C_kg);
+          }
           EXPECT_TRUE(close(got.peak_q_h_C_kg, expected.peak_q_h_C_kg));
           EXPECT_TRUE(close(got.peak_q_g_C_kg, expected.peak_q_g_C_kg));
           EXPECT_TRUE(close(got.peak_q_C_kg, expected.peak_q_C_kg));
@@ -189,6 +209,7 @@ TEST(FeasibleMap, OnTheBatchKernelEachCellIsThePointEvaluationToRounding) {
           }
           ++by_status[static_cast<int>(got.status)];
         }
+      }
     }
   for (const PointStatus s : {PointStatus::ok, PointStatus::circular_orbit, PointStatus::equatorial_orbit,
                               PointStatus::perigee_too_low})
