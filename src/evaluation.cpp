@@ -40,6 +40,8 @@ Evaluation evaluate(const EvaluationRequest& request) {
   out.lorentz_gdot_rad_s_per_C_kg =
       rate_or_empty(rates.lorentz_gdot_per_q, places.equatorial || places.circular, "Lorentz dg/dt");
   out.feasible = out.peak.q.q_C_kg.has_value() && *out.peak.q.q_C_kg <= request.q_max_C_kg;
+  // srp_charge_scale_C_kg of the larger single-element charge, from the rates at hand: they carry
+  // the request's quadrature options, which that function, made for the objectives, does not take.
   out.srp_scale_C_kg = peak_balancing_charges(rates, request.orbit, request.env, SunWindow::full_year()).q.q_C_kg;
   out.srp_drift_vanishes = srp_drift_vanishes(out.peak.q.q_C_kg, out.srp_scale_C_kg);
   return out;

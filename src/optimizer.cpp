@@ -394,7 +394,7 @@ Summary optimize(const Problem& problem, const OptimizeOptions& options) {
                                     "limit q_max blocks",
                                     head, objective_name, format_number(q), q_max_text);
     if (out.srp_drift_vanishes)
-      out.message += "; " + describe_vanishing_drift(q, *out.srp_scale_C_kg, "a range of sun longitude, not one");
+      out.message += "; " + describe_vanishing_drift(q, *out.srp_scale_C_kg, window_in_any_front);
     if (!on_balance_laws) {
       out.verification.skipped =
           "a charge profile is computed alike under every law set; its referees are the LP cross-check and "

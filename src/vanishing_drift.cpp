@@ -17,7 +17,7 @@ bool srp_drift_vanishes(const std::optional<double>& peak_C_kg, const std::optio
   return peak_C_kg && scale_C_kg && *scale_C_kg > 0.0 && *peak_C_kg <= srp_noise_floor_C_kg(*scale_C_kg);
 }
 
-std::string describe_vanishing_drift(double peak_C_kg, double scale_C_kg, const std::string& window_spelling) {
+std::string describe_vanishing_drift(double peak_C_kg, double scale_C_kg, std::string_view window_spelling) {
   return fmt::format(
       "the SRP drift vanishes here: {:.4g} C/kg is at or below the noise floor {:.4g} C/kg ({:g} of this orbit's SRP "
       "scale, {:.4g} C/kg, the same charge's peak over a full year of sun longitudes), so at this date no charge "

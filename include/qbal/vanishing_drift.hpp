@@ -9,6 +9,7 @@
 // paper's laws) has no scale to judge against and is not flagged: its peak is its own scale.
 #include <optional>
 #include <string>
+#include <string_view>
 
 #include "qbal/environment.hpp"
 #include "qbal/law_set.hpp"
@@ -38,10 +39,13 @@ inline double srp_noise_floor_C_kg(double scale_C_kg) { return srp_drift_vanishe
 // under the paper's laws).
 bool srp_drift_vanishes(const std::optional<double>& peak_C_kg, const std::optional<double>& scale_C_kg);
 
+// How a window is named where the same message reaches problem files, batch rows, limits and
+// Python alike (eval names its own flag, "--theta-deg LO:HI").
+inline constexpr std::string_view window_in_any_front = "a range of sun longitude, not one";
+
 // The sentence every output gives for a zero of the drift: the peak against the noise floor and
 // the scale, C/kg, and why a window of dates is the question to ask. `window_spelling` is how the
-// front names a window ("--theta-deg LO:HI" for eval; "a range of sun longitude, not one" where
-// the same message reaches problem files, batch rows and Python alike).
-std::string describe_vanishing_drift(double peak_C_kg, double scale_C_kg, const std::string& window_spelling);
+// front names a window (window_in_any_front, or a front's own flag).
+std::string describe_vanishing_drift(double peak_C_kg, double scale_C_kg, std::string_view window_spelling);
 
 }  // namespace qbal

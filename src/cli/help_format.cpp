@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cctype>
 #include <sstream>
+#include <vector>
 
 namespace qbal::cli {
 
@@ -25,6 +26,64 @@ std::string verb_summary(std::string_view description) {
   return summary;
 }
 
+namespace {
+
+std::vector<std::string_view> lines_of(std::string_view text) {
+  std::vector<std::string_view> lines;
+  for (std::size_t start = 0; start <= text.size();) {
+    const std::size_t end = std::min(text.find('\n', start), text.size());
+    lines.push_back(text.substr(start, end - start));
+    start = end + 1;
+  }
+  return lines;
+}
+
+bool holds_its_break(std::string_view line) { return line.empty() || line.front() == ' '; }
+
+// One paragraph (no line break) broken at spaces into lines of at most `width`.
+void fill_paragraph(std::string& out, std::string_view paragraph, std::size_t width) {
+  while (paragraph.size() > width) {
+    std::size_t cut = paragraph.rfind(' ', width);
+    if (cut == std::string_view::npos || cut == 0) cut = paragraph.find(' ', width);  // one long word
+    if (cut == std::string_view::npos) break;
+    out += paragraph.substr(0, cut);
+    out += '\n';
+    paragraph.remove_prefix(cut + 1);
+  }
+  out += paragraph;
+}
+
+}  // namespace
+
+std::string reflow(std::string_view text, std::size_t width) {
+  const std::vector<std::string_view> lines = lines_of(text);
+  std::string out, paragraph;
+  for (std::size_t k = 0; k < lines.size(); ++k) {
+    paragraph += lines[k];
+    const bool last = k + 1 == lines.size();
+    if (!last && !holds_its_break(lines[k]) && !holds_its_break(lines[k + 1])) {
+      paragraph += ' ';
+      continue;
+    }
+    fill_paragraph(out, paragraph, width);
+    paragraph.clear();
+    if (!last) out += '\n';
+  }
+  return out;
+}
+
+std::size_t QbalHelpFormatter::width_of(const CLI::App* app) {
+  return app->get_parent() == nullptr ? top_help_width : verb_help_width;
+}
+
+std::string QbalHelpFormatter::make_description(const CLI::App* app) const {
+  return reflow(CLI::Formatter::make_description(app), width_of(app));
+}
+
+std::string QbalHelpFormatter::make_footer(const CLI::App* app) const {
+  return reflow(CLI::Formatter::make_footer(app), width_of(app));
+}
+
 std::string QbalHelpFormatter::make_subcommand(const CLI::App* sub) const {
   std::stringstream out;
   CLI::detail::format_help(out, sub->get_display_name(true), verb_summary(sub->get_description()), get_column_width());
@@ -33,7 +92,8 @@ std::string QbalHelpFormatter::make_subcommand(const CLI::App* sub) const {
 
 std::string QbalHelpFormatter::make_option(const CLI::Option* opt, bool is_positional) const {
   const std::string name = make_option_name(opt, is_positional) + make_option_opts(opt);
-  const std::string description = make_option_desc(opt);
+  // CLI11 2.1 does not tell an option its app: the top level's options (--help, --version) are short.
+  const std::string description = reflow(make_option_desc(opt), verb_help_width - get_column_width());
   std::stringstream out;
   // CLI11 starts the description on the next line only when the name overflows its column; a name
   // one short of it left a single space ("--sweep LO:HI" read as one list). Without a description,

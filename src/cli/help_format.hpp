@@ -3,6 +3,7 @@
 // help lists each verb by the first sentence of its description, so that the list fits a screen;
 // the whole description, with its example, is the verb's own --help. And an option's description
 // never runs into its constraints ("--range TEXT Needs: --sweep" filled the name column exactly).
+// Every line fits top_help_width or verb_help_width: descriptions are reflowed (reflow below).
 #include <CLI/CLI.hpp>
 #include <string>
 #include <string_view>
@@ -13,10 +14,25 @@ namespace qbal::cli {
 // its first colon before a space or line break, on one line; all of it, on one line, without one.
 std::string verb_summary(std::string_view description);
 
+// The widest line `qbal --help` prints (80: it fits any terminal), and a verb's (100, for its
+// option table).
+inline constexpr std::size_t top_help_width = 80;
+inline constexpr std::size_t verb_help_width = 100;
+
+// `text` refilled to lines of at most `width` columns, broken at spaces (a word longer than the
+// width stays whole). A line break in the text is kept where the line before or after it is empty
+// or starts with a space (an example, a list); any other is a soft break, joined with a space.
+std::string reflow(std::string_view text, std::size_t width);
+
 class QbalHelpFormatter : public CLI::Formatter {
  public:
   std::string make_subcommand(const CLI::App* sub) const override;
   std::string make_option(const CLI::Option* opt, bool is_positional) const override;
+  std::string make_description(const CLI::App* app) const override;
+  std::string make_footer(const CLI::App* app) const override;
+
+ private:
+  static std::size_t width_of(const CLI::App* app);
 };
 
 }  // namespace qbal::cli

@@ -355,8 +355,7 @@ void print_limits(const Problem& problem, const LimitsStudy& study) {
                active_constraints_text(constraints_but_q_max(study.optimum), ", "));
     fmt::print("feasible exactly for q_max >= {:.6e} C/kg; below it q_max blocks\n", *least);
     if (study.optimum.srp_drift_vanishes)
-      fmt::print("note: {}\n", describe_vanishing_drift(*least, *study.optimum.srp_scale_C_kg,
-                                                         "a range of sun longitude, not one"));
+      fmt::print("note: {}\n", describe_vanishing_drift(*least, *study.optimum.srp_scale_C_kg, window_in_any_front));
   } else {
     fmt::print("no usable optimum, so no q_max makes the problem feasible: {}\n", study.optimum.message);
   }

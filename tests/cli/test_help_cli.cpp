@@ -33,7 +33,7 @@ TEST(HelpCli, TheTopLevelListsEachVerbOnOneLineAndFitsAScreen) {
       if (line.rfind("  " + verb + " ", 0) == 0) ++found;
     EXPECT_EQ(found, 1u) << verb << "\n" << run.out;
   }
-  EXPECT_NE(run.out.find("qbal map --help"), std::string::npos) << run.out;
+  EXPECT_NE(one_line(run.out).find("qbal map --help"), std::string::npos) << run.out;
   EXPECT_NE(run.out.find("RAAN"), std::string::npos) << run.out;
 }
 
@@ -51,11 +51,22 @@ TEST(HelpCli, NoOptionNameRunsIntoItsDescription) {
   }
 }
 
+TEST(HelpCli, EveryVerbsHelpFitsAHundredColumns) {
+  for (const std::string& verb : verbs) {
+    const CliRun run = qbal({verb, "--help"});
+    ASSERT_EQ(run.exit_code, 0) << verb << ": " << run.err;
+    const std::vector<std::string> lines = lines_of(run.out);
+    EXPECT_GT(lines.size(), 10u) << verb;
+    for (const std::string& line : lines)
+      EXPECT_LE(line.size(), 100u) << verb << " --help wraps on a 100-column terminal: " << line;
+  }
+}
+
 TEST(HelpCli, AVerbsHelpDoesNotEndPointingToItself) {
   const CliRun run = qbal({"eval", "--help"});
   ASSERT_EQ(run.exit_code, 0) << run.err;
   EXPECT_EQ(run.out.find("Each verb's --help"), std::string::npos) << run.out;
-  EXPECT_NE(qbal({"--help"}).out.find("Each verb's --help"), std::string::npos);
+  EXPECT_NE(one_line(qbal({"--help"}).out).find("Each verb's --help"), std::string::npos);
 }
 
 TEST(HelpCli, EveryVerbThatReadsAProblemFileNamesItAlike) {

@@ -165,13 +165,13 @@ TEST_F(OutputRecordCli, BatchOptimizeNamesTheObjectiveAndEachRowsShadow) {
 TEST(OutputHelpCli, OptimizeAndMapHelpSayWhatEachObjectiveGets) {
   const CliRun optimize = qbal({"optimize", "--help"});
   ASSERT_EQ(optimize.exit_code, 0) << optimize.err;
-  EXPECT_NE(optimize.out.find("re-evaluation is skipped"), std::string::npos) << optimize.out;
-  EXPECT_NE(optimize.out.find("status (ran | skipped)"), std::string::npos) << optimize.out;
+  EXPECT_NE(one_line(optimize.out).find("re-evaluation is skipped"), std::string::npos) << optimize.out;
+  EXPECT_NE(one_line(optimize.out).find("status (ran | skipped)"), std::string::npos) << optimize.out;
   const CliRun map = qbal({"map", "--help"});
   ASSERT_EQ(map.exit_code, 0) << map.err;
-  EXPECT_EQ(map.out.find("sun window in closed form"), std::string::npos) << map.out;
-  EXPECT_NE(map.out.find("solves a charge profile in every cell"), std::string::npos) << map.out;
-  EXPECT_NE(map.out.find("closed-form balancing laws"), std::string::npos) << map.out;
+  EXPECT_EQ(one_line(map.out).find("sun window in closed form"), std::string::npos) << map.out;
+  EXPECT_NE(one_line(map.out).find("solves a charge profile in every cell"), std::string::npos) << map.out;
+  EXPECT_NE(one_line(map.out).find("closed-form balancing laws"), std::string::npos) << map.out;
 }
 
 TEST_F(OutputRecordCli, SkippedVerificationSaysSoAndNamesNoModel) {
@@ -249,7 +249,7 @@ TEST(OutputDirCli, WithoutOutEachVerbWritesIntoADirectoryNamedAfterItsInputAndIt
   std::sort(entries.begin(), entries.end());
   EXPECT_EQ(entries, (std::vector<std::string>{"cases_example-batch", "leo_paper-limits", "leo_paper-map"}));
   const CliRun help = qbal({"figures", "--help"});
-  EXPECT_NE(help.out.find("(default: figures in the working directory)"), std::string::npos) << help.out;
+  EXPECT_NE(one_line(help.out).find("(default: figures in the working directory)"), std::string::npos) << help.out;
 }
 
 }  // namespace

@@ -118,6 +118,18 @@ inline CliRun run(const std::vector<std::string>& argv, const EnvChanges& env = 
   return result;
 }
 
+// `text` with every run of spaces and line breaks as one space: --help reflows its descriptions to
+// the terminal's width, so a phrase may wrap anywhere in it.
+inline std::string one_line(const std::string& text) {
+  std::string out;
+  for (const char c : text) {
+    const bool blank = c == ' ' || c == '\n';
+    if (blank && (out.empty() || out.back() == ' ')) continue;
+    out += blank ? ' ' : c;
+  }
+  return out;
+}
+
 // Runs the qbal under test with `args`.
 inline CliRun qbal(const std::vector<std::string>& args, const EnvChanges& env = {}) {
   std::vector<std::string> argv{QBAL_CLI};

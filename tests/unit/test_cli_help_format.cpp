@@ -4,7 +4,29 @@
 
 namespace {
 
+using qbal::cli::reflow;
 using qbal::cli::verb_summary;
+
+TEST(Reflow, JoinsSoftBreaksAndFillsToTheWidth) {
+  EXPECT_EQ(reflow("one two three\nfour five", 9), "one two\nthree\nfour five");
+  EXPECT_EQ(reflow("one two three four", 100), "one two three four");
+  EXPECT_EQ(reflow("", 10), "");
+  // Exactly the width fits; one more breaks at the last space within it.
+  EXPECT_EQ(reflow("abcd efgh", 9), "abcd efgh");
+  EXPECT_EQ(reflow("abcd efghi", 9), "abcd\nefghi");
+}
+
+TEST(Reflow, KeepsTheBreaksAroundIndentedAndEmptyLines) {
+  EXPECT_EQ(reflow("Evaluate one orbit. Example:\n  qbal eval --e 0.05\nPresets fill the\ncases.", 100),
+            "Evaluate one orbit. Example:\n  qbal eval --e 0.05\nPresets fill the cases.");
+  EXPECT_EQ(reflow("first\n\nsecond", 100), "first\n\nsecond");
+  EXPECT_EQ(reflow("ends with a break\n", 100), "ends with a break\n");
+}
+
+TEST(Reflow, AWordLongerThanTheWidthStaysWhole) {
+  EXPECT_EQ(reflow("a verylongword b", 5), "a\nverylongword\nb");
+  EXPECT_EQ(reflow("verylongword", 5), "verylongword");
+}
 
 TEST(VerbSummary, EndsAtTheFirstColonOrSentence) {
   EXPECT_EQ(verb_summary("Evaluate one orbit: SRP and Lorentz rates of h and g. Example: qbal eval"), "Evaluate one orbit");
