@@ -5,8 +5,10 @@ add_library(qbal::qbal ALIAS qbal)
 # fast-math for this one file: glibc declares its vector sin and cos only under it (see the file).
 set_source_files_properties(vector_trig.cpp PROPERTIES COMPILE_OPTIONS "-ffast-math;-ftree-vectorize")
 # No errno from sqrt in the batch kernel: with it, every square root is a branch to a library call
-# and the loop stays scalar (see batch_peak.cpp). Nothing in qbal reads errno.
-set_source_files_properties(batch_peak.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno")
+# and the loop stays scalar (see batch_peak.cpp). Nothing in qbal reads errno. No trapping math
+# either: GCC will not turn a comparison that might trap (e < 1e-12, the statuses' test) into a
+# vector select, and qbal never unmasks a floating-point exception.
+set_source_files_properties(batch_peak.cpp PROPERTIES COMPILE_OPTIONS "-fno-math-errno;-fno-trapping-math")
 # src/*.hpp: helpers of the library's own (worker threads, large pages, CSV fields) that the command
 # line and the tests share; in the build tree only, never installed.
 target_include_directories(qbal PUBLIC

@@ -42,12 +42,7 @@ std::string describe(ChargeStatus status, std::string_view element) {
   throw InternalError("unknown ChargeStatus value");
 }
 
-// sin i below 1e-15 is i = 0 or 180 deg up to the rounding of a degree-to-radian conversion.
 SingularPlaces singular_places(const Orbit& o) { return singular_places(o.e, std::sin(o.i_rad)); }
-
-SingularPlaces singular_places(double e, double sin_i) {
-  return {e < circular_eccentricity, std::abs(sin_i) < 1e-15};
-}
 
 namespace {
 
@@ -67,8 +62,7 @@ BalancingCharges balancing_charges(const AveragedRates& rates, const Orbit& o, c
 PeakBalancingCharges peak_balancing_charges(const AveragedRates& rates, const Orbit& o, const Environment& env,
                                             const SunWindow& window) {
   PeakBalancingCharges out;
-  classify_peaks(peak_charges(rates, window), {rates.lorentz_hdot_per_q, rates.lorentz_gdot_per_q}, singular_places(o),
-                 o.a_m, env, out);
+  classify_peaks(peak_charges(rates, window), statuses(rates, o, env), out);
   return out;
 }
 

@@ -25,18 +25,20 @@ constexpr std::size_t block_size = 256;
   throw InputError(field("g_rad"), o.g_rad, allowed);
 }
 
-// The laws and the peak for one block, every input a structure of arrays; also the Lorentz
-// rates per charge, which the statuses need. Straight-line code from end to end (peak_magnitude
-// selects instead of branching), so that GCC vectorizes the loop: the laws are divisions and
-// square roots, which it then does 4 or 8 at a time. One clone per instruction set, picked once
-// at load time through an ifunc (as in vector_trig.cpp).
+// The laws and the peak for one block, every input a structure of arrays; also the statuses of
+// q_h and q_g (peak_classification.hpp), from the Lorentz rates per charge and sin i.
+// Straight-line code from end to end (peak_magnitude and the statuses select instead of
+// branching), so that GCC vectorizes the loop: the laws are divisions and square roots, which it
+// then does 4 or 8 at a time. One clone per instruction set, picked once at load time through an
+// ifunc (as in vector_trig.cpp); flatten, because with the statuses the loop outgrows GCC's
+// inlining of secular_rates, and a call keeps it scalar.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-__attribute__((target_clones("avx512f", "avx2", "default")))
+__attribute__((target_clones("avx512f", "avx2", "default"), flatten))
 #endif
 void peak_block(const double* __restrict a_m, const double* __restrict e, const double* __restrict sine,
                 const double* __restrict cosine, std::size_t n, ObliquityTrig obliquity, Environment env,
-                PreparedSunWindow window, PeakCharges* __restrict out, double* __restrict lorentz_hdot_per_q,
-                double* __restrict lorentz_gdot_per_q) {
+                PreparedSunWindow window, PeakCharges* __restrict out, ChargeStatus* __restrict h_status,
+                ChargeStatus* __restrict g_status) {
   // The parameters by value and the pointers restrict: with three outputs, the runtime alias checks
   // GCC would otherwise need keep the loop scalar. The rates go to a lambda by reference to a
   // temporary: a named AveragedRates stays in memory, which also keeps the loop scalar.
@@ -46,23 +48,24 @@ void peak_block(const double* __restrict a_m, const double* __restrict e, const 
     const Orbit orbit{a_m[k], e[k], 0.0, 0.0, 0.0};  // the angles enter through trig alone
     const auto store = [&](const AveragedRates& rates) {
       out[k] = peak_charges(rates, window);
-      lorentz_hdot_per_q[k] = rates.lorentz_hdot_per_q;
-      lorentz_gdot_per_q[k] = rates.lorentz_gdot_per_q;
+      const Statuses s = statuses({rates.lorentz_hdot_per_q, rates.lorentz_gdot_per_q},
+                                  singular_places(e[k], sine[k]), a_m[k], env);
+      h_status[k] = s.h;
+      g_status[k] = s.g;
     };
     store(secular_rates(orbit, trig, obliquity, env));
   }
 }
 
 // One block's inputs and results, structure of arrays: the block's i, then its h, then its g, so
-// one sincos_many covers all three. 31 kB, with what a caller classifies into it well within L2.
+// one sincos_many covers all three. 29 kB, with what a caller classifies into it well within L2.
 struct Block {
   std::size_t start = 0;  // index of the block's first orbit
   std::size_t n = 0;
   std::array<double, 3 * block_size> angle, sine, cosine;
-  std::array<double, block_size> a_m, e, lorentz_hdot_per_q, lorentz_gdot_per_q;
+  std::array<double, block_size> a_m, e;
   std::array<PeakCharges, block_size> raw;
-
-  double sin_i(std::size_t k) const { return sine[k]; }
+  std::array<ChargeStatus, block_size> h_status, g_status;
 };
 
 // Runs the kernel block by block and hands each finished block to `finish`. The raw peaks go to
@@ -96,7 +99,7 @@ void for_each_block(std::span<const Orbit> orbits, const Environment& env, const
     }
     sincos_many(angles, std::span(b.sine.data(), 3 * n), std::span(b.cosine.data(), 3 * n));
     peak_block(b.a_m.data(), b.e.data(), b.sine.data(), b.cosine.data(), n, obliquity, env, prepared,
-               raw_out ? raw_out + b.start : b.raw.data(), b.lorentz_hdot_per_q.data(), b.lorentz_gdot_per_q.data());
+               raw_out ? raw_out + b.start : b.raw.data(), b.h_status.data(), b.g_status.data());
     finish(b);
   }
 }
@@ -112,8 +115,7 @@ void secular_peak_balancing_charges(std::span<const Orbit> orbits, const Environ
                                     std::span<PeakBalancingCharges> out) {
   for_each_block(orbits, env, window, out.size(), nullptr, [&](const Block& b) {
     for (std::size_t k = 0; k < b.n; ++k)
-      classify_peaks(b.raw[k], {b.lorentz_hdot_per_q[k], b.lorentz_gdot_per_q[k]},
-                     singular_places(b.e[k], b.sin_i(k)), b.a_m[k], env, out[b.start + k]);
+      classify_peaks(b.raw[k], {b.h_status[k], b.g_status[k]}, out[b.start + k]);
   });
 }
 

@@ -13,11 +13,11 @@ namespace qbal {
 
 [[noreturn]] void throw_non_finite_charge(std::string_view what, double value);
 
-// The status shared by the charge of one element at any date: singular places first, then authority.
+// The status shared by the charge of one element at any date: singular places first, then
+// authority. Selects, not branches, so that the batch kernel's loop stays vectorized.
 inline ChargeStatus element_status(ChargeStatus structural, double lorentz_per_q, double authority_floor) {
-  if (structural != ChargeStatus::ok) return structural;
-  if (!(std::abs(lorentz_per_q) > authority_floor)) return ChargeStatus::no_authority;
-  return ChargeStatus::ok;
+  const ChargeStatus authority = std::abs(lorentz_per_q) > authority_floor ? ChargeStatus::ok : ChargeStatus::no_authority;
+  return structural != ChargeStatus::ok ? structural : authority;
 }
 
 // A peak with its status: the value where the status is ok (where it must be finite), none
@@ -47,20 +47,16 @@ struct Statuses {
 inline Statuses statuses(const LorentzRatesPerCharge<double>& lorentz, SingularPlaces places, double a_m,
                          const Environment& env) {
   const ChargeStatus h_structural = places.equatorial ? ChargeStatus::equatorial_orbit : ChargeStatus::ok;
-  const ChargeStatus g_structural = places.equatorial ? ChargeStatus::equatorial_orbit
-                                    : places.circular ? ChargeStatus::circular_orbit
-                                                      : ChargeStatus::ok;
+  const ChargeStatus circular = places.circular ? ChargeStatus::circular_orbit : ChargeStatus::ok;
+  const ChargeStatus g_structural = places.equatorial ? ChargeStatus::equatorial_orbit : circular;
   const double authority_floor = no_authority_threshold * (env.dipole_T_m3 / (a_m * a_m * a_m));
   return {element_status(h_structural, lorentz.hdot, authority_floor),
           element_status(g_structural, lorentz.gdot, authority_floor)};
 }
 
-// The statuses of peak_balancing_charges put on raw peaks (peak_charges), given the Lorentz rates
-// per charge (rad/s per C/kg) and the singular places; q_h and q_g are written into `out` field by
-// field (see set_checked_charge).
-inline void classify_peaks(const PeakCharges& raw, const LorentzRatesPerCharge<double>& lorentz, SingularPlaces places,
-                           double a_m, const Environment& env, PeakBalancingCharges& out) {
-  const Statuses s = statuses(lorentz, places, a_m, env);
+// Raw peaks (peak_charges) with their statuses; q_h and q_g are written into `out` field by field
+// (see set_checked_charge).
+inline void classify_peaks(const PeakCharges& raw, const Statuses& s, PeakBalancingCharges& out) {
   set_checked_charge(out.q_h, s.h, raw.q_h, "peak |q_h|");
   set_checked_charge(out.q_g, s.g, raw.q_g, "peak |q_g|");
   out.q = larger_charge(out.q_h, out.q_g);

@@ -3,6 +3,7 @@
 // q = -<rate_SRP> / (<rate_Lorentz> / q), for the node (q_h) and the argument of perigee (q_g).
 // A constant q balances one of the two, not both.
 #include <algorithm>
+#include <cmath>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -44,8 +45,11 @@ struct SingularPlaces {
   bool equatorial = false;
 };
 SingularPlaces singular_places(const Orbit& orbit);
-// The same from e and sin i, for callers that have sin i already (batch_peak.hpp).
-SingularPlaces singular_places(double e, double sin_i);
+// The same from e and sin i, for callers that have sin i already (batch_peak.hpp). sin i below
+// 1e-15 is i = 0 or 180 deg up to the rounding of a degree-to-radian conversion.
+inline SingularPlaces singular_places(double e, double sin_i) {
+  return {e < circular_eccentricity, std::abs(sin_i) < 1e-15};
+}
 
 // |Lorentz rate per q| below this fraction of B0 / a^3 counts as no authority.
 inline constexpr double no_authority_threshold = 1e-12;

@@ -216,6 +216,36 @@ TEST(FeasibleMap, OnTheBatchKernelEachCellIsTheKernelsPeakAndThePointEvaluationT
     EXPECT_GT(by_status[static_cast<int>(s)], 0u) << to_string(s);
 }
 
+// Along an a axis from inside the Earth the cells through it come first: the kernel gets only the
+// others, and each of them is still the point evaluation at its own coordinates.
+TEST(FeasibleMap, OnTheBatchKernelCellsThroughTheEarthFirstInARowKeepTheOthersInPlace) {
+  auto p = leo_problem(LawSet::secular, DipolePolarity::earth);
+  p.range(Element::a) = {km_to_m(6500.0), km_to_m(12000.0)};  // the problem's box must hold a valid orbit
+  p.range(Element::e) = {0.2, 0.2};
+  p.range(Element::h) = {deg_to_rad(30.0), deg_to_rad(30.0)};
+  const MapAxis x{Element::a, {km_to_m(6500.0), km_to_m(12000.0)}, 23};  // perigee below 6378 km up to a = 7973 km
+  const MapAxis y{Element::g, {0.0, deg_to_rad(360.0)}, 5};
+  const FeasibleMap map = feasible_map(p, x, y);
+  std::size_t through = 0, evaluated = 0;
+  for (std::size_t iy = 0; iy < y.count; ++iy)
+    for (std::size_t ix = 0; ix < x.count; ++ix) {
+      const Orbit o{x.value(ix), 0.2, deg_to_rad(45.0), deg_to_rad(30.0), y.value(iy)};
+      const PointFeasibility expected = point_feasibility(p, o);
+      const PointFeasibility& got = map.at(ix, iy);
+      ASSERT_EQ(got.status, expected.status) << ix << "," << iy;
+      ASSERT_EQ(got.peak_q_C_kg.has_value(), expected.peak_q_C_kg.has_value()) << ix << "," << iy;
+      if (expected.peak_q_C_kg) {
+        EXPECT_NEAR(*got.peak_q_C_kg, *expected.peak_q_C_kg, 1e-12 * *expected.peak_q_C_kg) << ix << "," << iy;
+        ++evaluated;
+      } else {
+        EXPECT_EQ(got.margin, expected.margin);
+        ++through;
+      }
+    }
+  EXPECT_GT(through, 0u);
+  EXPECT_GT(evaluated, through);
+}
+
 TEST(FeasibleMap, IdenticalWhateverTheThreadCount) {
   auto p = leo_problem(LawSet::secular, DipolePolarity::earth);
   p.constraints.q_max_C_kg = 5e-3;
