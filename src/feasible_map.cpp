@@ -180,7 +180,7 @@ FeasibleMap feasible_map(const Problem& problem, const MapAxis& x, const MapAxis
   validate(problem);
 
   FeasibleMap map{x, y, reference_point(problem), {}};
-  // Large pages before the first touch: a million cells fill about 90 MB of fresh memory.
+  // Large pages before the first touch: a million cells fill 80 MB of fresh memory.
   map.cells.reserve(x.count * y.count);
   prefer_large_pages(map.cells.data(), map.cells.capacity() * sizeof(PointFeasibility));
   map.cells.resize(x.count * y.count);

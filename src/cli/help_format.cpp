@@ -38,13 +38,19 @@ std::vector<std::string_view> lines_of(std::string_view text) {
   return lines;
 }
 
-bool holds_its_break(std::string_view line) { return line.empty() || line.front() == ' '; }
+bool indented(std::string_view line) { return !line.empty() && line.front() == ' '; }
 
-// One paragraph (no line break) broken at spaces into lines of at most `width`.
+// Whether the text's line break between `line` and `next` stays (see reflow).
+bool hard_break(std::string_view line, std::string_view next) {
+  if (line.empty() || next.empty() || indented(line) || indented(next)) return true;
+  return line.back() == '.' || line.back() == ':' || next.front() == '-';
+}
+
+// One paragraph (no line break, not indented) broken at spaces into lines of at most `width`.
 void fill_paragraph(std::string& out, std::string_view paragraph, std::size_t width) {
   while (paragraph.size() > width) {
     std::size_t cut = paragraph.rfind(' ', width);
-    if (cut == std::string_view::npos || cut == 0) cut = paragraph.find(' ', width);  // one long word
+    if (cut == std::string_view::npos) cut = paragraph.find(' ', width);  // one long word
     if (cut == std::string_view::npos) break;
     out += paragraph.substr(0, cut);
     out += '\n';
@@ -61,27 +67,24 @@ std::string reflow(std::string_view text, std::size_t width) {
   for (std::size_t k = 0; k < lines.size(); ++k) {
     paragraph += lines[k];
     const bool last = k + 1 == lines.size();
-    if (!last && !holds_its_break(lines[k]) && !holds_its_break(lines[k + 1])) {
+    if (!last && !hard_break(lines[k], lines[k + 1])) {
       paragraph += ' ';
       continue;
     }
-    fill_paragraph(out, paragraph, width);
+    if (indented(paragraph)) out += paragraph;
+    else fill_paragraph(out, paragraph, width);
     paragraph.clear();
     if (!last) out += '\n';
   }
   return out;
 }
 
-std::size_t QbalHelpFormatter::width_of(const CLI::App* app) {
-  return app->get_parent() == nullptr ? top_help_width : verb_help_width;
-}
-
 std::string QbalHelpFormatter::make_description(const CLI::App* app) const {
-  return reflow(CLI::Formatter::make_description(app), width_of(app));
+  return reflow(CLI::Formatter::make_description(app), width_);
 }
 
 std::string QbalHelpFormatter::make_footer(const CLI::App* app) const {
-  return reflow(CLI::Formatter::make_footer(app), width_of(app));
+  return reflow(CLI::Formatter::make_footer(app), width_);
 }
 
 std::string QbalHelpFormatter::make_subcommand(const CLI::App* sub) const {
@@ -92,8 +95,8 @@ std::string QbalHelpFormatter::make_subcommand(const CLI::App* sub) const {
 
 std::string QbalHelpFormatter::make_option(const CLI::Option* opt, bool is_positional) const {
   const std::string name = make_option_name(opt, is_positional) + make_option_opts(opt);
-  // CLI11 2.1 does not tell an option its app: the top level's options (--help, --version) are short.
-  const std::string description = reflow(make_option_desc(opt), verb_help_width - get_column_width());
+  const std::size_t room = width_ > get_column_width() ? width_ - get_column_width() : 1;
+  const std::string description = reflow(make_option_desc(opt), room);
   std::stringstream out;
   // CLI11 starts the description on the next line only when the name overflows its column; a name
   // one short of it left a single space ("--sweep LO:HI" read as one list). Without a description,

@@ -3,7 +3,7 @@
 // help lists each verb by the first sentence of its description, so that the list fits a screen;
 // the whole description, with its example, is the verb's own --help. And an option's description
 // never runs into its constraints ("--range TEXT Needs: --sweep" filled the name column exactly).
-// Every line fits top_help_width or verb_help_width: descriptions are reflowed (reflow below).
+// Every line fits the formatter's width: descriptions are reflowed to it (reflow below).
 #include <CLI/CLI.hpp>
 #include <string>
 #include <string_view>
@@ -20,19 +20,25 @@ inline constexpr std::size_t top_help_width = 80;
 inline constexpr std::size_t verb_help_width = 100;
 
 // `text` refilled to lines of at most `width` columns, broken at spaces (a word longer than the
-// width stays whole). A line break in the text is kept where the line before or after it is empty
-// or starts with a space (an example, a list); any other is a soft break, joined with a space.
+// width stays whole). A line that starts with a space (an example, a list item) is kept as it is,
+// on its own line. A line break is kept after an empty line or one that ends a sentence or a lead
+// ('.' or ':'), and before an empty line or one that starts with '-' (an option's name); any other
+// is a soft break, joined with a space.
 std::string reflow(std::string_view text, std::size_t width);
 
 class QbalHelpFormatter : public CLI::Formatter {
  public:
+  // Every line this formatter writes fits `width` columns (CLI11 gives each verb the formatter its
+  // parent has when the verb is registered: main gives the verbs one and the top level another).
+  explicit QbalHelpFormatter(std::size_t width) : width_(width) {}
+
   std::string make_subcommand(const CLI::App* sub) const override;
   std::string make_option(const CLI::Option* opt, bool is_positional) const override;
   std::string make_description(const CLI::App* app) const override;
   std::string make_footer(const CLI::App* app) const override;
 
  private:
-  static std::size_t width_of(const CLI::App* app);
+  std::size_t width_;
 };
 
 }  // namespace qbal::cli

@@ -24,10 +24,11 @@ int main(int argc, char** argv) {
       "input, 3 solver or internal failure.",
       "qbal"};
   // Before the verbs are registered: each takes the formatter its parent has then.
-  app.formatter(std::make_shared<qbal::cli::QbalHelpFormatter>());
+  app.formatter(std::make_shared<qbal::cli::QbalHelpFormatter>(qbal::cli::verb_help_width));
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("qbal ") + QBAL_VERSION);
   qbal::cli::register_commands(app);
+  app.formatter(std::make_shared<qbal::cli::QbalHelpFormatter>(qbal::cli::top_help_width));
   // After the verbs are registered: each would take it, and end its own help pointing to itself.
   app.footer("Each verb's --help gives its options, outputs and an example: qbal map --help");
   // Bad input is the same on every rank of an MPI job: rank 0 alone says so, not each rank again.

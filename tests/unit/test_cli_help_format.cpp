@@ -17,10 +17,24 @@ TEST(Reflow, JoinsSoftBreaksAndFillsToTheWidth) {
 }
 
 TEST(Reflow, KeepsTheBreaksAroundIndentedAndEmptyLines) {
-  EXPECT_EQ(reflow("Evaluate one orbit. Example:\n  qbal eval --e 0.05\nPresets fill the\ncases.", 100),
-            "Evaluate one orbit. Example:\n  qbal eval --e 0.05\nPresets fill the cases.");
+  EXPECT_EQ(reflow("Evaluate one orbit, for example:\n  qbal eval --e 0.05\nPresets fill the\ncases.", 100),
+            "Evaluate one orbit, for example:\n  qbal eval --e 0.05\nPresets fill the cases.");
   EXPECT_EQ(reflow("first\n\nsecond", 100), "first\n\nsecond");
   EXPECT_EQ(reflow("ends with a break\n", 100), "ends with a break\n");
+}
+
+TEST(Reflow, AnIndentedLineIsNeverBrokenOrJoined) {
+  EXPECT_EQ(reflow("  qbal map problems/leo_paper.toml --x e --y g_deg", 20),
+            "  qbal map problems/leo_paper.toml --x e --y g_deg");
+  EXPECT_EQ(reflow("  verylongword", 5), "  verylongword");
+  EXPECT_EQ(reflow("lead\n  one\n  two\nafter", 100), "lead\n  one\n  two\nafter");
+}
+
+TEST(Reflow, KeepsTheBreakAfterASentenceOrALeadAndBeforeAnOption) {
+  EXPECT_EQ(reflow("A sentence.\nThe next one\nwraps.", 100), "A sentence.\nThe next one wraps.");
+  EXPECT_EQ(reflow("Pipelines:\nauto, ipopt", 100), "Pipelines:\nauto, ipopt");
+  EXPECT_EQ(reflow("what the table shows,\n--json prints one object", 100),
+            "what the table shows,\n--json prints one object");
 }
 
 TEST(Reflow, AWordLongerThanTheWidthStaysWhole) {
@@ -50,7 +64,7 @@ TEST(VerbSummary, APeriodInsideASentenceDoesNotEndIt) {
 
 TEST(QbalHelpFormatter, AnOptionsNameNeverRunsIntoItsDescription) {
   CLI::App app{"test"};
-  app.formatter(std::make_shared<qbal::cli::QbalHelpFormatter>());
+  app.formatter(std::make_shared<qbal::cli::QbalHelpFormatter>(qbal::cli::verb_help_width));
   std::string sweep, range;
   auto* s = app.add_option("--sweep", sweep, "the element");
   // "  --range TEXT Needs: --sweep" is 29 characters: one short of CLI11's 30-column name field.
