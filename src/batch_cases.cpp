@@ -217,13 +217,16 @@ CasesFile read_cases(std::string_view text, std::string source, BatchMode mode) 
   if (text.starts_with(utf8_bom)) text.remove_prefix(utf8_bom.size());
   bool have_header = false;
   std::string_view header;
+  // One row a line at most: reserved once, the rows are never moved while a large file is read.
+  out.rows.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1);
   for (std::size_t line = 1; !text.empty(); ++line) {
     const auto newline = text.find('\n');
     std::string_view content = text.substr(0, newline);
     text.remove_prefix(newline == std::string_view::npos ? text.size() : newline + 1);
     if (content.ends_with('\r')) content.remove_suffix(1);
-    const std::string_view trimmed = trim(content);
-    if (trimmed.empty() || trimmed.starts_with('#')) continue;
+    // Blank, or a comment: only the first character that is not a space or a tab tells.
+    const auto first = content.find_first_not_of(" \t");
+    if (first == std::string_view::npos || content[first] == '#') continue;
     if (!have_header) {
       have_header = true;
       header = content;
