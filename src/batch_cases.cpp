@@ -217,8 +217,10 @@ CasesFile read_cases(std::string_view text, std::string source, BatchMode mode) 
   if (text.starts_with(utf8_bom)) text.remove_prefix(utf8_bom.size());
   bool have_header = false;
   std::string_view header;
-  // One row a line at most: reserved once, the rows are never moved while a large file is read.
-  out.rows.reserve(static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1);
+  // One row a line at most, and a row takes at least 10 bytes ("1,0,1,1,1\n"): reserved once, the
+  // rows are not moved while a large file is read, and a file of blank lines reserves little.
+  const auto lines = static_cast<std::size_t>(std::count(text.begin(), text.end(), '\n')) + 1;
+  out.rows.reserve(std::min(lines, text.size() / 10 + 1));
   for (std::size_t line = 1; !text.empty(); ++line) {
     const auto newline = text.find('\n');
     std::string_view content = text.substr(0, newline);

@@ -43,18 +43,23 @@ bool indented(std::string_view line) { return !line.empty() && line.front() == '
 // Whether the text's line break between `line` and `next` stays (see reflow).
 bool hard_break(std::string_view line, std::string_view next) {
   if (line.empty() || next.empty() || indented(line) || indented(next)) return true;
-  return line.back() == '.' || line.back() == ':' || next.front() == '-';
+  const char last = line[line.find_last_not_of(' ')];  // not indented, so not all spaces
+  return last == '.' || last == ':' || next.front() == '-';
 }
 
-// One paragraph (no line break, not indented) broken at spaces into lines of at most `width`.
+// One paragraph (no line break, not indented) broken at spaces into lines of at most `width`; a
+// run of spaces at a break goes with the break.
 void fill_paragraph(std::string& out, std::string_view paragraph, std::size_t width) {
+  const auto skip_spaces = [&] { paragraph.remove_prefix(std::min(paragraph.find_first_not_of(' '), paragraph.size())); };
   while (paragraph.size() > width) {
     std::size_t cut = paragraph.rfind(' ', width);
     if (cut == std::string_view::npos) cut = paragraph.find(' ', width);  // one long word
     if (cut == std::string_view::npos) break;
-    out += paragraph.substr(0, cut);
+    const std::string_view line = paragraph.substr(0, cut);
+    out += line.substr(0, line.find_last_not_of(' ') + 1);
     out += '\n';
-    paragraph.remove_prefix(cut + 1);
+    paragraph.remove_prefix(cut);
+    skip_spaces();
   }
   out += paragraph;
 }
@@ -68,6 +73,7 @@ std::string reflow(std::string_view text, std::size_t width) {
     paragraph += lines[k];
     const bool last = k + 1 == lines.size();
     if (!last && !hard_break(lines[k], lines[k + 1])) {
+      paragraph.erase(paragraph.find_last_not_of(' ') + 1);
       paragraph += ' ';
       continue;
     }

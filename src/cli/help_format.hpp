@@ -3,7 +3,8 @@
 // help lists each verb by the first sentence of its description, so that the list fits a screen;
 // the whole description, with its example, is the verb's own --help. And an option's description
 // never runs into its constraints ("--range TEXT Needs: --sweep" filled the name column exactly).
-// Every line fits the formatter's width: descriptions are reflowed to it (reflow below).
+// Descriptions are reflowed to the formatter's width (reflow below): every line fits it but an
+// indented one (an example) or a single word that is wider.
 #include <CLI/CLI.hpp>
 #include <string>
 #include <string_view>
@@ -28,8 +29,8 @@ std::string reflow(std::string_view text, std::size_t width);
 
 class QbalHelpFormatter : public CLI::Formatter {
  public:
-  // Every line this formatter writes fits `width` columns (CLI11 gives each verb the formatter its
-  // parent has when the verb is registered: main gives the verbs one and the top level another).
+  // Lines of at most `width` columns (but see reflow). main gives each verb one and the top level
+  // another.
   explicit QbalHelpFormatter(std::size_t width) : width_(width) {}
 
   std::string make_subcommand(const CLI::App* sub) const override;

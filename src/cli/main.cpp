@@ -23,11 +23,12 @@ int main(int argc, char** argv) {
       "km, degrees and C/kg at the command line. Exit status: 0 result produced, 2 bad\n"
       "input, 3 solver or internal failure.",
       "qbal"};
-  // Before the verbs are registered: each takes the formatter its parent has then.
-  app.formatter(std::make_shared<qbal::cli::QbalHelpFormatter>(qbal::cli::verb_help_width));
   app.require_subcommand(1);
   app.set_version_flag("--version", std::string("qbal ") + QBAL_VERSION);
   qbal::cli::register_commands(app);
+  // The verbs' help is 100 columns wide, for their option tables; the top level's fits 80.
+  const auto verb_help = std::make_shared<qbal::cli::QbalHelpFormatter>(qbal::cli::verb_help_width);
+  for (CLI::App* verb : app.get_subcommands({})) verb->formatter(verb_help);
   app.formatter(std::make_shared<qbal::cli::QbalHelpFormatter>(qbal::cli::top_help_width));
   // After the verbs are registered: each would take it, and end its own help pointing to itself.
   app.footer("Each verb's --help gives its options, outputs and an example: qbal map --help");

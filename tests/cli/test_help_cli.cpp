@@ -2,6 +2,7 @@
 // every verb's option lines keep each name apart from its description; h is named as the RAAN.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -51,14 +52,19 @@ TEST(HelpCli, NoOptionNameRunsIntoItsDescription) {
   }
 }
 
-TEST(HelpCli, EveryVerbsHelpFitsAHundredColumns) {
+TEST(HelpCli, EveryVerbsHelpFitsAHundredColumnsAndUsesThem) {
   for (const std::string& verb : verbs) {
     const CliRun run = qbal({verb, "--help"});
     ASSERT_EQ(run.exit_code, 0) << verb << ": " << run.err;
     const std::vector<std::string> lines = lines_of(run.out);
     EXPECT_GT(lines.size(), 10u) << verb;
-    for (const std::string& line : lines)
+    std::size_t widest = 0;
+    for (const std::string& line : lines) {
       EXPECT_LE(line.size(), 100u) << verb << " --help wraps on a 100-column terminal: " << line;
+      widest = std::max(widest, line.size());
+    }
+    // Reflowed to 100, not to the top level's 80.
+    EXPECT_GT(widest, 90u) << verb << "\n" << run.out;
   }
 }
 

@@ -181,6 +181,9 @@ TEST(SecularPeakBalancingCharges, TheOneOrbitPathsStatusesOnTheRawBatchPeaks) {
   orbits.push_back(qbal::orbit_from_km_deg(8000.0, 0.1, 0.0, 10.0, 20.0));     // equatorial
   orbits.push_back(qbal::orbit_from_km_deg(8000.0, 0.1, 180.0, 10.0, 20.0));   // retrograde equatorial
   orbits.push_back(qbal::orbit_from_km_deg(8000.0, 0.0, 0.0, 10.0, 20.0));     // both
+  orbits.push_back(qbal::orbit_from_km_deg(8000.0, qbal::circular_eccentricity, 40.0, 10.0, 20.0));  // just not circular
+  orbits.push_back(qbal::orbit_from_km_deg(8000.0, std::nextafter(qbal::circular_eccentricity, 0.0), 40.0, 10.0,
+                                           20.0));  // just circular
   orbits.push_back(qbal::orbit_from_km_deg(45000.0, 0.01, inclination_of_no_authority(45000.0, 0.01, 30.0, true, 1.0, 60.0),
                                            10.0, 30.0));  // no authority over the node
   orbits.push_back(qbal::orbit_from_km_deg(7100.0, 0.05, inclination_of_no_authority(7100.0, 0.05, 20.0, false, 80.0, 100.0),

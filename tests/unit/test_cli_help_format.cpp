@@ -37,6 +37,12 @@ TEST(Reflow, KeepsTheBreakAfterASentenceOrALeadAndBeforeAnOption) {
             "what the table shows,\n--json prints one object");
 }
 
+TEST(Reflow, ARunOfSpacesAtABreakGoesWithIt) {
+  EXPECT_EQ(reflow("aaaa  bbbb", 4), "aaaa\nbbbb");
+  EXPECT_EQ(reflow("aaaa  bbbb", 5), "aaaa\nbbbb");
+  EXPECT_EQ(reflow("ends in a space \nand goes on", 12), "ends in a\nspace and\ngoes on");
+}
+
 TEST(Reflow, AWordLongerThanTheWidthStaysWhole) {
   EXPECT_EQ(reflow("a verylongword b", 5), "a\nverylongword\nb");
   EXPECT_EQ(reflow("verylongword", 5), "verylongword");
