@@ -246,11 +246,10 @@ void run_batch(const CasesFile& cases, const BatchOptions& options,
     }
     return;
   }
-  const unsigned threads = optimizing           ? 1u
-                           : options.threads != 0 ? options.threads
-                                                  : usable_cores();
   // An optimization takes milliseconds to seconds: one row a chunk keeps the progress moving.
   const std::size_t rows_per_chunk = optimizing ? 1 : 512;
+  const std::size_t threads =
+      optimizing ? 1 : thread_count(options.threads, (cases.rows.size() + rows_per_chunk - 1) / rows_per_chunk);
   const std::size_t block_count = (cases.rows.size() + block_rows - 1) / block_rows;
   const auto process = optimizing ? &optimize_case : &evaluate_case;
 
@@ -295,7 +294,7 @@ void run_batch(const CasesFile& cases, const BatchOptions& options,
     }
     std::vector<std::jthread> helpers;
     helpers.reserve(threads - 1);
-    for (unsigned t = 1; t < threads; ++t)
+    for (std::size_t t = 1; t < threads; ++t)
       helpers.emplace_back([&] {
         work_on(now);
         if (ahead) work_on(*ahead);

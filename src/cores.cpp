@@ -27,4 +27,8 @@ unsigned usable_cores() {
   return std::max(1u, std::thread::hardware_concurrency());
 }
 
+std::size_t thread_count(std::size_t requested, std::size_t pieces) {
+  return std::max<std::size_t>(1, std::min(requested != 0 ? requested : usable_cores(), pieces));
+}
+
 }  // namespace qbal

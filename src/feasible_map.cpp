@@ -193,8 +193,7 @@ FeasibleMap feasible_map(const Problem& problem, const MapAxis& x, const MapAxis
   validate(problem);
 
   FeasibleMap map{x, y, reference_point(problem), {}};
-  const unsigned hardware = usable_cores();
-  const std::size_t workers = std::min<std::size_t>(options.threads == 0 ? hardware : options.threads, y.count);
+  const std::size_t workers = thread_count(options.threads, y.count);
   // Large pages before the first touch: a million cells fill 80 MB of fresh memory.
   const std::size_t cells = x.count * y.count;
   map.cells.reserve(cells);

@@ -94,8 +94,7 @@ BoxSample sample_box(const Problem& problem, std::size_t count, std::uint64_t se
   const std::size_t blocks = (count + block - 1) / block;
   std::atomic<std::size_t> next_block{0};
   std::mutex report;
-  const unsigned hardware = usable_cores();
-  const std::size_t workers = std::min<std::size_t>(threads == 0 ? hardware : threads, blocks);
+  const std::size_t workers = thread_count(threads, blocks);
   on_worker_threads(workers, [&](std::size_t, const std::atomic<bool>& failed) {
     for (std::size_t b = next_block++; b < blocks && !failed.load(std::memory_order_relaxed); b = next_block++) {
       const std::size_t end = std::min(count, (b + 1) * block);

@@ -595,9 +595,7 @@ py::dict evaluate_arrays(const std::array<py::array_t<double>, element_count>& a
   const EvaluateOutputs::Pointers out = outputs.pointers();
   {
     py::gil_scoped_release release;
-    const unsigned hardware = usable_cores();
-    const std::size_t threads =
-        std::clamp<std::size_t>(in.size / min_orbits_per_thread(parsed), 1, hardware);
+    const std::size_t threads = thread_count(0, in.size / min_orbits_per_thread(parsed));
     std::vector<WorkerError> failures(threads);
     std::vector<std::thread> workers;
     const std::size_t per_thread = (in.size + threads - 1) / threads;

@@ -487,8 +487,7 @@ void run_map(const MapCommandOptions& opt) {
   };
   if (world.serves(solve_cell)) return;
   StagedOutputs outputs(output_dir(opt.out, opt.file, "map"), "--out");
-  const unsigned threads =
-      opt.threads > 0 ? static_cast<unsigned>(opt.threads) : usable_cores();
+  const auto threads = static_cast<unsigned>(thread_count(static_cast<std::size_t>(opt.threads), y.count));
 
   {
     Progress progress("map cells", x.count * y.count);  // its last line, if any, times the cells alone
