@@ -679,7 +679,7 @@ void run_batch_command(const BatchCommandOptions& opt) {
   Farm farm(
       [&cases, options](std::size_t index) { return encode_row(optimize_case(cases.layout, cases.rows[index], options)); },
       [&cases](std::size_t index) { return fmt::format("line {} of {}", cases.rows[index].line, cases.source); },
-      cases.rows.size(), opt.optimize ? workers : 1, world, 2);
+      cases.rows.size(), opt.optimize ? workers : 1, world, RowCost::milliseconds);
   // Rank 0 alone writes and prints; in evaluate mode it runs every row on its own threads and
   // sends the others nothing but the stop.
   if (world.serves(farm.solve())) return;

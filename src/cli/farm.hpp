@@ -18,11 +18,9 @@ unsigned worker_count(unsigned requested, const char* flag);
 class Farm {
  public:
   // Forks min(workers, rows) worker processes unless `world` is active or that is 1; call it
-  // while this process runs a single thread. `world` must outlive the farm. `rows_in_flight`:
-  // the rows a worker or rank holds at once, 2 for rows of milliseconds, 1 for rows of seconds
-  // (WorkerPool::run).
-  Farm(SolveRow solve, DescribeRow describe, std::size_t rows, unsigned workers, MpiWorld& world,
-       std::size_t rows_in_flight);
+  // while this process runs a single thread. `world` must outlive the farm. `cost` decides how
+  // many rows a worker or rank holds at once (rows_in_flight in workers.hpp).
+  Farm(SolveRow solve, DescribeRow describe, std::size_t rows, unsigned workers, MpiWorld& world, RowCost cost);
 
   // Whether rows go to other processes; when not, the caller solves them itself.
   bool elsewhere() const { return world_.active() || pool_.has_value(); }
@@ -36,7 +34,7 @@ class Farm {
   MpiWorld& world_;
   SolveRow solve_;
   DescribeRow describe_;
-  std::size_t rows_in_flight_;
+  RowCost cost_;
   std::optional<WorkerPool> pool_;
 };
 

@@ -619,7 +619,7 @@ void run_element_sweep(const LimitsCommandOptions& opt, const Problem& problem) 
               return fmt::format("the sweep value {} = {}", element_key(element),
                                  format_number(to_edge_units(element, values[k])));
             },
-            values.size(), workers, world, 1);
+            values.size(), workers, world, RowCost::seconds);
   if (world.serves(farm.solve())) return;
   StagedOutputs outputs(output_dir(opt.out, opt.file, "limits"), "--out");
   ElementSweepOptions options;

@@ -511,7 +511,7 @@ void run_map(const MapCommandOptions& opt) {
                                  element_key(y.element),
                                  format_number(to_edge_units(y.element, point[static_cast<std::size_t>(y.element)])));
             },
-            2);  // a cell's solve takes milliseconds
+            RowCost::milliseconds);
         options.on_cells_done = {};  // counted as the ranks delivered them
       }
       options.evaluate_cell = optimizing_evaluator(problem, x, y, result.optimal, on_ranks);

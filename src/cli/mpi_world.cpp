@@ -94,7 +94,7 @@ MpiWorld::~MpiWorld() {
 }
 
 void MpiWorld::run(std::size_t first, std::size_t count, const DeliverRow& deliver, const DescribeRow& describe,
-                   std::size_t rows_in_flight) {
+                   RowCost cost) {
   const std::size_t end = first + count;
   std::size_t next = first;
   // Per rank, the rows sent and not yet answered, oldest first: MPI keeps messages from one rank
@@ -108,7 +108,7 @@ void MpiWorld::run(std::size_t first, std::size_t count, const DeliverRow& deliv
     sent[static_cast<std::size_t>(r)].push_back(next++);
     ++waiting;
   };
-  for (std::size_t k = 0; k < std::max<std::size_t>(rows_in_flight, 1); ++k)
+  for (std::size_t k = 0; k < rows_in_flight(cost); ++k)
     for (int r = 1; r < size_; ++r) send_next(r);
   std::string bytes;
   while (waiting > 0) {
@@ -116,8 +116,9 @@ void MpiWorld::run(std::size_t first, std::size_t count, const DeliverRow& deliv
     int arrived = 0;
     PMPI_Iprobe(MPI_ANY_SOURCE, tag_result, MPI_COMM_WORLD, &arrived, &status);
     if (arrived == 0) {
-      // Rows take milliseconds: a short sleep costs no rank a row, where MPI's own blocking wait
-      // would spin and take a core from the ranks that solve.
+      // A short sleep, not MPI's blocking wait, which would spin and take a core from the ranks
+      // that solve. Not the workers' longer nap (CoordinatorNap): a result above MPI's eager limit
+      // holds its rank in its send until this rank receives it, so each nap would stop a rank.
       std::this_thread::sleep_for(std::chrono::microseconds(100));
       continue;
     }
@@ -140,7 +141,8 @@ void MpiWorld::run(std::size_t first, std::size_t count, const DeliverRow& deliv
 void MpiWorld::serve(const SolveRow& solve) {
   // Waited for with Iprobe and a sleep that grows while nothing comes: MPI's blocking receive spins,
   // and a rank idle through a whole study (limits, or a map's own evaluation) took a core from rank 0.
-  // With two rows in flight the next one is usually there already, so the sleep costs no row.
+  // With rows of milliseconds several are in flight, so the next one is there already and the
+  // sleep costs no row.
   constexpr auto first_wait = std::chrono::microseconds(50), longest_wait = std::chrono::microseconds(5000);
   for (;;) {
     MPI_Status status;

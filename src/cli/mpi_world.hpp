@@ -28,12 +28,12 @@ class MpiWorld {
   int rank() const { return rank_; }
 
   // Rank 0: rows [first, first + count) go to the other ranks as they become free, up to
-  // `rows_in_flight` each (as WorkerPool::run); `deliver` runs on rank 0. Rank 0 solves none itself:
+  // rows_in_flight(cost) each (workers.hpp); `deliver` runs on rank 0. Rank 0 solves none itself:
   // MPI moves a large result only while both ranks are inside MPI, so a rank 0 busy solving would
   // hold up every rank that has a result to send. A rank's failure ends the run with
   // std::runtime_error naming the rank and the row.
   void run(std::size_t first, std::size_t count, const DeliverRow& deliver, const DescribeRow& describe,
-           std::size_t rows_in_flight);
+           RowCost cost);
   // Ranks > 0: solves the rows rank 0 sends, until it says stop.
   void serve(const SolveRow& solve);
   // For a verb whose rank 0 alone writes and prints: on the other ranks, serve(solve) and true (the

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cerrno>
+#include <chrono>
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
@@ -13,6 +14,7 @@
 #include <sys/prctl.h>
 #include <sys/socket.h>
 #include <sys/wait.h>
+#include <thread>
 #include <unistd.h>
 
 namespace qbal::cli {
@@ -152,14 +154,27 @@ void WorkerPool::died(std::size_t number) {
                                        pid, cause_of_death(status), describe_(w.queued.front())));
 }
 
-void WorkerPool::run(std::size_t first, std::size_t count, const DeliverRow& deliver, std::size_t rows_in_flight) {
+std::size_t rows_in_flight(RowCost cost) { return cost == RowCost::milliseconds ? 4 : 1; }
+
+CoordinatorNap::CoordinatorNap(RowCost cost, std::size_t workers)
+    : spare_rows_(rows_in_flight(cost) - 1), workers_(workers) {}
+
+std::chrono::steady_clock::duration CoordinatorNap::length() const {
+  if (spare_rows_ == 0 || done_ == 0) return {};
+  const auto per_row = (std::chrono::steady_clock::now() - start_) * workers_ / done_;
+  return std::min<std::chrono::steady_clock::duration>(per_row * spare_rows_ / 2, std::chrono::milliseconds(20));
+}
+
+void WorkerPool::run(std::size_t first, std::size_t count, const DeliverRow& deliver, RowCost cost) {
   const std::size_t end = first + count;
   std::size_t next = first;
   // Round by round, so that with few rows each worker gets one before any gets a second.
-  for (std::size_t round = 0; round < std::max<std::size_t>(rows_in_flight, 1); ++round)
+  for (std::size_t round = 0; round < rows_in_flight(cost); ++round)
     for (std::size_t k = 0; k < workers_.size() && next < end; ++k) hand_out(k, next++);
   std::vector<pollfd> polled;
   std::vector<std::size_t> numbers;
+  CoordinatorNap nap(cost, workers_.size());
+  int timeout_ms = -1;
   for (;;) {
     polled.clear();
     numbers.clear();
@@ -169,10 +184,13 @@ void WorkerPool::run(std::size_t first, std::size_t count, const DeliverRow& del
         numbers.push_back(k);
       }
     if (polled.empty()) return;
-    if (::poll(polled.data(), polled.size(), -1) < 0) {
+    const int ready = ::poll(polled.data(), polled.size(), timeout_ms);
+    if (ready < 0) {
       if (errno == EINTR) continue;
       throw std::runtime_error(fmt::format("waiting for the workers failed: {}", std::strerror(errno)));
     }
+    timeout_ms = ready == 0 ? -1 : 0;  // a look for more results before the next nap
+    if (ready == 0) std::this_thread::sleep_for(nap.length());
     for (std::size_t p = 0; p < polled.size(); ++p) {
       if (polled[p].revents == 0) continue;
       const std::size_t k = numbers[p];
@@ -190,6 +208,7 @@ void WorkerPool::run(std::size_t first, std::size_t count, const DeliverRow& del
       // The next row goes out before this one is delivered: the worker need not wait for that.
       if (next < end) hand_out(k, next++);
       deliver(index, std::move(bytes));
+      nap.row_done();
     }
   }
 }

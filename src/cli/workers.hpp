@@ -1,9 +1,10 @@
 #pragma once
 // Worker processes on one machine: the rows of a job solved by index in forked copies of this
-// process (which hold the same input already), each worker with a row or two in hand, the next
+// process (which hold the same input already), each worker with a few rows in hand, the next
 // row to whichever worker finishes one first, so that rows of unequal cost keep every worker busy. Processes,
 // not threads: Ipopt 3.11's linear solver (MUMPS) is not thread-safe, and NLopt's random state is
 // global. The MPI ranks of mpi_world.hpp take the same SolveRow and DeliverRow.
+#include <chrono>
 #include <cstddef>
 #include <deque>
 #include <functional>
@@ -21,6 +22,31 @@ using DeliverRow = std::function<void(std::size_t index, std::string bytes)>;
 // A row as messages name it, e.g. "line 17 of cases.csv".
 using DescribeRow = std::function<std::string(std::size_t index)>;
 
+// What one row costs to solve, which decides how many rows a worker or rank holds at once.
+enum class RowCost { milliseconds, seconds };
+// Several for rows of milliseconds: the next row is at hand when one is done, with no round trip
+// between them, and the coordinator may nap (CoordinatorNap). One for rows of seconds: no row
+// waits behind another while a worker is free.
+std::size_t rows_in_flight(RowCost cost);
+
+// How long the process that hands out rows sleeps once no result is waiting, before it takes all
+// that came in meanwhile. Waking it for each result costs a worker's core tens of microseconds on
+// a virtual machine, which adds up over rows of milliseconds. The nap is half the time a worker's
+// spare rows keep it busy, at the mean time of a row so far (an overestimate while few are done,
+// which the spare rows absorb), and at most 20 ms; zero without spare rows or finished rows.
+class CoordinatorNap {
+ public:
+  CoordinatorNap(RowCost cost, std::size_t workers);
+  void row_done() { ++done_; }
+  std::chrono::steady_clock::duration length() const;
+
+ private:
+  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
+  std::size_t spare_rows_;
+  std::size_t workers_;
+  std::size_t done_ = 0;
+};
+
 class WorkerPool {
  public:
   // Forks `workers` processes; call it while this process runs a single thread.
@@ -31,11 +57,9 @@ class WorkerPool {
   WorkerPool& operator=(const WorkerPool&) = delete;
 
   // Solves rows [first, first + count); `deliver` runs in this process, in the order rows finish.
-  // Each worker holds up to `rows_in_flight` rows: 2 spares it the round trip for its next row
-  // between two rows of milliseconds; 1 lets no row of seconds wait behind another while a
-  // worker is free. A worker that dies or fails ends the run with std::runtime_error naming the
-  // worker, its pid, the cause and the row it was solving.
-  void run(std::size_t first, std::size_t count, const DeliverRow& deliver, std::size_t rows_in_flight);
+  // Each worker holds up to rows_in_flight(cost) rows. A worker that dies or fails ends the run
+  // with std::runtime_error naming the worker, its pid, the cause and the row it was solving.
+  void run(std::size_t first, std::size_t count, const DeliverRow& deliver, RowCost cost);
 
  private:
   struct Worker {

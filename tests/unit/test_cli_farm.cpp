@@ -20,9 +20,9 @@ std::string row(std::size_t index) { return "row " + std::to_string(index); }
 TEST(Farm, WorkersOnlyForMoreThanOneWorkerAndRow) {
   MpiWorld world;  // not started by mpirun: inactive
   ASSERT_FALSE(world.active());
-  EXPECT_FALSE(Farm(echo, row, 10, 1, world, 2).elsewhere());
-  EXPECT_FALSE(Farm(echo, row, 1, 4, world, 2).elsewhere());
-  Farm farm(echo, row, 10, 2, world, 2);
+  EXPECT_FALSE(Farm(echo, row, 10, 1, world, qbal::cli::RowCost::milliseconds).elsewhere());
+  EXPECT_FALSE(Farm(echo, row, 1, 4, world, qbal::cli::RowCost::milliseconds).elsewhere());
+  Farm farm(echo, row, 10, 2, world, qbal::cli::RowCost::milliseconds);
   ASSERT_TRUE(farm.elsewhere());
   std::string delivered(10, '.');
   farm.run(0, 10, [&](std::size_t index, std::string bytes) {
@@ -34,7 +34,7 @@ TEST(Farm, WorkersOnlyForMoreThanOneWorkerAndRow) {
 
 TEST(Farm, RunWithoutWorkersIsAnInternalError) {
   MpiWorld world;
-  Farm farm(echo, row, 10, 1, world, 2);
+  Farm farm(echo, row, 10, 1, world, qbal::cli::RowCost::milliseconds);
   EXPECT_THROW(farm.run(0, 10, [](std::size_t, std::string) {}), qbal::InternalError);
 }
 

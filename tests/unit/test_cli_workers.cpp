@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <csignal>
 #include <set>
 #include <stdexcept>
@@ -14,14 +15,15 @@
 
 namespace {
 
+using qbal::cli::RowCost;
 using qbal::cli::WorkerPool;
 
 // A row's bytes: its index and the process that solved it.
 std::string solved_by_me(std::size_t index) { return std::to_string(index) + " " + std::to_string(::getpid()); }
 
-TEST(WorkerPool, EveryRowOnceInAWorkerWithOneOrTwoRowsInHand) {
-  for (const std::size_t in_flight : {1u, 2u}) {
-    SCOPED_TRACE(in_flight);
+TEST(WorkerPool, EveryRowOnceInAWorkerWithOneOrSeveralRowsInHand) {
+  for (const RowCost cost : {RowCost::seconds, RowCost::milliseconds}) {
+    SCOPED_TRACE(rows_in_flight(cost));
     WorkerPool pool(3, solved_by_me, [](std::size_t index) { return "row " + std::to_string(index); });
     std::vector<int> times(40, 0);
     std::set<std::string> solvers;
@@ -32,23 +34,23 @@ TEST(WorkerPool, EveryRowOnceInAWorkerWithOneOrTwoRowsInHand) {
       ASSERT_NE(space, std::string::npos) << bytes;
       EXPECT_EQ(bytes.substr(0, space), std::to_string(index));
       solvers.insert(bytes.substr(space + 1));
-    }, in_flight);
+    }, cost);
     for (std::size_t k = 0; k < times.size(); ++k) EXPECT_EQ(times[k], k >= 5 && k < 35 ? 1 : 0) << "row " << k;
     EXPECT_FALSE(solvers.contains(std::to_string(::getpid()))) << "a row was solved in this process";
     EXPECT_GE(solvers.size(), 1u);
     EXPECT_LE(solvers.size(), 3u);
     // The pool serves a second run, as batch's blocks of rows need.
     int second = 0;
-    pool.run(0, 4, [&](std::size_t, std::string) { ++second; }, in_flight);
+    pool.run(0, 4, [&](std::size_t, std::string) { ++second; }, cost);
     EXPECT_EQ(second, 4);
   }
 }
 
-// The message of a run of rows [0, rows), two in hand, that must fail; empty, and a failed test,
+// The message of a run of rows [0, rows), several in hand, that must fail; empty, and a failed test,
 // when it goes through.
 std::string failure_of(WorkerPool& pool, std::size_t rows) {
   try {
-    pool.run(0, rows, [](std::size_t, std::string) {}, 2);
+    pool.run(0, rows, [](std::size_t, std::string) {}, RowCost::milliseconds);
   } catch (const std::runtime_error& e) {
     return e.what();
   }
@@ -70,21 +72,23 @@ TEST(WorkerPool, ARowThatThrowsEndsTheRunNamingTheWorkerAndTheRow) {
 }
 
 // Row 0 is slow, the others quick, on two workers. With one row in hand the other worker takes
-// rows 1, 2 and 3 while row 0 is solved, so row 0 comes last; with two, row 2 was given to row 0's
-// worker with it and must wait for it.
-TEST(WorkerPool, WithTwoRowsInHandARowWaitsBehindTheSlowOneBeforeIt) {
+// rows 1, 2 and 3 while row 0 is solved, so row 0 comes last; with several, row 2 was given to
+// row 0's worker with it and must wait for it.
+TEST(WorkerPool, WithSeveralRowsInHandARowWaitsBehindTheSlowOneBeforeIt) {
+  ASSERT_EQ(rows_in_flight(RowCost::seconds), 1u);
+  ASSERT_GE(rows_in_flight(RowCost::milliseconds), 2u);
   const auto slow_first = [](std::size_t index) {
     if (index == 0) ::usleep(300000);
     return std::string("x");
   };
-  const auto order = [&](std::size_t in_flight) {
+  const auto order = [&](RowCost cost) {
     WorkerPool pool(2, slow_first, [](std::size_t index) { return "row " + std::to_string(index); });
     std::vector<std::size_t> delivered;
-    pool.run(0, 4, [&](std::size_t index, std::string) { delivered.push_back(index); }, in_flight);
+    pool.run(0, 4, [&](std::size_t index, std::string) { delivered.push_back(index); }, cost);
     return delivered;
   };
-  EXPECT_EQ(order(1), (std::vector<std::size_t>{1, 2, 3, 0}));
-  const std::vector<std::size_t> two = order(2);
+  EXPECT_EQ(order(RowCost::seconds), (std::vector<std::size_t>{1, 2, 3, 0}));
+  const std::vector<std::size_t> two = order(RowCost::milliseconds);
   ASSERT_EQ(two.size(), 4u);
   EXPECT_EQ(two[2], 0u);
   EXPECT_EQ(two[3], 2u);
@@ -104,6 +108,33 @@ TEST(WorkerPool, AWorkerThatDiesHoldingTwoRowsIsNamedWithTheOneItWasSolving) {
       [](std::size_t index) { return "row " + std::to_string(index); });
   const std::string what = failure_of(pool, 6);
   EXPECT_NE(what.find("was killed by signal 9 (Killed) while solving row 0;"), std::string::npos) << what;
+}
+
+// The nap of the process that hands out rows: none for rows of seconds (no spare row to cover it)
+// or before a row is done; otherwise half the spare rows' time at the mean row time, at most 20 ms.
+TEST(CoordinatorNap, HalfTheSpareRowsTimeAtTheMeanRowTime) {
+  using namespace std::chrono_literals;
+  const qbal::cli::CoordinatorNap seconds(RowCost::seconds, 2);
+  EXPECT_EQ(seconds.length(), std::chrono::steady_clock::duration::zero());
+
+  const auto before = std::chrono::steady_clock::now();
+  qbal::cli::CoordinatorNap quick(RowCost::milliseconds, 2);
+  const auto after = std::chrono::steady_clock::now();
+  EXPECT_EQ(quick.length(), std::chrono::steady_clock::duration::zero());
+  ::usleep(10000);
+  for (int k = 0; k < 10; ++k) quick.row_done();
+  // Two workers did 10 rows in the time since `quick` was made: a row took a fifth of it.
+  const double spare = static_cast<double>(rows_in_flight(RowCost::milliseconds) - 1);
+  const auto least = std::chrono::steady_clock::now() - after;
+  const auto nap = quick.length();
+  const auto most = std::chrono::steady_clock::now() - before;
+  EXPECT_GE(nap, std::chrono::duration_cast<std::chrono::steady_clock::duration>(least / 5 * spare / 2) - 1us);
+  EXPECT_LE(nap, std::chrono::duration_cast<std::chrono::steady_clock::duration>(most / 5 * spare / 2) + 1us);
+
+  qbal::cli::CoordinatorNap slow_rows(RowCost::milliseconds, 2);
+  ::usleep(30000);
+  slow_rows.row_done();
+  EXPECT_EQ(slow_rows.length(), std::chrono::steady_clock::duration(20ms));
 }
 
 }  // namespace
