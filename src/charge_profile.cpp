@@ -2,10 +2,11 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/Dense>
+#include <unsupported/Eigen/FFT>
 #include <algorithm>
 #include <boost/math/tools/minima.hpp>
-#include <boost/math/tools/roots.hpp>
 #include <cmath>
+#include <complex>
 #include <cstdint>
 #include <fmt/format.h>
 #include <limits>
@@ -176,9 +177,13 @@ void harmonics_at(double ecc_anomaly, int harmonics, std::vector<double>& c, std
   }
 }
 
+// The discrete Fourier transform of the samples as a direct sum (an FFT's other round-off tipped
+// nearly dependent held sets, a and i at e near 0, from certified to uncertified). The table
+// index m j mod n is carried along, not divided out: the division was most of a profile's cost.
 void fit_coefficients(RateSeries& series) {
   const int n = series.samples, h = series.harmonics;
-  std::vector<double> cos_table(static_cast<std::size_t>(n)), sin_table(cos_table.size());
+  const auto size = static_cast<std::size_t>(n);
+  std::vector<double> cos_table(size), sin_table(size);
   for (int k = 0; k < n; ++k) {
     cos_table[static_cast<std::size_t>(k)] = std::cos(units::two_pi * k / n);
     sin_table[static_cast<std::size_t>(k)] = std::sin(units::two_pi * k / n);
@@ -189,18 +194,41 @@ void fit_coefficients(RateSeries& series) {
     std::vector<double>& sc = series.sin_coeff[index(x)];
     cc.assign(static_cast<std::size_t>(h) + 1, 0.0);
     sc.assign(cc.size(), 0.0);
-    for (int m = 0; m <= h; ++m) {
+    for (std::size_t m = 0; m <= static_cast<std::size_t>(h); ++m) {
       double sum_c = 0.0, sum_s = 0.0;
-      for (int j = 0; j < n; ++j) {
-        const auto k = static_cast<std::size_t>((static_cast<std::int64_t>(m) * j) % n);
-        sum_c += y[static_cast<std::size_t>(j)] * cos_table[k];
-        sum_s += y[static_cast<std::size_t>(j)] * sin_table[k];
+      for (std::size_t j = 0, k = 0; j < size; ++j, k = k + m >= size ? k + m - size : k + m) {
+        sum_c += y[j] * cos_table[k];
+        sum_s += y[j] * sin_table[k];
       }
       // The mean and the Nyquist term carry weight 1/n, the others 2/n.
-      const double weight = (m == 0 || m == h) ? 1.0 / n : 2.0 / n;
-      cc[static_cast<std::size_t>(m)] = weight * sum_c;
-      sc[static_cast<std::size_t>(m)] = (m == h) ? 0.0 : weight * sum_s;
+      const double weight = (m == 0 || m == static_cast<std::size_t>(h)) ? 1.0 / n : 2.0 / n;
+      cc[m] = weight * sum_c;
+      sc[m] = (m == static_cast<std::size_t>(h)) ? 0.0 : weight * sum_s;
     }
+  }
+}
+
+// Eigen's FFT keeps the twiddle factors of each size it has done: one per thread, so that the
+// tables of 128 to 4096 samples are set up once, not at each orbit.
+Eigen::FFT<double>& thread_fft() {
+  thread_local Eigen::FFT<double> fft;
+  return fft;
+}
+
+// dy_x/dE at the samples E_j from the series: Re sum_m m (s_m + i c_m) e^{i m E_j}, one inverse FFT.
+void fit_slopes(RateSeries& series) {
+  const auto n = static_cast<std::size_t>(series.samples);
+  std::vector<std::complex<double>> derivative(n), at_samples;
+  for (const Element x : all_elements) {
+    const std::vector<double>& cc = series.cos_coeff[index(x)];
+    const std::vector<double>& sc = series.sin_coeff[index(x)];
+    std::fill(derivative.begin(), derivative.end(), std::complex<double>{});
+    for (std::size_t m = 1; m < cc.size(); ++m)
+      derivative[m] = {static_cast<double>(m) * sc[m], static_cast<double>(m) * cc[m]};
+    thread_fft().inv(at_samples, derivative);  // scaled by 1/n
+    std::vector<double>& slopes = series.slopes[index(x)];
+    slopes.resize(n);
+    for (std::size_t j = 0; j < n; ++j) slopes[j] = static_cast<double>(n) * at_samples[j].real();
   }
 }
 
@@ -304,18 +332,7 @@ RateSeries rate_series(const Orbit& orbit, const Environment& env) {
       }
       // The slopes at the samples, which let phi see a sign change that begins and ends between
       // two samples (a local extremum crossing zero).
-      std::vector<double> c, sn;
-      for (const Element x : all_elements) series.slopes[index(x)].assign(static_cast<std::size_t>(n), 0.0);
-      for (int j = 0; j < n; ++j) {
-        harmonics_at(units::two_pi * j / n, series.harmonics, c, sn);
-        for (const Element x : all_elements) {
-          double slope = 0.0;
-          for (std::size_t m = 1; m < c.size(); ++m)
-            slope += static_cast<double>(m) *
-                     (series.sin_coeff[index(x)][m] * c[m] - series.cos_coeff[index(x)][m] * sn[m]);
-          series.slopes[index(x)][static_cast<std::size_t>(j)] = slope;
-        }
-      }
+      fit_slopes(series);
       return series;
     }
     if (n >= max_samples)
@@ -358,6 +375,59 @@ bool may_dip_through_zero(double f0, double d0, double f1, double d1) {
   return lowest < 0.1 * std::max(f0, f1);
 }
 
+// p(E) = sum_m c_m cos mE + s_m sin mE with its first two derivatives, the harmonics by rotation
+// from one sincos and never stored.
+struct SeriesPoint {
+  double value = 0.0, slope = 0.0, curvature = 0.0;
+};
+SeriesPoint series_point(const std::vector<double>& cos_coeff, const std::vector<double>& sin_coeff,
+                         double ecc_anomaly) {
+  const double c1 = std::cos(ecc_anomaly), s1 = std::sin(ecc_anomaly);
+  double cm = 1.0, sm = 0.0;
+  SeriesPoint out{cos_coeff[0]};
+  for (std::size_t m = 1; m < cos_coeff.size(); ++m) {
+    const double next = cm * c1 - sm * s1;
+    sm = sm * c1 + cm * s1;
+    cm = next;
+    const double even = cos_coeff[m] * cm + sin_coeff[m] * sm, odd = sin_coeff[m] * cm - cos_coeff[m] * sm;
+    const auto order = static_cast<double>(m);
+    out.value += even;
+    out.slope += order * odd;
+    out.curvature -= order * order * even;
+  }
+  return out;
+}
+
+struct ValueAndSlope {
+  double value, slope;
+};
+
+// The root of f in [lo, hi], where f(lo) and f(hi) differ in sign (to within round-off): Newton's
+// method from the chord's root, kept inside the shrinking bracket by bisection; f gives the value
+// and the slope. Where the ends' values share a sign (the series and the samples that bracketed
+// the root disagree within round-off of a root at an end), the end nearer to zero.
+template <class F>
+double bracketed_root(const F& f, double lo, double hi) {
+  const double f_lo = f(lo).value, f_hi = f(hi).value;
+  if (f_lo == 0.0 || (f_lo > 0.0) == (f_hi > 0.0)) return std::abs(f_lo) <= std::abs(f_hi) ? lo : hi;
+  const bool rising = f_lo < 0.0;
+  double x = lo - f_lo * (hi - lo) / (f_hi - f_lo);
+  for (int iteration = 0; iteration < 100; ++iteration) {
+    const ValueAndSlope at = f(x);
+    if (at.value == 0.0) return x;
+    if ((at.value < 0.0) == rising) lo = x; else hi = x;
+    const double newton = x - at.value / at.slope;
+    // Newton's error after a step of d is of order d^2: after a step of 1e-12 the next would be
+    // below round-off (and may land on an end of the bracket).
+    const double scale = std::max(1.0, std::abs(x));
+    if (std::abs(newton - x) <= 1e-12 * scale) return std::clamp(newton, lo, hi);
+    const double next = newton > lo && newton < hi ? newton : 0.5 * (lo + hi);  // also where the slope is 0
+    if (hi - lo <= 4.0 * std::numeric_limits<double>::epsilon() * scale) return next;
+    x = next;
+  }
+  return x;
+}
+
 class PhiEvaluator {
  public:
   PhiEvaluator(const RateSeries& series, const HeldRows& rows) : series_(series), rows_(rows) {}
@@ -383,32 +453,19 @@ class PhiEvaluator {
     // The combined series p(E) = v . y'(E).
     std::vector<double> pc, ps;
     combine(s.cos_coeff, s.sin_coeff, nh, pc, ps);
-    std::vector<double> c, sn;
+    // p with its slope, and p' with its own: what Newton's method needs for a zero of either.
     const auto p_at = [&](double ecc_anomaly) {
-      harmonics_at(ecc_anomaly, s.harmonics, c, sn);
-      double sum = 0.0;
-      for (std::size_t m = 0; m < nh; ++m) sum += pc[m] * c[m] + ps[m] * sn[m];
-      return sum;
+      const SeriesPoint at = series_point(pc, ps, ecc_anomaly);
+      return ValueAndSlope{at.value, at.slope};
     };
     const auto slope_at = [&](double ecc_anomaly) {
-      harmonics_at(ecc_anomaly, s.harmonics, c, sn);
-      double sum = 0.0;
-      for (std::size_t m = 1; m < nh; ++m) sum += static_cast<double>(m) * (ps[m] * c[m] - pc[m] * sn[m]);
-      return sum;
+      const SeriesPoint at = series_point(pc, ps, ecc_anomaly);
+      return ValueAndSlope{at.slope, at.curvature};
     };
     const auto n = static_cast<std::size_t>(s.samples);
     std::vector<double> grid, grid_slope;
     combine(s.values, s.slopes, n, grid, grid_slope);
-    // The root of f in [lo, hi], where f(lo) and f(hi) differ in sign (to within round-off).
-    const auto root = [](const auto& f, double lo, double hi) {
-      const double f_lo = f(lo), f_hi = f(hi);
-      // The series and the samples disagree on a sign only within round-off of a root at an end.
-      if (f_lo == 0.0 || (f_lo > 0.0) == (f_hi > 0.0)) return std::abs(f_lo) <= std::abs(f_hi) ? lo : hi;
-      std::uintmax_t iterations = 100;
-      const auto bracket = boost::math::tools::toms748_solve(f, lo, hi, f_lo, f_hi,
-                                                             boost::math::tools::eps_tolerance<double>(52), iterations);
-      return 0.5 * (bracket.first + bracket.second);
-    };
+    const auto root = [](const auto& f, double lo, double hi) { return bracketed_root(f, lo, hi); };
     const auto sign_of = [](double value) { return value >= 0.0 ? 1.0 : -1.0; };
 
     PhiEvaluation out;
@@ -432,7 +489,7 @@ class PhiEvaluator {
                                       sign * grid_slope[next] * step)) {
         // |p| has a minimum between the samples: it may dip through zero and back.
         const double extremum = root(slope_at, lo, hi);
-        if (sign * p_at(extremum) < 0.0) {
+        if (sign * p_at(extremum).value < 0.0) {
           add_zero(root(p_at, lo, extremum), -sign);
           add_zero(root(p_at, extremum, hi), sign);
         }
@@ -453,6 +510,7 @@ class PhiEvaluator {
       // of the Hessian there.
       const std::size_t zc = out.zeros_E.size();
       std::vector<std::array<double, element_count>> primitive(zc);
+      std::vector<double> c, sn;
       for (std::size_t z = 0; z < zc; ++z) {
         const double ez = out.zeros_E[z];
         harmonics_at(ez, s.harmonics, c, sn);
