@@ -58,33 +58,29 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
   const double accel_m_s2 = speed_m_s * n0;
   const Eigen::Vector3d srp = setup.srp ? srp_accel(setup.sun_longitude_rad, env) : Eigen::Vector3d::Zero();
   const Eigen::Vector3d srp_scaled = srp / accel_m_s2;
-  // The light on the current segment: SRP in full, scaled by the lit part of the sun's disk, or
-  // off. It changes only between steps, at a located crossing (integrate_with_shadow below).
+  // What holds on the current segment: the light (SRP in full, scaled by the lit part of the sun's
+  // disk, or off) and the charge. Both change only between steps, at a located crossing
+  // (integrate_by_segments below), so that no step straddles a jump of the force.
   const Eigen::Vector3d sun = sun_direction(setup.sun_longitude_rad, env.obliquity_rad);
-  Illumination light = Illumination::lit;
+  struct Segment {
+    Illumination light = Illumination::lit;
+    double charge_C_kg = 0.0;
+    bool operator==(const Segment&) const = default;
+  };
+  Segment now{Illumination::lit, setup.charge_C_kg};
   const auto srp_share = [&](const Eigen::Vector3d& r_m) {
-    return light == Illumination::lit     ? 1.0
-           : light == Illumination::umbra ? 0.0
-                                          : sunlit_fraction(r_m, sun, env.earth_radius_m, setup.shadow);
+    return now.light == Illumination::lit     ? 1.0
+           : now.light == Illumination::umbra ? 0.0
+                                              : sunlit_fraction(r_m, sun, env.earth_radius_m, setup.shadow);
   };
 
-  // The charge at a state: the constant one, or the history at the state's osculating mean anomaly.
-  const auto charge_at = [&](const Eigen::Vector3d& r_m, const Eigen::Vector3d& v_m_s, double time_s) {
-    if (!setup.charge_history_C_kg) return setup.charge_C_kg;
-    const double mean_anomaly = from_cartesian(r_m, v_m_s, env.mu_m3_s2).mean_anomaly_rad;
-    const double q = setup.charge_history_C_kg(mean_anomaly, time_s);
-    if (!std::isfinite(q)) throw InputError("charge history q(M, t) (C/kg)", q, "a finite number at every M and t");
-    return q;
-  };
-
-  const auto rhs = [&](const ScaledState& x, ScaledState& dxdt, double scaled_time) {
+  const auto rhs = [&](const ScaledState& x, ScaledState& dxdt, double) {
     const Eigen::Vector3d r(x[0], x[1], x[2]);
     const Eigen::Vector3d v(x[3], x[4], x[5]);
     const double rn = r.norm();
     const Eigen::Vector3d r_m = length_m * r, v_m_s = speed_m_s * v;
     Eigen::Vector3d accel = -r / (rn * rn * rn) + srp_share(r_m) * srp_scaled;
-    const double q = charge_at(r_m, v_m_s, scaled_time / n0);
-    if (q != 0.0) accel += (q / accel_m_s2) * lorentz_accel_per_charge(r_m, v_m_s, env);
+    if (now.charge_C_kg != 0.0) accel += (now.charge_C_kg / accel_m_s2) * lorentz_accel_per_charge(r_m, v_m_s, env);
     for (int k = 0; k < 3; ++k) {
       dxdt[k] = v[k];
       dxdt[k + 3] = accel[k];
@@ -115,28 +111,41 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
   const double first_step = units::two_pi / 100.0;
   // Steps allowed between two samples: far above what even e = 0.95 at a tolerance of 1e-14 takes.
   constexpr int max_steps_per_orbit = 1000000;
-  const auto light_of = [&](const ScaledState& state) {
-    return illumination(Eigen::Vector3d(state[0], state[1], state[2]) * length_m, sun, env.earth_radius_m, setup.shadow);
+  // The light and the charge at a state: the charge history at the state's osculating mean anomaly.
+  const bool shadowed = setup.srp && setup.shadow != ShadowModel::none;
+  const auto segment_of = [&](const ScaledState& state, double scaled_time) {
+    const Eigen::Vector3d r_m = Eigen::Vector3d(state[0], state[1], state[2]) * length_m;
+    Segment out{Illumination::lit, setup.charge_C_kg};
+    if (shadowed) out.light = illumination(r_m, sun, env.earth_radius_m, setup.shadow);
+    if (setup.charge_history_C_kg) {
+      const Eigen::Vector3d v_m_s = Eigen::Vector3d(state[3], state[4], state[5]) * speed_m_s;
+      const double mean_anomaly = from_cartesian(r_m, v_m_s, env.mu_m3_s2).mean_anomaly_rad;
+      out.charge_C_kg = setup.charge_history_C_kg(mean_anomaly, scaled_time / n0);
+      if (!std::isfinite(out.charge_C_kg))
+        throw InputError("charge history q(M, t) (C/kg)", out.charge_C_kg, "a finite number at every M and t");
+    }
+    return out;
   };
-  // Step by step, each accepted step checked for a change of light at its end; a step that changes
-  // it is redone up to the crossing, found by bisection on its length (one uncontrolled step of the
-  // same Runge-Kutta-Fehlberg rule per trial, no longer than the step the controller accepted).
-  // Steps are kept below 1/400 of a period, so that an eclipse longer than that cannot fall inside one.
-  const auto integrate_with_shadow = [&] {
+  // Step by step, each accepted step checked for a change of light or charge at its end; a step
+  // that changes either is redone up to the crossing, found by bisection on its length (one
+  // uncontrolled step of the same Runge-Kutta-Fehlberg rule per trial, no longer than the step the
+  // controller accepted). Steps are kept below 1/400 of a period, so that an eclipse or a charge
+  // arc longer than that cannot fall inside one.
+  const auto integrate_by_segments = [&] {
     odeint::runge_kutta_fehlberg78<ScaledState> single;
     ScaledState trial(6), probe(6);
-    light = light_of(x);
+    now = segment_of(x, 0.0);
     observe(x, 0.0);
     double t = 0.0, dt = first_step;
     for (std::size_t k = 1; k < scaled_times.size(); ++k) {
       const double target = scaled_times[k];
       for (int steps = 0; target - t > 1e-12 * target; ++steps) {
-        if (steps > max_steps_per_orbit) throw InternalError("propagation: too many steps in one period with the shadow");
+        if (steps > max_steps_per_orbit) throw InternalError("propagation: too many steps in one period with the shadow or the charge history");
         dt = std::min({dt, target - t, units::two_pi / 400.0});
         trial = x;
         double t_trial = t;
         if (stepper.try_step(rhs, trial, t_trial, dt) == odeint::fail) continue;
-        if (light_of(trial) == light) {
+        if (segment_of(trial, t_trial) == now) {
           x.swap(trial);
           t = t_trial;
           continue;
@@ -145,19 +154,19 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
         while (hi - lo > 1e-12) {
           const double mid = 0.5 * (lo + hi);
           single.do_step(rhs, x, t, probe, mid);
-          (light_of(probe) == light ? lo : hi) = mid;
+          (segment_of(probe, t + mid) == now ? lo : hi) = mid;
         }
         single.do_step(rhs, x, t, probe, hi);
         x.swap(probe);
         t += hi;
-        light = light_of(x);
+        now = segment_of(x, t);
       }
       observe(x, target);
     }
   };
   try {
-    if (setup.srp && setup.shadow != ShadowModel::none)
-      integrate_with_shadow();
+    if (shadowed || setup.charge_history_C_kg)
+      integrate_by_segments();
     else
       odeint::integrate_times(stepper, rhs, x, scaled_times.begin(), scaled_times.end(), first_step, observe,
                               odeint::max_step_checker(max_steps_per_orbit));

@@ -22,14 +22,17 @@ struct PropagationSetup {
   double charge_C_kg = 0.0;               // q, charge per unit mass (C/kg); 0 turns the Lorentz force off
   // A charge that varies along the orbit, q(M, t) in C/kg, evaluated at the osculating mean
   // anomaly M (rad, [0, 2 pi)) of the current state and the time t (s). When set, it replaces
-  // charge_C_kg (which must then be 0). A history must return a finite number; it may switch,
-  // the adaptive step shrinks across a switch.
+  // charge_C_kg (which must then be 0). A history must return a finite number, and it must be
+  // piecewise constant (as the constant and switched charge profiles are): the run holds the
+  // charge over each step and cuts a step that changes it back to the switch, located as a shadow
+  // boundary is, so that no step straddles the jump. (Letting the adaptive step shrink across
+  // a switch left errors that moved a's measured drift at e = 0.7 by 3e-5 m/s from run to run.)
   std::function<double(double mean_anomaly_rad, double time_s)> charge_history_C_kg;
   bool srp = false;                       // whether -R_c S(th) acts
   double sun_longitude_rad = 0.0;         // th, held constant during the run (used only with srp)
-  // The Earth's shadow on SRP (eclipse.hpp's sunlit_fraction). With a shadow the run is integrated
-  // segment by segment: each step that crosses a shadow boundary is cut back to the crossing,
-  // located by bisection on the step length, so that no step straddles a jump of the force.
+  // The Earth's shadow on SRP (eclipse.hpp's sunlit_fraction). With a shadow (or a charge history)
+  // the run is integrated segment by segment: each step that crosses a shadow boundary (or a
+  // switch) is cut back to the crossing, located by bisection on the step length.
   ShadowModel shadow = ShadowModel::none;
   int orbits = 0;                         // N: samples are taken at t_k = k T0, k = 0..N
   // Relative and absolute error bound per step of the adaptive Runge-Kutta-Fehlberg 7(8)

@@ -31,7 +31,9 @@ qbal::PropagationSetup worked_point_setup() {
   return setup;
 }
 
-// A history that returns a constant is the constant charge: the same force at every step.
+// A history that returns a constant is the constant charge: the same force at every step. The
+// history's run takes other steps (it checks each for a switch, and none is longer than 1/400 of
+// a period), so the two agree to the integrator's tolerance, not bit for bit.
 TEST(ChargeHistoryPropagation, ConstantHistoryIsTheConstantCharge) {
   qbal::PropagationSetup constant = worked_point_setup();
   constant.charge_C_kg = 1e-4;
@@ -40,10 +42,16 @@ TEST(ChargeHistoryPropagation, ConstantHistoryIsTheConstantCharge) {
   const auto a = qbal::propagate_osculating_elements(constant);
   const auto b = qbal::propagate_osculating_elements(history);
   ASSERT_EQ(a.size(), b.size());
+  double largest = 0.0;
   for (std::size_t k = 0; k < a.size(); ++k) {
-    EXPECT_EQ(a[k].elements.orbit.h_rad, b[k].elements.orbit.h_rad) << k;
-    EXPECT_EQ(a[k].elements.orbit.g_rad, b[k].elements.orbit.g_rad) << k;
+    const double dh = std::abs(a[k].elements.orbit.h_rad - b[k].elements.orbit.h_rad);
+    const double dg = std::abs(a[k].elements.orbit.g_rad - b[k].elements.orbit.g_rad);
+    largest = std::max({largest, dh, dg});
+    // Over 3 orbits the charge moves h by about 3e-5 rad; 1e-9 is 3e-5 of that.
+    EXPECT_LE(dh, 1e-9) << k;
+    EXPECT_LE(dg, 1e-9) << k;
   }
+  std::cout << "constant history against the constant charge: largest difference in h or g " << largest << " rad\n";
 }
 
 // The history sees the osculating mean anomaly: a charge on over the first half of the orbit
