@@ -70,6 +70,13 @@ namespace {
 constexpr int max_degree = 4;
 struct TrigPoly {
   std::array<double, max_degree + 1> c{}, s{};
+  // The highest k with a nonzero term: the cylinder's boundary is of degree 2, the cones' of 4,
+  // and evaluating it costs a step per degree.
+  std::size_t degree() const {
+    std::size_t k = max_degree;
+    while (k > 0 && c[k] == 0.0 && s[k] == 0.0) --k;
+    return k;
+  }
 };
 
 TrigPoly operator+(TrigPoly p, const TrigPoly& q) {
@@ -114,10 +121,10 @@ TrigPoly operator*(const TrigPoly& p, const TrigPoly& q) {
 struct ValueSlope {
   double value, slope;
 };
-ValueSlope evaluate(const TrigPoly& p, double cos_e, double sin_e) {
+ValueSlope evaluate(const TrigPoly& p, std::size_t degree, double cos_e, double sin_e) {
   double value = p.c[0], slope = 0.0;
   double ck = 1.0, sk = 0.0;
-  for (std::size_t k = 1; k <= max_degree; ++k) {
+  for (std::size_t k = 1; k <= degree; ++k) {
     const double next_c = ck * cos_e - sk * sin_e;
     sk = sk * cos_e + ck * sin_e;
     ck = next_c;
@@ -126,7 +133,9 @@ ValueSlope evaluate(const TrigPoly& p, double cos_e, double sin_e) {
   }
   return {value, slope};
 }
-ValueSlope evaluate(const TrigPoly& p, double e_rad) { return evaluate(p, std::cos(e_rad), std::sin(e_rad)); }
+ValueSlope evaluate(const TrigPoly& p, std::size_t degree, double e_rad) {
+  return evaluate(p, degree, std::cos(e_rad), std::sin(e_rad));
+}
 
 // A bound on |p''|: sum k^2 (|c_k| + |s_k|).
 double curvature_bound(const TrigPoly& p) {
@@ -174,11 +183,12 @@ struct Boundaries {
 
 // The root of p in [lo, hi], where p(lo) and p(hi) differ in sign (p(lo) <= 0 < p(hi) or the
 // reverse): Newton's iteration, kept inside the shrinking bracket by bisection.
-double polish_root(const TrigPoly& p, double curvature, double lo, double hi, double value_lo, double value_hi) {
+double polish_root(const TrigPoly& p, std::size_t degree, double curvature, double lo, double hi, double value_lo,
+                   double value_hi) {
   const bool rising = value_lo <= 0.0;
   double x = std::clamp(lo - value_lo * (hi - lo) / (value_hi - value_lo), lo, hi);  // the chord's root
   for (int iteration = 0; iteration < 100 && hi - lo > 1e-15; ++iteration) {
-    const ValueSlope v = evaluate(p, x);
+    const ValueSlope v = evaluate(p, degree, x);
     if (v.value == 0.0) return x;
     if ((v.value < 0.0) == rising) lo = x; else hi = x;
     const double newton = x - v.value / v.slope;
@@ -222,6 +232,7 @@ const GridTrig& grid_trig() {
 // (proved as for p, with x's own curvature bound) are skipped, for no shadow reaches there.
 void add_roots(const TrigPoly& p, const TrigPoly& x, double x_max, Boundaries& out) {
   constexpr double shortest = 1e-10;
+  const std::size_t degree = p.degree();
   const double bound = curvature_bound(p), x_sag = curvature_bound(x) * (units::two_pi / grid) * (units::two_pi / grid) / 8.0;
   struct Interval {
     double lo, hi, value_lo, value_hi;
@@ -239,8 +250,8 @@ void add_roots(const TrigPoly& p, const TrigPoly& x, double x_max, Boundaries& o
       continue;
     }
     const double lo = units::two_pi * static_cast<double>(k) / grid, hi = units::two_pi * static_cast<double>(k + 1) / grid;
-    if (!have_lo) value_lo = evaluate(p, trig.cos_e[k], trig.sin_e[k]).value;
-    const double value_hi = evaluate(p, trig.cos_e[k + 1], trig.sin_e[k + 1]).value;
+    if (!have_lo) value_lo = evaluate(p, degree, trig.cos_e[k], trig.sin_e[k]).value;
+    const double value_hi = evaluate(p, degree, trig.cos_e[k + 1], trig.sin_e[k + 1]).value;
     have_lo = true;
     stack[top++] = {lo, hi, value_lo, value_hi};
     value_lo = value_hi;
@@ -252,8 +263,8 @@ void add_roots(const TrigPoly& p, const TrigPoly& x, double x_max, Boundaries& o
         // A sign change proves an odd number of roots, not one (a penumbra entry, an umbra entry
         // and exit can share an interval): polish only where p is monotone across the interval,
         // |p'(lo)| above the most that |p''| <= B can turn it over the width; halve otherwise.
-        if (unresolvable || std::abs(evaluate(p, iv.lo).slope) > bound * width) {
-          const double root = polish_root(p, bound, iv.lo, iv.hi, iv.value_lo, iv.value_hi);
+        if (unresolvable || std::abs(evaluate(p, degree, iv.lo).slope) > bound * width) {
+          const double root = polish_root(p, degree, bound, iv.lo, iv.hi, iv.value_lo, iv.value_hi);
           if (root < units::two_pi) out.add(root);
           continue;
         }
@@ -265,7 +276,7 @@ void add_roots(const TrigPoly& p, const TrigPoly& x, double x_max, Boundaries& o
           continue;
         }
       }
-      const double mid = 0.5 * (iv.lo + iv.hi), value_mid = evaluate(p, mid).value;
+      const double mid = 0.5 * (iv.lo + iv.hi), value_mid = evaluate(p, degree, mid).value;
       stack[top++] = {mid, iv.hi, value_mid, iv.value_hi};  // the left half is taken first
       stack[top++] = {iv.lo, mid, iv.value_lo, value_mid};
     }
