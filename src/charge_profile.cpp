@@ -417,11 +417,12 @@ double bracketed_root(const F& f, double lo, double hi) {
     if (at.value == 0.0) return x;
     if ((at.value < 0.0) == rising) lo = x; else hi = x;
     const double newton = x - at.value / at.slope;
+    const bool inside = newton >= lo && newton <= hi;  // false also where the slope is 0
     // Newton's error after a step of d is of order d^2: after a step of 1e-12 the next would be
-    // below round-off (and may land on an end of the bracket).
+    // below round-off. Only inside the bracket: a step out of it heads for another zero.
     const double scale = std::max(1.0, std::abs(x));
-    if (std::abs(newton - x) <= 1e-12 * scale) return std::clamp(newton, lo, hi);
-    const double next = newton > lo && newton < hi ? newton : 0.5 * (lo + hi);  // also where the slope is 0
+    if (inside && std::abs(newton - x) <= 1e-12 * scale) return newton;
+    const double next = inside && newton != lo && newton != hi ? newton : 0.5 * (lo + hi);
     if (hi - lo <= 4.0 * std::numeric_limits<double>::epsilon() * scale) return next;
     x = next;
   }

@@ -37,6 +37,11 @@ void validate_setup(const PropagationSetup& s) {
   if (!std::isfinite(s.charge_C_kg)) throw InputError("q (C/kg)", s.charge_C_kg, "a finite number");
   if (s.charge_history_C_kg && s.charge_C_kg != 0.0)
     throw InputError("q (C/kg)", s.charge_C_kg, "0 when a charge history is given: the history sets the charge");
+  for (const double m : s.charge_switches_mean_anomaly_rad) {
+    if (!s.charge_history_C_kg)
+      throw InputError("charge switches (rad)", m, "none without a charge history: they are where the history switches");
+    if (!std::isfinite(m)) throw InputError("charge switches (rad)", m, "finite mean anomalies");
+  }
   if (!std::isfinite(s.sun_longitude_rad))
     throw InputError("sun longitude th (rad)", s.sun_longitude_rad, "a finite angle");
   constexpr int max_orbits = 100000;
@@ -111,55 +116,80 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
   const double first_step = units::two_pi / 100.0;
   // Steps allowed between two samples: far above what even e = 0.95 at a tolerance of 1e-14 takes.
   constexpr int max_steps_per_orbit = 1000000;
-  // The light and the charge at a state: the charge history at the state's osculating mean anomaly.
+  // The light and the charge at a state (the charge history at the state's osculating mean
+  // anomaly), and that mean anomaly.
   const bool shadowed = setup.srp && setup.shadow != ShadowModel::none;
-  const auto segment_of = [&](const ScaledState& state, double scaled_time) {
+  struct Seen {
+    Segment segment;
+    double mean_anomaly_rad = 0.0;
+  };
+  const auto seen_at = [&](const ScaledState& state, double scaled_time) {
     const Eigen::Vector3d r_m = Eigen::Vector3d(state[0], state[1], state[2]) * length_m;
-    Segment out{Illumination::lit, setup.charge_C_kg};
-    if (shadowed) out.light = illumination(r_m, sun, env.earth_radius_m, setup.shadow);
+    Seen out{{Illumination::lit, setup.charge_C_kg}};
+    if (shadowed) out.segment.light = illumination(r_m, sun, env.earth_radius_m, setup.shadow);
     if (setup.charge_history_C_kg) {
       const Eigen::Vector3d v_m_s = Eigen::Vector3d(state[3], state[4], state[5]) * speed_m_s;
-      const double mean_anomaly = from_cartesian(r_m, v_m_s, env.mu_m3_s2).mean_anomaly_rad;
-      out.charge_C_kg = setup.charge_history_C_kg(mean_anomaly, scaled_time / n0);
-      if (!std::isfinite(out.charge_C_kg))
-        throw InputError("charge history q(M, t) (C/kg)", out.charge_C_kg, "a finite number at every M and t");
+      out.mean_anomaly_rad = from_cartesian(r_m, v_m_s, env.mu_m3_s2).mean_anomaly_rad;
+      out.segment.charge_C_kg = setup.charge_history_C_kg(out.mean_anomaly_rad, scaled_time / n0);
+      if (!std::isfinite(out.segment.charge_C_kg))
+        throw InputError("charge history q(M, t) (C/kg)", out.segment.charge_C_kg, "a finite number at every M and t");
     }
     return out;
   };
-  // Step by step, each accepted step checked for a change of light or charge at its end; a step
-  // that changes either is redone up to the crossing, found by bisection on its length (one
-  // uncontrolled step of the same Runge-Kutta-Fehlberg rule per trial, no longer than the step the
-  // controller accepted). Steps are kept below 1/400 of a period, so that an eclipse or a charge
-  // arc longer than that cannot fall inside one.
+  // Whether the way from mean anomaly `from` to `to` (less than a turn: a step is shorter than a
+  // period) passes one of the history's listed switches.
+  const auto passes_switch = [&](double from, double to) {
+    const auto ahead = [](double angle) { return angle - units::two_pi * std::floor(angle / units::two_pi); };
+    const double way = ahead(to - from);
+    return std::any_of(setup.charge_switches_mean_anomaly_rad.begin(), setup.charge_switches_mean_anomaly_rad.end(),
+                       [&](double s) {
+                         const double to_switch = ahead(s - from);
+                         return to_switch > 0.0 && to_switch <= way;
+                       });
+  };
+  // Step by step, each accepted step checked for a change of light or charge at its end, and for a
+  // listed switch passed on the way; a step that has either is redone up to the first crossing,
+  // found by bisection on its length (one uncontrolled step of the same Runge-Kutta-Fehlberg rule
+  // per trial, no longer than the step the controller accepted). Steps are kept below 1/400 of a
+  // period, so that an eclipse longer than that cannot fall inside one; a charge arc shorter than
+  // a step is caught by its listed switches.
   const auto integrate_by_segments = [&] {
     odeint::runge_kutta_fehlberg78<ScaledState> single;
     ScaledState trial(6), probe(6);
-    now = segment_of(x, 0.0);
+    Seen step_start = seen_at(x, 0.0);
+    now = step_start.segment;
+    const auto unchanged = [&](const Seen& end) {
+      return end.segment == now && !passes_switch(step_start.mean_anomaly_rad, end.mean_anomaly_rad);
+    };
     observe(x, 0.0);
     double t = 0.0, dt = first_step;
     for (std::size_t k = 1; k < scaled_times.size(); ++k) {
       const double target = scaled_times[k];
       for (int steps = 0; target - t > 1e-12 * target; ++steps) {
-        if (steps > max_steps_per_orbit) throw InternalError("propagation: too many steps in one period with the shadow or the charge history");
+        if (steps > max_steps_per_orbit)
+          throw InternalError("propagation: too many steps in one period with the shadow or the charge history");
         dt = std::min({dt, target - t, units::two_pi / 400.0});
         trial = x;
         double t_trial = t;
         if (stepper.try_step(rhs, trial, t_trial, dt) == odeint::fail) continue;
-        if (segment_of(trial, t_trial) == now) {
+        const Seen end = seen_at(trial, t_trial);
+        if (unchanged(end)) {
           x.swap(trial);
           t = t_trial;
+          step_start = end;
           continue;
         }
         double lo = 0.0, hi = t_trial - t;
         while (hi - lo > 1e-12) {
           const double mid = 0.5 * (lo + hi);
           single.do_step(rhs, x, t, probe, mid);
-          (segment_of(probe, t + mid) == now ? lo : hi) = mid;
+          (unchanged(seen_at(probe, t + mid)) ? lo : hi) = mid;
         }
         single.do_step(rhs, x, t, probe, hi);
         x.swap(probe);
         t += hi;
-        now = segment_of(x, t);
+        step_start = seen_at(x, t);
+        now = step_start.segment;
       }
       observe(x, target);
     }

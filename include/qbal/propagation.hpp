@@ -28,6 +28,10 @@ struct PropagationSetup {
   // boundary is, so that no step straddles the jump. (Letting the adaptive step shrink across
   // a switch left errors that moved a's measured drift at e = 0.7 by 3e-5 m/s from run to run.)
   std::function<double(double mean_anomaly_rad, double time_s)> charge_history_C_kg;
+  // Where the history switches, when known (a ChargeProfile's switch_mean_anomalies_rad): a step
+  // that passes one is cut back to it too. Without them an arc shorter than a step (at most 1/400
+  // of a period) can fall inside one with the same charge at both ends, and go unapplied.
+  std::vector<double> charge_switches_mean_anomaly_rad;
   bool srp = false;                       // whether -R_c S(th) acts
   double sun_longitude_rad = 0.0;         // th, held constant during the run (used only with srp)
   // The Earth's shadow on SRP (eclipse.hpp's sunlit_fraction). With a shadow (or a charge history)

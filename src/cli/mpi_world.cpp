@@ -172,7 +172,7 @@ MpiWorld::MpiWorld() {
 MpiWorld::~MpiWorld() = default;
 
 // Unreachable: without MPI no world is active, and the callers ask active() first.
-void MpiWorld::run(std::size_t, std::size_t, const DeliverRow&, const DescribeRow&, std::size_t) {
+void MpiWorld::run(std::size_t, std::size_t, const DeliverRow&, const DescribeRow&, RowCost) {
   throw InternalError("MpiWorld::run in a build without MPI");
 }
 void MpiWorld::serve(const SolveRow&) { throw InternalError("MpiWorld::serve in a build without MPI"); }

@@ -26,6 +26,7 @@ namespace {
 struct ReplyHeader {
   std::uint8_t solved = 0;
   std::uint64_t size = 0;
+  std::int64_t solve_ns = 0;  // how long the row took the worker (for the coordinator's nap)
 };
 
 // MSG_NOSIGNAL: a peer that died gives EPIPE here, not a SIGPIPE that would end this process
@@ -63,6 +64,7 @@ bool receive_all(int fd, void* data, std::size_t size) {
     if (!receive_all(fd, &index, sizeof index)) ::_exit(0);
     ReplyHeader header{1, 0};
     std::string bytes;
+    const auto started = std::chrono::steady_clock::now();
     try {
       bytes = solve(static_cast<std::size_t>(index));
     } catch (const std::exception& e) {
@@ -73,6 +75,7 @@ bool receive_all(int fd, void* data, std::size_t size) {
       bytes = "an exception that is not a std::exception";
     }
     header.size = bytes.size();
+    header.solve_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - started).count();
     if (!send_all(fd, &header, sizeof header) || !send_all(fd, bytes.data(), bytes.size())) ::_exit(0);
   }
 }
@@ -156,13 +159,17 @@ void WorkerPool::died(std::size_t number) {
 
 std::size_t rows_in_flight(RowCost cost) { return cost == RowCost::milliseconds ? 4 : 1; }
 
-CoordinatorNap::CoordinatorNap(RowCost cost, std::size_t workers)
-    : spare_rows_(rows_in_flight(cost) - 1), workers_(workers) {}
+CoordinatorNap::CoordinatorNap(RowCost cost) : spare_rows_(rows_in_flight(cost) - 1) {}
+
+void CoordinatorNap::row_done(std::chrono::nanoseconds solve_time) {
+  recent_[next_++ % recent_.size()] = std::max(solve_time, std::chrono::nanoseconds::zero());
+  done_ = std::min(done_ + 1, recent_.size());
+}
 
 std::chrono::steady_clock::duration CoordinatorNap::length() const {
   if (spare_rows_ == 0 || done_ == 0) return {};
-  const auto per_row = (std::chrono::steady_clock::now() - start_) * workers_ / done_;
-  return std::min<std::chrono::steady_clock::duration>(per_row * spare_rows_ / 2, std::chrono::milliseconds(20));
+  const auto quickest = *std::min_element(recent_.begin(), recent_.begin() + static_cast<std::ptrdiff_t>(done_));
+  return std::min<std::chrono::steady_clock::duration>(quickest * spare_rows_ / 2, std::chrono::milliseconds(20));
 }
 
 void WorkerPool::run(std::size_t first, std::size_t count, const DeliverRow& deliver, RowCost cost) {
@@ -173,7 +180,7 @@ void WorkerPool::run(std::size_t first, std::size_t count, const DeliverRow& del
     for (std::size_t k = 0; k < workers_.size() && next < end; ++k) hand_out(k, next++);
   std::vector<pollfd> polled;
   std::vector<std::size_t> numbers;
-  CoordinatorNap nap(cost, workers_.size());
+  CoordinatorNap nap(cost);
   int timeout_ms = -1;
   for (;;) {
     polled.clear();
@@ -208,7 +215,7 @@ void WorkerPool::run(std::size_t first, std::size_t count, const DeliverRow& del
       // The next row goes out before this one is delivered: the worker need not wait for that.
       if (next < end) hand_out(k, next++);
       deliver(index, std::move(bytes));
-      nap.row_done();
+      nap.row_done(std::chrono::nanoseconds(header.solve_ns));
     }
   }
 }

@@ -4,6 +4,7 @@
 // row to whichever worker finishes one first, so that rows of unequal cost keep every worker busy. Processes,
 // not threads: Ipopt 3.11's linear solver (MUMPS) is not thread-safe, and NLopt's random state is
 // global. The MPI ranks of mpi_world.hpp take the same SolveRow and DeliverRow.
+#include <array>
 #include <chrono>
 #include <cstddef>
 #include <deque>
@@ -32,19 +33,20 @@ std::size_t rows_in_flight(RowCost cost);
 // How long the process that hands out rows sleeps once no result is waiting, before it takes all
 // that came in meanwhile. Waking it for each result costs a worker's core tens of microseconds on
 // a virtual machine, which adds up over rows of milliseconds. The nap is half the time a worker's
-// spare rows keep it busy, at the mean time of a row so far (an overestimate while few are done,
-// which the spare rows absorb), and at most 20 ms; zero without spare rows or finished rows.
+// spare rows keep it busy if they are as quick as the quickest of the last 32 rows (as each
+// worker timed it), so that rows of mixed cost never leave a worker idle; at most 20 ms, and zero
+// without spare rows or before a row is done.
 class CoordinatorNap {
  public:
-  CoordinatorNap(RowCost cost, std::size_t workers);
-  void row_done() { ++done_; }
+  explicit CoordinatorNap(RowCost cost);
+  void row_done(std::chrono::nanoseconds solve_time);
   std::chrono::steady_clock::duration length() const;
 
  private:
-  std::chrono::steady_clock::time_point start_ = std::chrono::steady_clock::now();
   std::size_t spare_rows_;
-  std::size_t workers_;
-  std::size_t done_ = 0;
+  std::array<std::chrono::nanoseconds, 32> recent_{};
+  std::size_t next_ = 0;
+  std::size_t done_ = 0;  // rows in recent_, at most its size
 };
 
 class WorkerPool {

@@ -94,8 +94,8 @@ TEST(WorkerPool, WithSeveralRowsInHandARowWaitsBehindTheSlowOneBeforeIt) {
   EXPECT_EQ(two[3], 2u);
 }
 
-// A worker that dies holding two rows is named with the row it was solving, the first it was given.
-TEST(WorkerPool, AWorkerThatDiesHoldingTwoRowsIsNamedWithTheOneItWasSolving) {
+// A worker that dies holding several rows is named with the row it was solving, the first it was given.
+TEST(WorkerPool, AWorkerThatDiesHoldingSeveralRowsIsNamedWithTheOneItWasSolving) {
   WorkerPool pool(
       2,
       [](std::size_t index) -> std::string {
@@ -111,30 +111,31 @@ TEST(WorkerPool, AWorkerThatDiesHoldingTwoRowsIsNamedWithTheOneItWasSolving) {
 }
 
 // The nap of the process that hands out rows: none for rows of seconds (no spare row to cover it)
-// or before a row is done; otherwise half the spare rows' time at the mean row time, at most 20 ms.
-TEST(CoordinatorNap, HalfTheSpareRowsTimeAtTheMeanRowTime) {
+// or before a row is done; otherwise half the spare rows' time at the quickest recent row, so that
+// one slow row among quick ones does not lengthen it; at most 20 ms.
+TEST(CoordinatorNap, HalfTheSpareRowsTimeAtTheQuickestRecentRow) {
   using namespace std::chrono_literals;
-  const qbal::cli::CoordinatorNap seconds(RowCost::seconds, 2);
-  EXPECT_EQ(seconds.length(), std::chrono::steady_clock::duration::zero());
+  using Clock = std::chrono::steady_clock;
+  qbal::cli::CoordinatorNap seconds(RowCost::seconds);
+  seconds.row_done(2ms);
+  EXPECT_EQ(seconds.length(), Clock::duration::zero());
 
-  const auto before = std::chrono::steady_clock::now();
-  qbal::cli::CoordinatorNap quick(RowCost::milliseconds, 2);
-  const auto after = std::chrono::steady_clock::now();
-  EXPECT_EQ(quick.length(), std::chrono::steady_clock::duration::zero());
-  ::usleep(10000);
-  for (int k = 0; k < 10; ++k) quick.row_done();
-  // Two workers did 10 rows in the time since `quick` was made: a row took a fifth of it.
-  const double spare = static_cast<double>(rows_in_flight(RowCost::milliseconds) - 1);
-  const auto least = std::chrono::steady_clock::now() - after;
-  const auto nap = quick.length();
-  const auto most = std::chrono::steady_clock::now() - before;
-  EXPECT_GE(nap, std::chrono::duration_cast<std::chrono::steady_clock::duration>(least / 5 * spare / 2) - 1us);
-  EXPECT_LE(nap, std::chrono::duration_cast<std::chrono::steady_clock::duration>(most / 5 * spare / 2) + 1us);
+  qbal::cli::CoordinatorNap quick(RowCost::milliseconds);
+  EXPECT_EQ(quick.length(), Clock::duration::zero());
+  const auto spare = static_cast<long>(rows_in_flight(RowCost::milliseconds) - 1);
+  quick.row_done(2ms);
+  EXPECT_EQ(quick.length(), Clock::duration(std::chrono::nanoseconds(2ms) * spare / 2));
+  quick.row_done(100ms);  // a slow row among quick ones
+  EXPECT_EQ(quick.length(), Clock::duration(std::chrono::nanoseconds(2ms) * spare / 2));
+  quick.row_done(1ms);
+  EXPECT_EQ(quick.length(), Clock::duration(std::chrono::nanoseconds(1ms) * spare / 2));
+  // The 1 ms row leaves the window after 32 more rows.
+  for (int k = 0; k < 32; ++k) quick.row_done(4ms);
+  EXPECT_EQ(quick.length(), Clock::duration(std::chrono::nanoseconds(4ms) * spare / 2));
 
-  qbal::cli::CoordinatorNap slow_rows(RowCost::milliseconds, 2);
-  ::usleep(30000);
-  slow_rows.row_done();
-  EXPECT_EQ(slow_rows.length(), std::chrono::steady_clock::duration(20ms));
+  qbal::cli::CoordinatorNap slow_rows(RowCost::milliseconds);
+  slow_rows.row_done(1s);
+  EXPECT_EQ(slow_rows.length(), Clock::duration(20ms));
 }
 
 }  // namespace

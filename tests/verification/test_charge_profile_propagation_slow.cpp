@@ -92,6 +92,37 @@ TEST(ChargeHistoryPropagation, Refusals) {
   qbal::PropagationSetup nan = worked_point_setup();
   nan.charge_history_C_kg = [](double, double) { return std::nan(""); };
   EXPECT_THROW(qbal::propagate_osculating_elements(nan), qbal::InputError);
+  qbal::PropagationSetup switches_alone = worked_point_setup();
+  switches_alone.charge_switches_mean_anomaly_rad = {1.0};
+  EXPECT_THROW(qbal::propagate_osculating_elements(switches_alone), qbal::InputError);
+  qbal::PropagationSetup nan_switch = worked_point_setup();
+  nan_switch.charge_history_C_kg = [](double, double) { return 1e-4; };
+  nan_switch.charge_switches_mean_anomaly_rad = {std::nan("")};
+  EXPECT_THROW(qbal::propagate_osculating_elements(nan_switch), qbal::InputError);
+}
+
+// An arc of charge narrower than a step (0.004 rad of M, a quarter of the longest step): with its
+// switches listed, the node moves as q <Gamma_h> over the arc predicts; without, both ends of a
+// step that holds the arc see no charge, and the arc is mostly lost.
+TEST(ChargeHistoryPropagation, AnArcShorterThanAStepIsAppliedWhenItsSwitchesAreListed) {
+  constexpr double q = 1e-3, from = 1.0, to = 1.004;
+  const auto node_drift = [&](bool listed) {
+    qbal::PropagationSetup setup = worked_point_setup();
+    setup.srp = false;
+    setup.charge_history_C_kg = [&](double m, double) { return m > from && m <= to ? q : 0.0; };
+    if (listed) setup.charge_switches_mean_anomaly_rad = {from, to};
+    return qbal::fit_secular_drift(qbal::propagate_osculating_elements(setup)).h_rad_s;
+  };
+  const qbal::PropagationSetup setup = worked_point_setup();
+  const double predicted =
+      q *
+      boost::math::quadrature::gauss_kronrod<double, 31>::integrate(
+          [&](double m) { return qbal::lorentz_gauss_rates(setup.initial, setup.env, m).h_rad_s; }, from, to, 15, 1e-14) /
+      qbal::units::two_pi;
+  const double listed = node_drift(true), unlisted = node_drift(false);
+  std::cout << "node drift of a 0.004 rad arc: " << listed << " with its switches listed, " << unlisted
+            << " without (predicted " << predicted << ") rad/s\n";
+  EXPECT_NEAR(listed, predicted, 2e-2 * std::abs(predicted));
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -202,6 +233,7 @@ ProfileRun propagate(const ProfileCase& c, std::optional<HeldSet> held, qbal::Ch
       if (profile.status != qbal::ProfileStatus::ok) return run;
       if (k == 0) run.first_peak_C_kg = profile.peak_C_kg;
       setup.charge_history_C_kg = [&profile](double m, double) { return profile.charge_C_kg(m); };
+      setup.charge_switches_mean_anomaly_rad = profile.switch_mean_anomalies_rad;
       // By index, not by a range-for over all_elements: GCC 12 at -O2 with the sanitizers sees a
       // sixth iteration there and refuses the build (-Warray-bounds, a false positive).
       for (std::size_t j = 0; j < qbal::element_count; ++j) {
