@@ -163,8 +163,11 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
     };
     observe(x, 0.0);
     double t = 0.0, dt = first_step;
+    // A history that varies smoothly would be cut at every step, each cut some 40 trial steps.
+    constexpr int max_changes_per_orbit = 10000;
     for (std::size_t k = 1; k < scaled_times.size(); ++k) {
       const double target = scaled_times[k];
+      int changes = 0;
       for (int steps = 0; target - t > 1e-12 * target; ++steps) {
         if (steps > max_steps_per_orbit)
           throw InternalError("propagation: too many steps in one period with the shadow or the charge history");
@@ -179,6 +182,10 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
           step_start = end;
           continue;
         }
+        if (++changes > max_changes_per_orbit)
+          throw InputError("charge history q(M, t) (C/kg)", "changing at every step",
+                           "a piecewise constant history: it changed more than " +
+                               std::to_string(max_changes_per_orbit) + " times in one period");
         double lo = 0.0, hi = t_trial - t;
         while (hi - lo > 1e-12) {
           const double mid = 0.5 * (lo + hi);

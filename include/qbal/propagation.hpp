@@ -58,8 +58,9 @@ struct ElementSample {
 // Throws InputError for: an orbit that validate(Orbit, env) rejects; e < min_defined_eccentricity
 // (g undefined at e = 0) or sin i < min_defined_sin_inclination (h undefined at i = 0, 180 deg);
 // an invalid env (validate(Environment)); non-finite q, M0 or th; both a nonzero charge_C_kg and
-// a charge history; N outside [2, 100000]; a tolerance outside [1e-14, 1e-6]. Throws InputError if
-// the charge history returns a non-finite charge. Also throws InputError (from from_cartesian) if the
+// a charge history; N outside [2, 100000]; a tolerance outside [1e-14, 1e-6]; switches without a
+// history, or not finite. Throws InputError if the charge history returns a non-finite charge, or
+// changes more than 10000 times in one period (it is not piecewise constant). Also throws InputError (from from_cartesian) if the
 // perturbation drives a sample to an unbound orbit or to a singular place. Throws InternalError
 // if the integrator cannot meet the tolerance.
 std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup& setup);

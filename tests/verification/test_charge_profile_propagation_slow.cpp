@@ -99,6 +99,15 @@ TEST(ChargeHistoryPropagation, Refusals) {
   nan_switch.charge_history_C_kg = [](double, double) { return 1e-4; };
   nan_switch.charge_switches_mean_anomaly_rad = {std::nan("")};
   EXPECT_THROW(qbal::propagate_osculating_elements(nan_switch), qbal::InputError);
+  // A smooth history changes at every step: refused as such, not run for minutes into "too many steps".
+  qbal::PropagationSetup smooth = worked_point_setup();
+  smooth.charge_history_C_kg = [](double m, double) { return 1e-4 * (1.0 + 1e-3 * std::sin(m)); };
+  try {
+    qbal::propagate_osculating_elements(smooth);
+    ADD_FAILURE() << "a smooth history was run";
+  } catch (const qbal::InputError& e) {
+    EXPECT_NE(std::string(e.what()).find("piecewise constant"), std::string::npos) << e.what();
+  }
 }
 
 // An arc of charge narrower than a step (0.004 rad of M, a quarter of the longest step): with its
