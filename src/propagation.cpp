@@ -136,14 +136,16 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
     }
     return out;
   };
-  // Whether the way from mean anomaly `from` to `to` (less than a turn: a step is shorter than a
-  // period) passes one of the history's listed switches.
+  // Whether the way from mean anomaly `from` forward to `to` (less than a turn: a step is shorter
+  // than a period) passes one of the history's listed switches. The osculating M may also step
+  // back a little (round-off, or a perturbed dM/dt at small e): no switch is passed then, and one
+  // passed backwards still shows as a change of charge.
   const auto passes_switch = [&](double from, double to) {
-    const auto ahead = [](double angle) { return angle - units::two_pi * std::floor(angle / units::two_pi); };
-    const double way = ahead(to - from);
+    const double way = std::remainder(to - from, units::two_pi);
+    if (!(way > 0.0)) return false;
     return std::any_of(setup.charge_switches_mean_anomaly_rad.begin(), setup.charge_switches_mean_anomaly_rad.end(),
                        [&](double s) {
-                         const double to_switch = ahead(s - from);
+                         const double to_switch = std::remainder(s - from, units::two_pi);
                          return to_switch > 0.0 && to_switch <= way;
                        });
   };
@@ -164,6 +166,7 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
     observe(x, 0.0);
     double t = 0.0, dt = first_step;
     // A history that varies smoothly would be cut at every step, each cut some 40 trial steps.
+    // Only changes of the charge count: a shadowed run has a few boundaries an orbit besides.
     constexpr int max_changes_per_orbit = 10000;
     for (std::size_t k = 1; k < scaled_times.size(); ++k) {
       const double target = scaled_times[k];
@@ -182,10 +185,6 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
           step_start = end;
           continue;
         }
-        if (++changes > max_changes_per_orbit)
-          throw InputError("charge history q(M, t) (C/kg)", "changing at every step",
-                           "a piecewise constant history: it changed more than " +
-                               std::to_string(max_changes_per_orbit) + " times in one period");
         double lo = 0.0, hi = t_trial - t;
         while (hi - lo > 1e-12) {
           const double mid = 0.5 * (lo + hi);
@@ -196,6 +195,11 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
         x.swap(probe);
         t += hi;
         step_start = seen_at(x, t);
+        if (step_start.segment.charge_C_kg != now.charge_C_kg && ++changes > max_changes_per_orbit)
+          throw InputError("charge history q(M, t) (C/kg)", "changing at every step",
+                           "a piecewise constant history: it changed more than " +
+                               std::to_string(max_changes_per_orbit) + " times in the period before t = " +
+                               format_number(t / n0) + " s");
         now = step_start.segment;
       }
       observe(x, target);

@@ -60,8 +60,9 @@ struct ElementSample {
 // an invalid env (validate(Environment)); non-finite q, M0 or th; both a nonzero charge_C_kg and
 // a charge history; N outside [2, 100000]; a tolerance outside [1e-14, 1e-6]; switches without a
 // history, or not finite. Throws InputError if the charge history returns a non-finite charge, or
-// changes more than 10000 times in one period (it is not piecewise constant). Also throws InputError (from from_cartesian) if the
-// perturbation drives a sample to an unbound orbit or to a singular place. Throws InternalError
+// changes more than 10000 times in one period (it is not piecewise constant). Also throws
+// InputError (from from_cartesian) if the perturbation drives a sample to an unbound orbit or to a
+// singular place. Throws InternalError
 // if the integrator cannot meet the tolerance.
 std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup& setup);
 

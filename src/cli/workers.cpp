@@ -75,7 +75,8 @@ bool receive_all(int fd, void* data, std::size_t size) {
       bytes = "an exception that is not a std::exception";
     }
     header.size = bytes.size();
-    header.solve_ns = std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - started).count();
+    header.solve_ns =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(std::chrono::steady_clock::now() - started).count();
     if (!send_all(fd, &header, sizeof header) || !send_all(fd, bytes.data(), bytes.size())) ::_exit(0);
   }
 }
@@ -168,8 +169,11 @@ void CoordinatorNap::row_done(std::chrono::nanoseconds solve_time) {
 
 std::chrono::steady_clock::duration CoordinatorNap::length() const {
   if (spare_rows_ == 0 || done_ == 0) return {};
-  const auto quickest = *std::min_element(recent_.begin(), recent_.begin() + static_cast<std::ptrdiff_t>(done_));
-  return std::min<std::chrono::steady_clock::duration>(quickest * spare_rows_ / 2, std::chrono::milliseconds(20));
+  std::array<std::chrono::nanoseconds, 32> sorted = recent_;
+  const auto end = sorted.begin() + static_cast<std::ptrdiff_t>(done_);
+  const auto quick = sorted.begin() + static_cast<std::ptrdiff_t>(done_ / 4);
+  std::nth_element(sorted.begin(), quick, end);
+  return std::min<std::chrono::steady_clock::duration>(*quick * spare_rows_ / 2, std::chrono::milliseconds(20));
 }
 
 void WorkerPool::run(std::size_t first, std::size_t count, const DeliverRow& deliver, RowCost cost) {

@@ -33,9 +33,11 @@ std::size_t rows_in_flight(RowCost cost);
 // How long the process that hands out rows sleeps once no result is waiting, before it takes all
 // that came in meanwhile. Waking it for each result costs a worker's core tens of microseconds on
 // a virtual machine, which adds up over rows of milliseconds. The nap is half the time a worker's
-// spare rows keep it busy if they are as quick as the quickest of the last 32 rows (as each
-// worker timed it), so that rows of mixed cost never leave a worker idle; at most 20 ms, and zero
-// without spare rows or before a row is done.
+// spare rows keep it busy if they are as quick as the quickest quarter of the last 32 rows (as each
+// worker timed them): among rows of 1 ms and 100 ms it follows the quick ones, and one row far
+// quicker than the rest does not end the naps. Rows that turn quicker than most recent ones may
+// leave a worker idle for part of a nap. At most 20 ms; zero without spare rows or before a row is
+// done.
 class CoordinatorNap {
  public:
   explicit CoordinatorNap(RowCost cost);
@@ -44,7 +46,7 @@ class CoordinatorNap {
 
  private:
   std::size_t spare_rows_;
-  std::array<std::chrono::nanoseconds, 32> recent_{};
+  std::array<std::chrono::nanoseconds, 32> recent_{};  // the last rows' times, oldest overwritten
   std::size_t next_ = 0;
   std::size_t done_ = 0;  // rows in recent_, at most its size
 };

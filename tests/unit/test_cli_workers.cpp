@@ -111,27 +111,37 @@ TEST(WorkerPool, AWorkerThatDiesHoldingSeveralRowsIsNamedWithTheOneItWasSolving)
 }
 
 // The nap of the process that hands out rows: none for rows of seconds (no spare row to cover it)
-// or before a row is done; otherwise half the spare rows' time at the quickest recent row, so that
-// one slow row among quick ones does not lengthen it; at most 20 ms.
-TEST(CoordinatorNap, HalfTheSpareRowsTimeAtTheQuickestRecentRow) {
+// or before a row is done; otherwise half the spare rows' time at the quickest quarter of the last
+// 32 rows, so that neither a slow row among quick ones nor one very quick row sets it; at most 20 ms.
+TEST(CoordinatorNap, HalfTheSpareRowsTimeAtTheQuickQuarterOfRecentRows) {
   using namespace std::chrono_literals;
   using Clock = std::chrono::steady_clock;
+  const auto nap_for = [](std::chrono::nanoseconds row) {
+    return Clock::duration(row * static_cast<long>(rows_in_flight(RowCost::milliseconds) - 1) / 2);
+  };
   qbal::cli::CoordinatorNap seconds(RowCost::seconds);
   seconds.row_done(2ms);
   EXPECT_EQ(seconds.length(), Clock::duration::zero());
 
   qbal::cli::CoordinatorNap quick(RowCost::milliseconds);
   EXPECT_EQ(quick.length(), Clock::duration::zero());
-  const auto spare = static_cast<long>(rows_in_flight(RowCost::milliseconds) - 1);
   quick.row_done(2ms);
-  EXPECT_EQ(quick.length(), Clock::duration(std::chrono::nanoseconds(2ms) * spare / 2));
-  quick.row_done(100ms);  // a slow row among quick ones
-  EXPECT_EQ(quick.length(), Clock::duration(std::chrono::nanoseconds(2ms) * spare / 2));
-  quick.row_done(1ms);
-  EXPECT_EQ(quick.length(), Clock::duration(std::chrono::nanoseconds(1ms) * spare / 2));
-  // The 1 ms row leaves the window after 32 more rows.
-  for (int k = 0; k < 32; ++k) quick.row_done(4ms);
-  EXPECT_EQ(quick.length(), Clock::duration(std::chrono::nanoseconds(4ms) * spare / 2));
+  EXPECT_EQ(quick.length(), nap_for(2ms));
+  // Nine rows of 1 ms and one of 100 ms: the quick ones set it.
+  for (int k = 0; k < 9; ++k) quick.row_done(1ms);
+  quick.row_done(100ms);
+  EXPECT_EQ(quick.length(), nap_for(1ms));
+  // 32 rows of 4 ms push the others out of the window, one at a time: after 31 the oldest left is
+  // the 100 ms row, which does not set the nap.
+  for (int k = 0; k < 31; ++k) quick.row_done(4ms);
+  EXPECT_EQ(quick.length(), nap_for(4ms));
+  // One row of no time (or a negative one, from a clock) among them: still 4 ms.
+  quick.row_done(0ns);
+  quick.row_done(-5ns);
+  EXPECT_EQ(quick.length(), nap_for(4ms));
+  // A quarter of the window quicker (the two of no time and eight of 1 ms): they set it.
+  for (int k = 0; k < 8; ++k) quick.row_done(1ms);
+  EXPECT_EQ(quick.length(), nap_for(1ms));
 
   qbal::cli::CoordinatorNap slow_rows(RowCost::milliseconds);
   slow_rows.row_done(1s);

@@ -132,6 +132,9 @@ TEST(ChargeHistoryPropagation, AnArcShorterThanAStepIsAppliedWhenItsSwitchesAreL
   std::cout << "node drift of a 0.004 rad arc: " << listed << " with its switches listed, " << unlisted
             << " without (predicted " << predicted << ") rad/s\n";
   EXPECT_NEAR(listed, predicted, 2e-2 * std::abs(predicted));
+  // Why the list is there: the run is deterministic, and at these steps no step end lands in the
+  // arc, so without it the charge is never applied.
+  EXPECT_LT(std::abs(unlisted), 0.1 * std::abs(predicted));
 }
 
 // ---------------------------------------------------------------------------------------------
