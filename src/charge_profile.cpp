@@ -466,7 +466,6 @@ class PhiEvaluator {
     const auto n = static_cast<std::size_t>(s.samples);
     std::vector<double> grid, grid_slope;
     combine(s.values, s.slopes, n, grid, grid_slope);
-    const auto root = [](const auto& f, double lo, double hi) { return bracketed_root(f, lo, hi); };
     const auto sign_of = [](double value) { return value >= 0.0 ? 1.0 : -1.0; };
 
     PhiEvaluation out;
@@ -484,15 +483,15 @@ class PhiEvaluator {
       const double lo = step * static_cast<double>(j), hi = lo + step;
       const double sign = sign_of(grid[j]);
       if (sign != sign_of(grid[next])) {
-        add_zero(root(p_at, lo, hi), sign_of(grid[next]));
+        add_zero(bracketed_root(p_at, lo, hi), sign_of(grid[next]));
       } else if (sign * grid_slope[j] < 0.0 && sign * grid_slope[next] > 0.0 &&
                  may_dip_through_zero(sign * grid[j], sign * grid_slope[j] * step, sign * grid[next],
                                       sign * grid_slope[next] * step)) {
         // |p| has a minimum between the samples: it may dip through zero and back.
-        const double extremum = root(slope_at, lo, hi);
+        const double extremum = bracketed_root(slope_at, lo, hi);
         if (sign * p_at(extremum).value < 0.0) {
-          add_zero(root(p_at, lo, extremum), -sign);
-          add_zero(root(p_at, extremum, hi), sign);
+          add_zero(bracketed_root(p_at, lo, extremum), -sign);
+          add_zero(bracketed_root(p_at, extremum, hi), sign);
         }
       }
     }

@@ -65,18 +65,23 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
   const Eigen::Vector3d srp_scaled = srp / accel_m_s2;
   // What holds on the current segment: the light (SRP in full, scaled by the lit part of the sun's
   // disk, or off) and the charge. Both change only between steps, at a located crossing
-  // (integrate_by_segments below), so that no step straddles a jump of the force.
+  // (integrate_by_segments below), so that no step straddles a jump of the force. With them, the
+  // osculating mean anomaly where the segment (or its last step) began.
   const Eigen::Vector3d sun = sun_direction(setup.sun_longitude_rad, env.obliquity_rad);
   struct Segment {
     Illumination light = Illumination::lit;
     double charge_C_kg = 0.0;
     bool operator==(const Segment&) const = default;
   };
-  Segment now{Illumination::lit, setup.charge_C_kg};
+  struct Seen {
+    Segment segment;
+    double mean_anomaly_rad = 0.0;
+  };
+  Seen now{{Illumination::lit, setup.charge_C_kg}};
   const auto srp_share = [&](const Eigen::Vector3d& r_m) {
-    return now.light == Illumination::lit     ? 1.0
-           : now.light == Illumination::umbra ? 0.0
-                                              : sunlit_fraction(r_m, sun, env.earth_radius_m, setup.shadow);
+    return now.segment.light == Illumination::lit     ? 1.0
+           : now.segment.light == Illumination::umbra ? 0.0
+                                                      : sunlit_fraction(r_m, sun, env.earth_radius_m, setup.shadow);
   };
 
   const auto rhs = [&](const ScaledState& x, ScaledState& dxdt, double) {
@@ -85,7 +90,8 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
     const double rn = r.norm();
     const Eigen::Vector3d r_m = length_m * r, v_m_s = speed_m_s * v;
     Eigen::Vector3d accel = -r / (rn * rn * rn) + srp_share(r_m) * srp_scaled;
-    if (now.charge_C_kg != 0.0) accel += (now.charge_C_kg / accel_m_s2) * lorentz_accel_per_charge(r_m, v_m_s, env);
+    const double q = now.segment.charge_C_kg;
+    if (q != 0.0) accel += (q / accel_m_s2) * lorentz_accel_per_charge(r_m, v_m_s, env);
     for (int k = 0; k < 3; ++k) {
       dxdt[k] = v[k];
       dxdt[k + 3] = accel[k];
@@ -119,10 +125,6 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
   // The light and the charge at a state (the charge history at the state's osculating mean
   // anomaly), and that mean anomaly.
   const bool shadowed = setup.srp && setup.shadow != ShadowModel::none;
-  struct Seen {
-    Segment segment;
-    double mean_anomaly_rad = 0.0;
-  };
   const auto seen_at = [&](const ScaledState& state, double scaled_time) {
     const Eigen::Vector3d r_m = Eigen::Vector3d(state[0], state[1], state[2]) * length_m;
     Seen out{{Illumination::lit, setup.charge_C_kg}};
@@ -158,10 +160,9 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
   const auto integrate_by_segments = [&] {
     odeint::runge_kutta_fehlberg78<ScaledState> single;
     ScaledState trial(6), probe(6);
-    Seen step_start = seen_at(x, 0.0);
-    now = step_start.segment;
+    now = seen_at(x, 0.0);
     const auto unchanged = [&](const Seen& end) {
-      return end.segment == now && !passes_switch(step_start.mean_anomaly_rad, end.mean_anomaly_rad);
+      return end.segment == now.segment && !passes_switch(now.mean_anomaly_rad, end.mean_anomaly_rad);
     };
     observe(x, 0.0);
     double t = 0.0, dt = first_step;
@@ -182,7 +183,7 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
         if (unchanged(end)) {
           x.swap(trial);
           t = t_trial;
-          step_start = end;
+          now = end;
           continue;
         }
         double lo = 0.0, hi = t_trial - t;
@@ -194,13 +195,13 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
         single.do_step(rhs, x, t, probe, hi);
         x.swap(probe);
         t += hi;
-        step_start = seen_at(x, t);
-        if (step_start.segment.charge_C_kg != now.charge_C_kg && ++changes > max_changes_per_orbit)
+        const double charge_before = now.segment.charge_C_kg;
+        now = seen_at(x, t);
+        if (now.segment.charge_C_kg != charge_before && ++changes > max_changes_per_orbit)
           throw InputError("charge history q(M, t) (C/kg)", "changing at every step",
                            "a piecewise constant history: it changed more than " +
                                std::to_string(max_changes_per_orbit) + " times in the period before t = " +
                                format_number(t / n0) + " s");
-        now = step_start.segment;
       }
       observe(x, target);
     }

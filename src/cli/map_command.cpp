@@ -166,7 +166,7 @@ std::vector<CsvBuffer> map_csv(const Problem& problem, const MapResult& result, 
   for (std::size_t ix = 0; ix < map.x.count; ++ix)
     xs[ix] = fmt::format("{:.12g},", to_edge_units(map.x.element, map.x.value(ix)));
   // Formatting a million rows takes longer than computing them: blocks of rows on every thread.
-  const std::size_t workers = std::min<std::size_t>(threads, map.y.count);
+  const std::size_t workers = thread_count(threads, map.y.count);
   std::vector<CsvBuffer> blocks(workers + 1);
   append_text(blocks[0], header);
   const auto format_block = [&](std::size_t w, const std::atomic<bool>& failed) {
@@ -487,7 +487,7 @@ void run_map(const MapCommandOptions& opt) {
   };
   if (world.serves(solve_cell)) return;
   StagedOutputs outputs(output_dir(opt.out, opt.file, "map"), "--out");
-  const auto threads = static_cast<unsigned>(thread_count(static_cast<std::size_t>(opt.threads), y.count));
+  const auto threads = static_cast<unsigned>(opt.threads);  // 0: one per usable core (thread_count)
 
   {
     Progress progress("map cells", x.count * y.count);  // its last line, if any, times the cells alone

@@ -163,15 +163,15 @@ std::size_t rows_in_flight(RowCost cost) { return cost == RowCost::milliseconds 
 CoordinatorNap::CoordinatorNap(RowCost cost) : spare_rows_(rows_in_flight(cost) - 1) {}
 
 void CoordinatorNap::row_done(std::chrono::nanoseconds solve_time) {
-  recent_[next_++ % recent_.size()] = std::max(solve_time, std::chrono::nanoseconds::zero());
-  done_ = std::min(done_ + 1, recent_.size());
+  recent_[done_++ % recent_.size()] = std::max(solve_time, std::chrono::nanoseconds::zero());
 }
 
 std::chrono::steady_clock::duration CoordinatorNap::length() const {
-  if (spare_rows_ == 0 || done_ == 0) return {};
-  std::array<std::chrono::nanoseconds, 32> sorted = recent_;
-  const auto end = sorted.begin() + static_cast<std::ptrdiff_t>(done_);
-  const auto quick = sorted.begin() + static_cast<std::ptrdiff_t>(done_ / 4);
+  const std::size_t kept = std::min(done_, recent_.size());
+  if (spare_rows_ == 0 || kept == 0) return {};
+  auto sorted = recent_;
+  const auto end = sorted.begin() + static_cast<std::ptrdiff_t>(kept);
+  const auto quick = sorted.begin() + static_cast<std::ptrdiff_t>(kept / 4);
   std::nth_element(sorted.begin(), quick, end);
   return std::min<std::chrono::steady_clock::duration>(*quick * spare_rows_ / 2, std::chrono::milliseconds(20));
 }

@@ -47,8 +47,7 @@ class CoordinatorNap {
  private:
   std::size_t spare_rows_;
   std::array<std::chrono::nanoseconds, 32> recent_{};  // the last rows' times, oldest overwritten
-  std::size_t next_ = 0;
-  std::size_t done_ = 0;  // rows in recent_, at most its size
+  std::size_t done_ = 0;  // rows done; recent_ holds the last min(done_, 32)
 };
 
 class WorkerPool {
