@@ -48,6 +48,15 @@ void validate_setup(const PropagationSetup& s) {
   if (s.orbits < 2 || s.orbits > max_orbits)
     throw InputError("orbits", static_cast<double>(s.orbits),
                      "an integer in [2, " + std::to_string(max_orbits) + "]: a line needs two periods at least");
+  constexpr int max_samples_per_orbit = 1000;
+  if (s.samples_per_orbit < 1 || s.samples_per_orbit > max_samples_per_orbit)
+    throw InputError("samples per orbit", static_cast<double>(s.samples_per_orbit),
+                     "an integer in [1, " + std::to_string(max_samples_per_orbit) + "]");
+  constexpr long max_samples = 10000000;  // 1e7 samples of 56 bytes: 560 MB
+  if (static_cast<long>(s.orbits) * s.samples_per_orbit > max_samples)
+    throw InputError("samples per orbit", static_cast<double>(s.samples_per_orbit),
+                     "at most " + std::to_string(max_samples / s.orbits) + " with " + std::to_string(s.orbits) +
+                         " orbits: at most 1e7 samples in all");
   if (!(s.tolerance >= 1e-14 && s.tolerance <= 1e-6))
     throw InputError("tolerance", s.tolerance, "a number in [1e-14, 1e-6]: below, round-off stalls the steps");
 }
@@ -104,8 +113,10 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
     x[k] = start.position_m[k] / length_m;
     x[k + 3] = start.velocity_m_s[k] / speed_m_s;
   }
-  std::vector<double> scaled_times(setup.orbits + 1);
-  for (int k = 0; k <= setup.orbits; ++k) scaled_times[k] = units::two_pi * k;
+  const int per_orbit = setup.samples_per_orbit;
+  std::vector<double> scaled_times(static_cast<std::size_t>(setup.orbits) * per_orbit + 1);
+  for (std::size_t k = 0; k < scaled_times.size(); ++k)
+    scaled_times[k] = units::two_pi * static_cast<double>(k) / per_orbit;
 
   std::vector<ElementSample> samples;
   samples.reserve(scaled_times.size());
@@ -120,7 +131,8 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
   auto stepper = odeint::make_controlled(setup.tolerance, setup.tolerance, odeint::runge_kutta_fehlberg78<ScaledState>());
   // A first step of 1/100 of a period; the controller adapts it at once.
   const double first_step = units::two_pi / 100.0;
-  // Steps allowed between two samples: far above what even e = 0.95 at a tolerance of 1e-14 takes.
+  // Steps allowed between two samples: far above what even e = 0.95 at a tolerance of 1e-14 takes
+  // in a period.
   constexpr int max_steps_per_orbit = 1000000;
   // The light and the charge at a state (the charge history at the state's osculating mean
   // anomaly), and that mean anomaly.
@@ -169,12 +181,13 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
     // A history that varies smoothly would be cut at every step, each cut some 40 trial steps.
     // Only changes of the charge count: a shadowed run has a few boundaries an orbit besides.
     constexpr int max_changes_per_orbit = 10000;
+    int changes = 0;
     for (std::size_t k = 1; k < scaled_times.size(); ++k) {
       const double target = scaled_times[k];
-      int changes = 0;
+      if ((k - 1) % per_orbit == 0) changes = 0;  // counted per period, whatever the sampling
       for (int steps = 0; target - t > 1e-12 * target; ++steps) {
         if (steps > max_steps_per_orbit)
-          throw InternalError("propagation: too many steps in one period with the shadow or the charge history");
+          throw InternalError("propagation: too many steps between two samples with the shadow or the charge history");
         dt = std::min({dt, target - t, units::two_pi / 400.0});
         trial = x;
         double t_trial = t;

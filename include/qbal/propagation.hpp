@@ -38,7 +38,10 @@ struct PropagationSetup {
   // the run is integrated segment by segment: each step that crosses a shadow boundary (or a
   // switch) is cut back to the crossing, located by bisection on the step length.
   ShadowModel shadow = ShadowModel::none;
-  int orbits = 0;                         // N: samples are taken at t_k = k T0, k = 0..N
+  int orbits = 0;                         // N: the run lasts N T0
+  // S: samples are taken at t_k = k T0 / S, k = 0..N S. One per period (S = 1) for a secular fit;
+  // more to see the osculating elements move within an orbit, or to average over it.
+  int samples_per_orbit = 1;
   // Relative and absolute error bound per step of the adaptive Runge-Kutta-Fehlberg 7(8)
   // integrator, in units where the initial a is 1 and the initial mean motion n0 is 1.
   double tolerance = 1e-12;
@@ -51,14 +54,14 @@ struct ElementSample {
 };
 
 // Integrates for N initial Kepler periods T0 = 2 pi / n0 (n0 from the initial a) and returns the
-// N + 1 osculating element sets at t_k = k T0, k = 0..N. Sampling once per period at nearly the
-// same mean anomaly lets the short-period terms fall out of the secular fit as a near-constant
-// offset. The Earth's surface is not modelled; the shadow is, when setup.shadow says so.
+// N S + 1 osculating element sets at t_k = k T0 / S, k = 0..N S. Sampling once per period (S = 1)
+// at nearly the same mean anomaly lets the short-period terms fall out of the secular fit as a
+// near-constant offset. The Earth's surface is not modelled; the shadow is, when setup.shadow says so.
 //
 // Throws InputError for: an orbit that validate(Orbit, env) rejects; e < min_defined_eccentricity
 // (g undefined at e = 0) or sin i < min_defined_sin_inclination (h undefined at i = 0, 180 deg);
 // an invalid env (validate(Environment)); non-finite q, M0 or th; both a nonzero charge_C_kg and
-// a charge history; N outside [2, 100000]; a tolerance outside [1e-14, 1e-6]; switches without a
+// a charge history; N outside [2, 100000]; S outside [1, 1000], or N S above 1e7; a tolerance outside [1e-14, 1e-6]; switches without a
 // history, or not finite. Throws InputError if the charge history returns a non-finite charge, or
 // changes more than 10000 times in one period (it is not piecewise constant). Also throws
 // InputError (from from_cartesian) if the perturbation drives a sample to an unbound orbit or to a

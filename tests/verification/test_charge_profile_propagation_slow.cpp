@@ -15,6 +15,7 @@
 #include "qbal/charge_profile.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/lorentz_gauss_rates.hpp"
+#include "qbal/profile_propagation.hpp"
 #include "qbal/propagation.hpp"
 
 namespace {
@@ -219,51 +220,27 @@ struct ProfileRun {
 };
 
 // SRP and, with `held`, the profile of `family` applied as a function of the osculating mean
-// anomaly. The profile is re-planned every two orbits from the osculating elements there, as a
-// designer would: SRP moves e and g enough over tens of orbits (e = 0.01 changes by 15% in 20
-// LEO orbits) that a history planned once for the first orbit no longer holds the last.
+// anomaly, re-planned every two orbits from the osculating elements there (profile_propagation.hpp).
 ProfileRun propagate(const ProfileCase& c, std::optional<HeldSet> held, qbal::ChargeFamily family) {
-  const qbal::Environment env = environment(c);
+  qbal::ProfilePropagationSetup setup;
+  setup.initial = c.orbit;
+  setup.initial_mean_anomaly_rad = 0.3;
+  setup.env = environment(c);
+  setup.held = held;
+  setup.family = family;
+  setup.sun_longitude_rad = sun_longitude_rad;
+  setup.orbits = segments * orbits_per_segment;
+  setup.orbits_per_plan = orbits_per_segment;
+  const qbal::ProfilePropagation propagation = qbal::propagate_with_profile(setup);
   ProfileRun run;
   run.family = family;
-  std::vector<qbal::ElementSample> all;
-  qbal::KeplerElements now{c.orbit, 0.3};
-  double elapsed_s = 0.0;
-  std::array<double, qbal::element_count> planned{}, srp{};
-  for (int k = 0; k < segments; ++k) {
-    qbal::PropagationSetup setup;
-    setup.initial = now.orbit;
-    setup.initial_mean_anomaly_rad = now.mean_anomaly_rad;
-    setup.env = env;
-    setup.srp = true;
-    setup.sun_longitude_rad = sun_longitude_rad;
-    setup.orbits = orbits_per_segment;
-    qbal::ChargeProfile profile;
-    if (held) {
-      profile = qbal::solve_charge_profile(now.orbit, env, *held, family, sun_longitude_rad);
-      EXPECT_EQ(profile.status, qbal::ProfileStatus::ok) << c.name << ": " << profile.reason;
-      if (profile.status != qbal::ProfileStatus::ok) return run;
-      if (k == 0) run.first_peak_C_kg = profile.peak_C_kg;
-      setup.charge_history_C_kg = [&profile](double m, double) { return profile.charge_C_kg(m); };
-      setup.charge_switches_mean_anomaly_rad = profile.switch_mean_anomalies_rad;
-      // By index, not by a range-for over all_elements: GCC 12 at -O2 with the sanitizers sees a
-      // sixth iteration there and refuses the build (-Warray-bounds, a false positive).
-      for (std::size_t j = 0; j < qbal::element_count; ++j) {
-        planned[j] += profile.residual_rates[qbal::all_elements[j]] / segments;
-        srp[j] += profile.srp_rates[qbal::all_elements[j]] / segments;
-      }
-    }
-    const auto samples = qbal::propagate_osculating_elements(setup);
-    for (std::size_t j = k == 0 ? 0 : 1; j < samples.size(); ++j)
-      all.push_back({elapsed_s + samples[j].time_s, samples[j].elements});
-    elapsed_s += samples.back().time_s;
-    now = samples.back().elements;
-  }
-  run.drift = qbal::fit_secular_drift(all);
-  run.drift_error = slope_standard_errors(all);
-  run.planned = {planned[0], planned[1], planned[2], planned[3], planned[4]};
-  run.srp = {srp[0], srp[1], srp[2], srp[3], srp[4]};
+  const std::vector<qbal::ElementSample> samples = propagation.once_per_orbit();
+  run.drift = qbal::fit_secular_drift(samples);
+  run.drift_error = slope_standard_errors(samples);
+  run.planned = propagation.predicted_residual;
+  run.srp = propagation.predicted_srp;
   run.held = held ? held->to_string() : "";
+  if (held) run.first_peak_C_kg = propagation.plans.front().profile->peak_C_kg;
   return run;
 }
 
