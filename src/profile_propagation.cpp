@@ -14,8 +14,15 @@ namespace qbal {
 namespace {
 
 void validate_plan_setup(const ProfilePropagationSetup& s) {
-  validate(s.env);
-  validate(s.initial, s.env);  // before the first plan's SRP rates, which do not validate
+  // The propagator checks one plan's worth; the run keeps them all.
+  constexpr int max_orbits = 100000;
+  constexpr long max_samples = 10000000;  // 1e7 samples of 56 bytes: 560 MB
+  if (s.orbits > max_orbits)
+    throw InputError("orbits", static_cast<double>(s.orbits), "at most " + std::to_string(max_orbits));
+  if (s.samples_per_orbit >= 1 && static_cast<long>(s.orbits) * s.samples_per_orbit > max_samples)
+    throw InputError("samples per orbit", static_cast<double>(s.samples_per_orbit),
+                     "at most " + std::to_string(max_samples / s.orbits) + " with " + std::to_string(s.orbits) +
+                         " orbits: at most 1e7 samples in all");
   if (s.orbits_per_plan < 2)
     throw InputError("orbits per plan", static_cast<double>(s.orbits_per_plan),
                      "an integer of at least 2: the propagator runs two periods at least");
@@ -30,16 +37,16 @@ void validate_plan_setup(const ProfilePropagationSetup& s) {
 
 // The drift the plans predict, measured as the run's is: each plan's rates (`rates`, or without it
 // the drift that remains: the profile's residual, or SRP's alone) held over the plan make a path
-// of the elements, and the same least-squares line is fitted through it at the same samples. With
-// every plan alike that is the plans' rate; with the sun moving it weights the plans as the fit
-// weights the run's samples, the early and late ones most.
+// of the elements, and the same least-squares line is fitted through it at the orbit averages'
+// times. With every plan alike that is the plans' rate; otherwise it weights them as the fit
+// weights the run's orbits, the middle ones most.
 ElementRates predicted_drift(const ProfilePropagation& run, double end_s, ElementRates ProfilePlan::*rates) {
   const auto rate_of = [&](const ProfilePlan& plan) {
     if (rates != nullptr) return plan.*rates;
     return plan.profile ? plan.profile->residual_rates : plan.srp_rates;
   };
   std::vector<ElementSample> path;
-  for (const ElementSample& sample : run.once_per_orbit()) {
+  for (const ElementSample& sample : run.orbit_averages()) {
     std::array<double, element_count> moved{};
     for (std::size_t p = 0; p < run.plans.size(); ++p) {
       const double begin = run.plans[p].start_time_s;
@@ -54,15 +61,38 @@ ElementRates predicted_drift(const ProfilePropagation& run, double end_s, Elemen
     // so its unwrapping leaves them alone.
     path.push_back({sample.time_s, {{moved[0], moved[1], moved[2], moved[3], moved[4]}, 0.0}});
   }
-  const SecularDrift d = fit_secular_drift(path);
-  return {d.a_m_s, d.e_per_s, d.i_rad_s, d.h_rad_s, d.g_rad_s};
+  return fit_secular_drift(path).rates();
 }
 
 }  // namespace
 
 std::vector<ElementSample> ProfilePropagation::once_per_orbit() const {
+  if (samples_per_orbit < 1) throw InternalError("a propagation with samples_per_orbit below 1");
   std::vector<ElementSample> out;
   for (std::size_t k = 0; k < samples.size(); k += static_cast<std::size_t>(samples_per_orbit)) out.push_back(samples[k]);
+  return out;
+}
+
+std::vector<ElementSample> ProfilePropagation::orbit_averages() const {
+  if (samples_per_orbit < 1) throw InternalError("a propagation with samples_per_orbit below 1");
+  const auto per_orbit = static_cast<std::size_t>(samples_per_orbit);
+  std::vector<ElementSample> out;
+  std::array<double, element_count> previous{};
+  for (std::size_t begin = 0; begin + per_orbit < samples.size(); begin += per_orbit) {
+    std::array<double, element_count> mean{};
+    for (std::size_t k = begin; k < begin + per_orbit; ++k) {
+      const Orbit& o = samples[k].elements.orbit;
+      std::array<double, element_count> v{o.a_m, o.e, o.i_rad, o.h_rad, o.g_rad};
+      // h and g continued from the sample before, so that an orbit's mean does not straddle 2 pi.
+      if (k > 0)
+        for (const std::size_t j : {index(Element::h), index(Element::g)})
+          v[j] -= units::two_pi * std::round((v[j] - previous[j]) / units::two_pi);
+      previous = v;
+      for (std::size_t j = 0; j < element_count; ++j) mean[j] += v[j] / static_cast<double>(per_orbit);
+    }
+    const double middle_s = 0.5 * (samples[begin].time_s + samples[begin + per_orbit].time_s);
+    out.push_back({middle_s, {{mean[0], mean[1], mean[2], mean[3], mean[4]}, 0.0}});
+  }
   return out;
 }
 
@@ -84,14 +114,20 @@ ProfilePropagation propagate_with_profile(const ProfilePropagationSetup& setup) 
     leg.orbits = setup.orbits_per_plan;
     leg.samples_per_orbit = setup.samples_per_orbit;
     leg.tolerance = setup.tolerance;
+    // The sun moves on smoothly through the leg; the plan is for where it stands at the middle.
     const double leg_s = setup.orbits_per_plan * units::two_pi / mean_motion(now.orbit.a_m, setup.env.mu_m3_s2);
-    leg.sun_longitude_rad = setup.sun_longitude_rad + setup.sun_longitude_rate_rad_s * (elapsed_s + 0.5 * leg_s);
-    run.plans.push_back({elapsed_s, leg.sun_longitude_rad, now.orbit, std::nullopt,
-                         secular_srp_element_rates(now.orbit, setup.env, leg.sun_longitude_rad, setup.shadow).rates});
+    leg.sun_longitude_rad = setup.sun_longitude_rad + setup.sun_longitude_rate_rad_s * elapsed_s;
+    leg.sun_longitude_rate_rad_s = setup.sun_longitude_rate_rad_s;
+    // Before the plan: an orbit the propagator refuses is named as such, not as a plan that failed,
+    // and the SRP rates below do not validate.
+    validate(leg);
+    const double planned_sun_rad = leg.sun_longitude_rad + setup.sun_longitude_rate_rad_s * 0.5 * leg_s;
+    run.plans.push_back({elapsed_s, planned_sun_rad, now.orbit, std::nullopt,
+                         secular_srp_element_rates(now.orbit, setup.env, planned_sun_rad, setup.shadow).rates});
     ProfilePlan& plan = run.plans.back();
     if (setup.held) {
       plan.profile =
-          solve_charge_profile(now.orbit, setup.env, *setup.held, setup.family, leg.sun_longitude_rad, setup.shadow);
+          solve_charge_profile(now.orbit, setup.env, *setup.held, setup.family, planned_sun_rad, setup.shadow);
       const ChargeProfile& planned = *plan.profile;
       if (planned.status != ProfileStatus::ok)
         throw InputError("hold", setup.held->to_string(),

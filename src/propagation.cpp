@@ -21,7 +21,9 @@ namespace odeint = boost::numeric::odeint;
 // copies of indeterminate values.
 using ScaledState = std::vector<double>;
 
-void validate_setup(const PropagationSetup& s) {
+}  // namespace
+
+void validate(const PropagationSetup& s) {
   validate(s.env);
   validate(s.initial, s.env);
   if (s.initial.e < min_defined_eccentricity)
@@ -44,6 +46,8 @@ void validate_setup(const PropagationSetup& s) {
   }
   if (!std::isfinite(s.sun_longitude_rad))
     throw InputError("sun longitude th (rad)", s.sun_longitude_rad, "a finite angle");
+  if (!std::isfinite(s.sun_longitude_rate_rad_s))
+    throw InputError("sun longitude rate (rad/s)", s.sun_longitude_rate_rad_s, "a finite number");
   constexpr int max_orbits = 100000;
   if (s.orbits < 2 || s.orbits > max_orbits)
     throw InputError("orbits", static_cast<double>(s.orbits),
@@ -61,22 +65,28 @@ void validate_setup(const PropagationSetup& s) {
     throw InputError("tolerance", s.tolerance, "a number in [1e-14, 1e-6]: below, round-off stalls the steps");
 }
 
-}  // namespace
-
 std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup& setup) {
-  validate_setup(setup);
+  validate(setup);
   const Environment& env = setup.env;
   const double length_m = setup.initial.a_m;
   const double n0 = mean_motion(length_m, env.mu_m3_s2);
   const double speed_m_s = length_m * n0;
   const double accel_m_s2 = speed_m_s * n0;
-  const Eigen::Vector3d srp = setup.srp ? srp_accel(setup.sun_longitude_rad, env) : Eigen::Vector3d::Zero();
-  const Eigen::Vector3d srp_scaled = srp / accel_m_s2;
+  // The sun's longitude and direction, and SRP in scaled units, at a scaled time; SRP is computed
+  // once for a fixed sun.
+  const bool sun_moves = setup.sun_longitude_rate_rad_s != 0.0;
+  const auto sun_longitude_at = [&](double scaled_time) {
+    return setup.sun_longitude_rad + setup.sun_longitude_rate_rad_s * scaled_time / n0;
+  };
+  const auto sun_at = [&](double scaled_time) { return sun_direction(sun_longitude_at(scaled_time), env.obliquity_rad); };
+  const auto srp_scaled_at = [&](double scaled_time) -> Eigen::Vector3d {
+    return srp_accel(sun_longitude_at(scaled_time), env) / accel_m_s2;
+  };
+  const Eigen::Vector3d fixed_srp_scaled = srp_scaled_at(0.0);
   // What holds on the current segment: the light (SRP in full, scaled by the lit part of the sun's
   // disk, or off) and the charge. Both change only between steps, at a located crossing
   // (integrate_by_segments below), so that no step straddles a jump of the force. With them, the
   // osculating mean anomaly where the segment (or its last step) began.
-  const Eigen::Vector3d sun = sun_direction(setup.sun_longitude_rad, env.obliquity_rad);
   struct Segment {
     Illumination light = Illumination::lit;
     double charge_C_kg = 0.0;
@@ -87,18 +97,20 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
     double mean_anomaly_rad = 0.0;
   };
   Seen now{{Illumination::lit, setup.charge_C_kg}};
-  const auto srp_share = [&](const Eigen::Vector3d& r_m) {
+  const auto srp_share = [&](const Eigen::Vector3d& r_m, double scaled_time) {
     return now.segment.light == Illumination::lit     ? 1.0
            : now.segment.light == Illumination::umbra ? 0.0
-                                                      : sunlit_fraction(r_m, sun, env.earth_radius_m, setup.shadow);
+                                                      : sunlit_fraction(r_m, sun_at(scaled_time), env.earth_radius_m,
+                                                                        setup.shadow);
   };
 
-  const auto rhs = [&](const ScaledState& x, ScaledState& dxdt, double) {
+  const auto rhs = [&](const ScaledState& x, ScaledState& dxdt, double scaled_time) {
     const Eigen::Vector3d r(x[0], x[1], x[2]);
     const Eigen::Vector3d v(x[3], x[4], x[5]);
     const double rn = r.norm();
     const Eigen::Vector3d r_m = length_m * r, v_m_s = speed_m_s * v;
-    Eigen::Vector3d accel = -r / (rn * rn * rn) + srp_share(r_m) * srp_scaled;
+    Eigen::Vector3d accel = -r / (rn * rn * rn);
+    if (setup.srp) accel += srp_share(r_m, scaled_time) * (sun_moves ? srp_scaled_at(scaled_time) : fixed_srp_scaled);
     const double q = now.segment.charge_C_kg;
     if (q != 0.0) accel += (q / accel_m_s2) * lorentz_accel_per_charge(r_m, v_m_s, env);
     for (int k = 0; k < 3; ++k) {
@@ -140,7 +152,7 @@ std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup&
   const auto seen_at = [&](const ScaledState& state, double scaled_time) {
     const Eigen::Vector3d r_m = Eigen::Vector3d(state[0], state[1], state[2]) * length_m;
     Seen out{{Illumination::lit, setup.charge_C_kg}};
-    if (shadowed) out.segment.light = illumination(r_m, sun, env.earth_radius_m, setup.shadow);
+    if (shadowed) out.segment.light = illumination(r_m, sun_at(scaled_time), env.earth_radius_m, setup.shadow);
     if (setup.charge_history_C_kg) {
       const Eigen::Vector3d v_m_s = Eigen::Vector3d(state[3], state[4], state[5]) * speed_m_s;
       out.mean_anomaly_rad = from_cartesian(r_m, v_m_s, env.mu_m3_s2).mean_anomaly_rad;

@@ -27,8 +27,8 @@ struct ProfilePropagationSetup {
   std::optional<HeldSet> held;
   ChargeFamily family = ChargeFamily::switched;
   double sun_longitude_rad = 0.0;         // th at t = 0
-  // dth/dt: sun_mean_motion_rad_s for the sun as it moves, 0 to hold it fixed. Within a plan the
-  // sun stands at its longitude at the plan's middle, and the history is planned for it.
+  // dth/dt: sun_mean_motion_rad_s for the sun as it moves, 0 to hold it fixed. The propagation's
+  // sun moves smoothly; each plan's history and predicted rates are for the sun at its middle.
   double sun_longitude_rate_rad_s = 0.0;
   ShadowModel shadow = ShadowModel::none;
   int orbits = 0;                         // the run: a whole number of plans
@@ -44,7 +44,7 @@ struct ProfilePropagationSetup {
 // One plan: from when, the sun's longitude, and what was predicted for it.
 struct ProfilePlan {
   double start_time_s = 0.0;
-  double sun_longitude_rad = 0.0;
+  double sun_longitude_rad = 0.0;        // where the sun stands at the plan's middle: what it is planned for
   Orbit planned_at;                       // the osculating elements the plan starts from
   std::optional<ChargeProfile> profile;   // with a held set; its status is ok
   ElementRates srp_rates;                 // SRP's secular drift at planned_at, th, the shadow
@@ -57,7 +57,7 @@ struct ProfilePropagation {
   int samples_per_orbit = 1;
   std::vector<ProfilePlan> plans;
   // The plans' predictions, measured as the run is: each plan's secular rates held over it make a
-  // path, and these are the slopes of the least-squares line through it at once_per_orbit()'s
+  // path, and these are the slopes of the least-squares line through it at orbit_averages()'
   // times (with a fixed sun and steady elements, the plans' mean). SRP's drift, and the drift that
   // remains (Lorentz + SRP with a held set; SRP's alone without).
   ElementRates predicted_srp;
@@ -65,6 +65,12 @@ struct ProfilePropagation {
 
   // One sample per orbit (the first of each), for a secular fit (fit_secular_drift).
   std::vector<ElementSample> once_per_orbit() const;
+  // Each orbit's time average of the osculating elements: the mean of its samples_per_orbit
+  // samples (uniform in time), at the orbit's middle, h and g continued across 0 and 2 pi (so they
+  // may leave [0, 2 pi)); mean_anomaly_rad is 0. A line through these does not see the sampling
+  // phase: at e = 0.7 the osculating a at perigee drifts by -8.7e-5 m/s under SRP alone, as the
+  // orbit turns under the constant force, while its orbit average moves by -8e-9 m/s.
+  std::vector<ElementSample> orbit_averages() const;
 };
 
 // Throws InputError as propagate_osculating_elements and solve_charge_profile do; for

@@ -8,6 +8,7 @@
 #include <span>
 #include <vector>
 
+#include "qbal/elements.hpp"
 #include "qbal/environment.hpp"
 #include "qbal/kepler.hpp"
 #include "qbal/orbit.hpp"
@@ -33,7 +34,11 @@ struct PropagationSetup {
   // of a period) can fall inside one with the same charge at both ends, and go unapplied.
   std::vector<double> charge_switches_mean_anomaly_rad;
   bool srp = false;                       // whether -R_c S(th) acts
-  double sun_longitude_rad = 0.0;         // th, held constant during the run (used only with srp)
+  double sun_longitude_rad = 0.0;         // th at t = 0 (used only with srp)
+  // dth/dt (rad/s): 0 holds the sun at th all run; the sun's mean motion (profile_propagation.hpp)
+  // moves it as the year does, smoothly, so that SRP does not jump (a jump at a plan's start, at
+  // the same phase each time, moved a's orbit average by 2.8 m/day at LEO).
+  double sun_longitude_rate_rad_s = 0.0;
   // The Earth's shadow on SRP (eclipse.hpp's sunlit_fraction). With a shadow (or a charge history)
   // the run is integrated segment by segment: each step that crosses a shadow boundary (or a
   // switch) is cut back to the crossing, located by bisection on the step length.
@@ -60,7 +65,7 @@ struct ElementSample {
 //
 // Throws InputError for: an orbit that validate(Orbit, env) rejects; e < min_defined_eccentricity
 // (g undefined at e = 0) or sin i < min_defined_sin_inclination (h undefined at i = 0, 180 deg);
-// an invalid env (validate(Environment)); non-finite q, M0 or th; both a nonzero charge_C_kg and
+// an invalid env (validate(Environment)); non-finite q, M0, th or dth/dt; both a nonzero charge_C_kg and
 // a charge history; N outside [2, 100000]; S outside [1, 1000], or N S above 1e7; a tolerance outside [1e-14, 1e-6]; switches without a
 // history, or not finite. Throws InputError if the charge history returns a non-finite charge, or
 // changes more than 10000 times in one period (it is not piecewise constant). Also throws
@@ -69,6 +74,11 @@ struct ElementSample {
 // if the integrator cannot meet the tolerance.
 std::vector<ElementSample> propagate_osculating_elements(const PropagationSetup& setup);
 
+// The checks propagate_osculating_elements makes before it integrates (the InputErrors above but
+// those of the charge history's values and the perturbed samples), for a caller that plans before
+// it propagates.
+void validate(const PropagationSetup& setup);
+
 // Secular drift rates, slopes of straight lines fitted by least squares to samples.
 struct SecularDrift {
   double a_m_s = 0.0;    // da/dt, m/s (diagnostic: zero on average for the Lorentz force)
@@ -76,6 +86,8 @@ struct SecularDrift {
   double i_rad_s = 0.0;  // di/dt, rad/s (diagnostic)
   double h_rad_s = 0.0;  // dh/dt, rad/s
   double g_rad_s = 0.0;  // dg/dt, rad/s
+
+  ElementRates rates() const { return {a_m_s, e_per_s, i_rad_s, h_rad_s, g_rad_s}; }
 };
 
 // Least-squares slopes of a, e, i, h and g against time. h and g are unwrapped first, which
