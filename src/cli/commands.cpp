@@ -41,6 +41,7 @@ void register_commands(CLI::App& app) {
   register_figures_command(app);
   register_limits_command(app);
   register_optimize_command(app);
+  register_propagate_command(app);
 }
 
 }  // namespace qbal::cli

@@ -15,6 +15,7 @@ void register_region_command(CLI::App& app);
 void register_figures_command(CLI::App& app);
 void register_limits_command(CLI::App& app);
 void register_optimize_command(CLI::App& app);
+void register_propagate_command(CLI::App& app);
 
 // All of the above, in the order `qbal --help` lists them: the executable's options, and the ones
 // the CLI fuzz target parses with.

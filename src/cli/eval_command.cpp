@@ -1,18 +1,20 @@
 // qbal eval: one orbit, one law set, the balancing charges and their exact seasonal peaks.
 #include <fmt/format.h>
-#include <algorithm>
-#include <array>
-#include <map>
+#include <fmt/ranges.h>
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string_view>
+#include <tuple>
+#include <vector>
 
 #include "commands.hpp"
 #include "typed_option.hpp"
 #include "hold_output.hpp"
+#include "orbit_flags.hpp"
 #include "output.hpp"
-#include "paper_cases.hpp"
+#include "profile_picture.hpp"
 #include "shadow_output.hpp"
 #include "summary_json.hpp"
 #include "workflow_outputs.hpp"
@@ -27,23 +29,53 @@ namespace qbal::cli {
 namespace {
 
 struct EvalOptions {
-  std::string preset;
+  OrbitFlags orbit;
   std::string model = "secular";
-  std::string dipole = "earth";
   std::string quadrature_average = "mean";
-  double a_km = 0, e = 0, i_deg = 0, h_deg = 0, g_deg = 0, srp_accel = 0;
-  std::string theta = "0";
   double q_max = technology_limit_C_kg;
   bool json = false;
   std::string hold;  // with --hold: the charge profile holding these elements
   std::string charge = "switched";
   std::string shadow = "none";
+  std::string profile_file;  // with --hold: q(M) as CSV here, its picture beside it
 };
 
-double required(const CLI::App& cmd, const char* flag, double value, bool from_preset, const char* what) {
-  if (cmd.count(flag) == 0 && !from_preset)
-    throw InputError(flag, "missing", fmt::format("{}; give it, or a --preset that fills it", what));
-  return value;
+// --profile's FILE: a CSV name, so that the picture's names beside it (.png, .svg) follow from it.
+// ".csv" alone is a name with no extension, as for any dot file.
+std::filesystem::path profile_csv_path(const std::string& typed) {
+  const std::filesystem::path path(typed);
+  if (path.extension() != ".csv")
+    throw InputError("--profile", typed, "a file name NAME.csv (the picture goes beside it, as NAME.png and NAME.svg)");
+  for (const char* extension : {".csv", ".png", ".svg"}) {
+    const std::filesystem::path file = std::filesystem::path(path).replace_extension(extension);
+    if (std::filesystem::is_directory(file))
+      throw InputError("--profile", typed, fmt::format("a name whose files are free to write ({} is a directory)",
+                                                       file.string()));
+  }
+  return path;
+}
+
+// q(M) as CSV at `csv_path`, its picture beside it; all three written or none. Returns their paths.
+std::vector<std::filesystem::path> write_profile(const std::filesystem::path& csv_path, const ChargeProfile& p,
+                                                 const EvaluationRequest& rq) {
+  const ProfileDescription description{
+      fmt::format("least-peak {} charge q(M) holding {}, along one orbit", to_string(p.family), p.held.to_string()),
+      profile_setting_lines(p, rq.orbit, rq.env, rq.window), fmt::format("data in {}", csv_path.filename().string())};
+  const std::filesystem::path directory = csv_path.has_parent_path() ? csv_path.parent_path() : ".";
+  // The directory is checked here, so that a refusal shows the name as typed.
+  std::optional<StagedOutputs> staged;
+  try {
+    staged.emplace(directory, "--profile");
+  } catch (const InputError& e) {
+    throw InputError("--profile", csv_path.string(), fmt::format("a file in {}", e.allowed()));
+  }
+  StagedOutputs& outputs = *staged;
+  const std::string name = csv_path.filename().string(), stem = csv_path.stem().string();
+  const std::string csv = profile_csv(p, rq.orbit, rq.env, description);
+  outputs.add(name, csv);
+  outputs.render(profile_script(p, rq.orbit, rq.env, description, outputs.scratch_file(name, csv),
+                                outputs.picture(stem + ".png"), outputs.picture(stem + ".svg")));
+  return outputs.commit();
 }
 
 nlohmann::json charge_json(const Charge& c) { return json_or_null(c.q_C_kg); }
@@ -97,9 +129,7 @@ void print_table(const Evaluation& ev, const std::optional<ShadowEvaluation>& sh
   fmt::print("qbal {} eval · {}\n", QBAL_VERSION,
              describe_model(rq.law_set, rq.env.dipole, shadow ? shadow->model : ShadowModel::none,
                             larger_single_element_charge_key));
-  fmt::print("orbit: a = {} km, e = {}, i = {} deg, h = {} deg, g = {} deg\n", units::m_to_km(o.a_m),
-             without_negative_zero(o.e),
-             degrees_shown(o.i_rad), degrees_shown(o.h_rad), degrees_shown(o.g_rad));
+  fmt::print("orbit: {}\n", orbit_text(o));
   fmt::print("sun longitude window: [{}, {}] deg · R_c = {} m/s^2\n\n", degrees_shown(rq.window.lo_rad),
              degrees_shown(rq.window.hi_rad), rq.env.srp_accel_m_s2);
   constexpr auto row = "{:<34}{:>20}{:>20}\n";
@@ -124,33 +154,9 @@ void print_table(const Evaluation& ev, const std::optional<ShadowEvaluation>& sh
   if (shadow) print_shadow_block(*shadow);
 }
 
-// The library names fields as problem files do (a_km, sun_longitude_deg); here the user typed flags.
-template <class Step>
-auto naming_flags(const Step& step) {
-  static const std::map<std::string, std::string> flag_of{
-      {"a_km", "--a-km"}, {"e", "--e"}, {"i_deg", "--i-deg"}, {"h_deg", "--h-deg"}, {"g_deg", "--g-deg"},
-      {"sun_longitude_deg", "--theta-deg"}, {"srp acceleration R_c", "--srp-accel"}, {"q_max_C_kg", "--q-max"}};
-  try {
-    return step();
-  } catch (const InputError& e) {
-    const auto it = flag_of.find(e.field());
-    if (it == flag_of.end()) throw;
-    throw InputError(it->second, e.value(), e.allowed());
-  }
-}
-
 void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
-  const PaperCase* preset = nullptr;
-  if (!opt.preset.empty()) {
-    const auto it = std::find_if(paper_cases.begin(), paper_cases.end(),
-                                 [&](const PaperCase& c) { return c.key == opt.preset; });
-    if (it == paper_cases.end()) throw InputError("--preset", opt.preset, "\"leo\" or \"gso\"");
-    preset = &*it;
-  }
-  const bool p = preset != nullptr;
   EvaluationRequest rq;
   rq.law_set = parse_law_set(opt.model, "--model");
-  rq.env.dipole = parse_dipole_polarity(opt.dipole, "--dipole");
   if (opt.quadrature_average == "true") rq.quadrature.over = AnomalyAverage::true_anomaly;
   else if (opt.quadrature_average != "mean")
     throw InputError("--quadrature-average", opt.quadrature_average, "\"mean\" (time average) or \"true\" (true anomaly)");
@@ -159,21 +165,10 @@ void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
     throw InputError("--quadrature-average", opt.quadrature_average,
                      fmt::format("only with --model quadrature (--model {} is a time average by construction)",
                                  to_string(rq.law_set)));
-  const double a_km = cmd.count("--a-km") ? opt.a_km : required(cmd, "--a-km", p ? preset->a_km : 0, p, "semi-major axis in km");
-  const double i_deg = cmd.count("--i-deg") ? opt.i_deg : required(cmd, "--i-deg", p ? preset->i_deg : 0, p, "inclination in deg");
-  rq.env.srp_accel_m_s2 = cmd.count("--srp-accel") ? opt.srp_accel
-                                                   : required(cmd, "--srp-accel", p ? preset->srp_accel_m_s2 : 0, p,
-                                                              "SRP acceleration R_c in m/s^2");
-  const double e = required(cmd, "--e", opt.e, false, "eccentricity, 0 <= e < 1");
-  const double h_deg = required(cmd, "--h-deg", opt.h_deg, false, "longitude of the ascending node in deg");
-  const double g_deg = required(cmd, "--g-deg", opt.g_deg, false, "argument of perigee in deg");
-  const std::array<double, element_count> edge{a_km, e, i_deg, h_deg, g_deg};
-  naming_flags([&] {
-    for (const Element el : all_elements) validate_element_edge(el, edge[index(el)], edge[index(el)]);
-  });
-  rq.orbit = orbit_from_km_deg(a_km, e, i_deg, h_deg, g_deg);
-  rq.window = parse_sun_window_deg(cmd.count("--theta-deg") || !p ? opt.theta : fmt::format("{}", preset->sun_longitude_deg),
-                                   "--theta-deg");
+  const OrbitSetting setting = read_orbit_flags(cmd, opt.orbit);
+  rq.orbit = setting.orbit;
+  rq.env = setting.env;
+  rq.window = setting.window;
   rq.q_max_C_kg = opt.q_max;
   const ShadowModel shadow_model = parse_shadow_model(opt.shadow, "--shadow");
   if (const auto why = shadow_charges_refusal(rq.law_set, shadow_model, "--shadow {}"))
@@ -191,9 +186,26 @@ void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
       throw InputError("--hold", opt.hold, *why);
     profile = peak_charge_profile(rq.orbit, rq.env, held, family, rq.window, shadow_model);
   }
+  std::vector<std::filesystem::path> written;
+  if (cmd.count("--profile") > 0) {
+    const std::filesystem::path csv_path = profile_csv_path(opt.profile_file);
+    if (!profile)
+      throw InputError("--profile", opt.profile_file, "with --hold, which names the elements the profile holds");
+    if (profile->status != ProfileStatus::ok)
+      throw InputError("--hold", opt.hold,
+                       fmt::format("a set with a history to write to --profile {} (here it is {}: {})", opt.profile_file,
+                                   to_string(profile->status), profile->reason));
+    written = write_profile(csv_path, *profile, rq);
+  }
   if (opt.json) print_json(ev, shadow);
   else print_table(ev, shadow);
   if (profile) print_hold_profile(*profile);
+  if (!written.empty()) {
+    std::vector<std::string> names;
+    for (const auto& path : written) names.push_back(path.string());
+    fmt::print("  wrote {}: q(M) (C/kg) with the held rates per unit charge\n",
+               fmt::join(names, ", "));
+  }
 }
 
 }  // namespace
@@ -207,30 +219,21 @@ void register_eval_command(CLI::App& app) {
       "  qbal eval --preset leo --e 0.05 --h-deg 40 --g-deg 63 --theta-deg 0:360\n"
       "Presets fill the paper's cases (leo: a 7100 km, R_c 9.2e-5 m/s^2; gso: a 42160 km, R_c 4.2e-5 m/s^2;\n"
       "both i 45 deg, th 0 deg); explicit flags override them.");
-  cmd->add_option("--preset", opt->preset, "leo | gso: the paper's case to start from");
+  add_orbit_flags(*cmd, opt->orbit, "sun true longitude T, or a window LO:HI (deg); default 0");
   cmd->add_option("--model", opt->model, "secular (time averages, default) | paper (as printed) | quadrature (numerical)");
-  cmd->add_option("--dipole", opt->dipole, "earth (m = -z, default) | paper (m = +z, the paper's signs)");
   cmd->add_option("--quadrature-average", opt->quadrature_average,
                   "with --model quadrature: mean (time average, default) | true (uniform in true anomaly)");
-  add_number_option(*cmd, "--a-km", opt->a_km, "semi-major axis (km)",
-                    element_info(Element::a).allowed);
-  add_number_option(*cmd, "--e", opt->e, "eccentricity, 0 <= e < 1 (below 1e-12: circular, q_g is reported unbounded)",
-                    element_info(Element::e).allowed);
-  add_number_option(*cmd, "--i-deg", opt->i_deg, "inclination (deg, 0..180; 0 and 180: the node is undefined)",
-                    element_info(Element::i).allowed);
-  add_number_option(*cmd, "--h-deg", opt->h_deg, "longitude (right ascension) of the ascending node, RAAN (deg)",
-                    element_info(Element::h).allowed);
-  add_number_option(*cmd, "--g-deg", opt->g_deg, "argument of perigee (deg)",
-                    element_info(Element::g).allowed);
-  add_number_option(*cmd, "--srp-accel", opt->srp_accel, "SRP acceleration R_c (m/s^2), e.g. 9.2e-5",
-                    srp_accel_allowed);
-  cmd->add_option("--theta-deg", opt->theta, "sun true longitude T, or a window LO:HI (deg); default 0");
   add_number_option(*cmd, "--q-max", opt->q_max, "technology limit on |q| (C/kg), default 0.03",
                     q_max_allowed);
   cmd->add_flag("--json", opt->json, "print one JSON object instead of the table");
   cmd->add_option("--hold", opt->hold,
                   "elements to hold, e.g. h,g: prints the least-peak charge profile (at the window's peak)");
   cmd->add_option("--charge", opt->charge, "with --hold: switched (default, any set) | constant (one element)");
+  cmd->add_option("--profile", opt->profile_file,
+                  "with --hold: write q(M) over one orbit to FILE (CSV: M_deg, q_C_kg and each held element's\n"
+                  "rate per unit charge Gamma_x in SI per C/kg) and draw it beside FILE as .png and .svg: q(M)\n"
+                  "over the held rates, each scaled to its largest |Gamma_x|, the switches dotted")
+      ->type_name("FILE.csv");
   cmd->add_option("--shadow", opt->shadow,
                   "the Earth's shadow: none (default for now: lit all orbit, the paper's model) | cylindrical (SRP\n"
                   "off in the umbra, r . S < 0 and |r x S| < R_E) | conical (umbra and penumbra: SRP scaled by the\n"

@@ -14,6 +14,7 @@
 #include "commands.hpp"
 #include "output.hpp"
 #include "paper_cases.hpp"
+#include "profile_picture.hpp"
 #include "qbal/charge_profile.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/evaluation.hpp"
@@ -167,20 +168,9 @@ std::string figure_csv(const FigureSpec& spec, const Environment& env) {
   return out;
 }
 
-// The footnote every picture carries: the qbal version and where its numbers are.
-std::string footnote_label(const std::filesystem::path& csv) {
-  return fmt::format("set label 1 {} at screen 0.01, screen 0.02 font ',8'\n",
-                     gnuplot_quote(fmt::format("qbal {} · data in {}; constants in figures.json", QBAL_VERSION,
-                                               csv.filename().string())));
-}
-
-// One picture as PNG and SVG: `settings` (axes, margins, labels), then `drawing` (plot commands,
-// or a whole multiplot), drawn once on each terminal.
-std::string picture_script(const std::string& settings, const std::string& drawing, int width, int height,
-                           const std::filesystem::path& png, const std::filesystem::path& svg) {
-  constexpr int font_pt = 11;
-  return png_and_svg({png, svg, width, height, font_pt}, "set encoding utf8\nset datafile separator comma\n" + settings,
-                     drawing + "\n");
+// The footnote of every figure: where its numbers are.
+std::string figures_footnote_text(const std::filesystem::path& csv) {
+  return fmt::format("data in {}; constants in figures.json", csv.filename().string());
 }
 
 std::string figure_script(const FigureSpec& spec, const std::filesystem::path& csv, const std::filesystem::path& png,
@@ -217,7 +207,7 @@ set key at screen 0.5, screen 0.125 center center horizontal maxrows 2 samplen 3
       fmt::arg("title", gnuplot_quote(title)), fmt::arg("xlabel", gnuplot_quote(element_label(spec.varied))),
       fmt::arg("ylabel", gnuplot_quote(ylabel)), fmt::arg("lo", spec.lo), fmt::arg("hi", spec.hi),
       fmt::arg("xtics", spec.varied == Element::e ? "" : "set xtics 0, 45, 360"));
-  return picture_script(settings + footnote_label(csv), plot, picture_width, picture_height, png, svg);
+  return csv_picture_script(png, svg, picture_width, picture_height, settings + footnote_label(figures_footnote_text(csv)), plot);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -240,11 +230,6 @@ nlohmann::json orbit_record(const Orbit& orbit) {
           {"i_deg", units::rad_to_deg(orbit.i_rad)},
           {"h_deg", units::rad_to_deg(orbit.h_rad)},
           {"g_deg", units::rad_to_deg(orbit.g_rad)}};
-}
-
-std::string orbit_text(const Orbit& orbit) {
-  return fmt::format("a = {} km, e = {}, i = {} deg, h = {} deg, g = {} deg", units::m_to_km(orbit.a_m), orbit.e,
-                     units::rad_to_deg(orbit.i_rad), units::rad_to_deg(orbit.h_rad), units::rad_to_deg(orbit.g_rad));
 }
 
 // One of qbal's own figures: its file stem, the data and script it is drawn from, its record.
@@ -383,10 +368,10 @@ set key at screen 0.5, screen 0.075 center center horizontal samplen 3 width 2 b
 plot {fraction}, \
      {keys}
 unset multiplot)",
-      fmt::arg("title", gnuplot_quote(title)), fmt::arg("footnote", footnote_label(csv)), fmt::arg("q_h", curves(2, 0)),
+      fmt::arg("title", gnuplot_quote(title)), fmt::arg("footnote", footnote_label(figures_footnote_text(csv))), fmt::arg("q_h", curves(2, 0)),
       fmt::arg("q_g", curves(2 + models, 0)), fmt::arg("fraction", curves(2 + 2 * models, 1)),
       fmt::arg("keys", fmt::join(keys, ", \\\n     ")));
-  return picture_script(settings, drawing, picture_width, year_picture_height, png, svg);
+  return csv_picture_script(png, svg, picture_width, year_picture_height, settings, drawing);
 }
 
 OwnFigure year_figure() {
@@ -425,105 +410,18 @@ ChargeProfile hold_profile(const Environment& env) {
   return p;
 }
 
-std::vector<double> switches_deg(const ChargeProfile& p) {
-  std::vector<double> out;
-  for (const double m : p.switch_mean_anomalies_rad) out.push_back(units::rad_to_deg(m));
-  return out;
-}
-
-// Three lines, for the CSV preamble and the picture's title.
-std::array<std::string, 3> hold_setting_lines(const ChargeProfile& p) {
-  return {fmt::format("optimum of {}: {}", hold_problem, orbit_text(hold_orbit())),
-          fmt::format("R_c = {:g} m/s^2, th = {} deg (where the peak over the problem's window 0..360 deg is largest)",
-                      paper_leo.srp_accel_m_s2, degrees_shown(p.sun_longitude_rad)),
-          describe_model(LawSet::secular, own_figures_dipole, p.shadow, objective_key(Objective::switched(p.held)))};
-}
-
-// The corners of the step history q(M): each switch twice, the charge before it and after it,
-// each read from the profile (charge_C_kg) in the middle of its arc.
-std::string hold_csv(const ChargeProfile& p, const Environment& env) {
-  std::vector<double> edges_rad{0.0};
-  for (const double m : p.switch_mean_anomalies_rad) edges_rad.push_back(m);
-  edges_rad.push_back(units::two_pi);
-  std::string rows;
-  for (std::size_t k = 0; k + 1 < edges_rad.size(); ++k) {
-    const double q = p.charge_C_kg(0.5 * (edges_rad[k] + edges_rad[k + 1]));
-    for (const double m : {edges_rad[k], edges_rad[k + 1]}) rows += fmt::format("{},{}\n", units::rad_to_deg(m), q);
-  }
-  return fmt::format(
-      "# qbal {}: {}\n"
-      "# {}\n"
-      "# peak |q| = t* = {} C/kg; q at perigee {:+} C/kg; switches at M = {} deg; fraction of the period at +t*: {}\n"
-      "# rows: the corners of the step history, each switch twice (the charge before it, then after it)\n"
-      "# constants: {}\n"
-      "M_deg,q_C_kg\n{}",
-      QBAL_VERSION, hold_caption, fmt::join(hold_setting_lines(p), "\n# "), p.peak_C_kg, p.sign_at_perigee * p.peak_C_kg,
-      fmt::join(switches_deg(p), ", "), p.fraction_positive, json_text(environment_json(env)), rows);
-}
-
-// The switches are dotted lines; an arc too narrow to see at this scale gets a label pointing at it.
-std::string hold_script(const ChargeProfile& p, const std::filesystem::path& csv, const std::filesystem::path& png,
-                        const std::filesystem::path& svg) {
-  constexpr double narrow_arc_deg = 3.6;  // 1% of the orbit: a few pixels wide
-  const std::vector<double> switches = switches_deg(p);
-  std::string marks;
-  for (const double m : switches)
-    marks += fmt::format("set arrow from {0:.17g}, graph 0 to {0:.17g}, graph 1 nohead dt 3 lw 1.5 lc rgb '#7570b3'\n", m);
-  int tag = 2;
-  for (std::size_t k = 0; k + 1 < switches.size(); ++k) {
-    const double lo = switches[k], hi = switches[k + 1];
-    if (hi - lo >= narrow_arc_deg) continue;
-    const double mid = 0.5 * (lo + hi), q = p.charge_C_kg(units::deg_to_rad(mid));
-    const bool room_right = mid + 100.0 < 360.0;  // the label is about 90 deg of M wide
-    marks += fmt::format(
-        "set label {tag} {text} at {x:.17g}, {y:.17g} {side} front\n"
-        "set arrow {tag} from {x:.17g}, {y:.17g} to {mid:.17g}, {q:.17g} head filled size screen 0.01, 20 lc rgb 'black'\n",
-        fmt::arg("tag", tag++),
-        fmt::arg("text", gnuplot_quote(fmt::format("{:+.6e} C/kg on\nM {:.4f}..{:.4f} deg", q, lo, hi))),
-        fmt::arg("x", room_right ? mid + 8.0 : mid - 8.0), fmt::arg("y", 0.5 * q), fmt::arg("side", room_right ? "left" : "right"),
-        fmt::arg("mid", mid), fmt::arg("q", q));
-  }
-  const std::string switches_text =
-      switches.empty() ? std::string("no switch: a constant charge")
-                       : fmt::format("switches at M = {:.4f} deg; +t* on {:.1f}% of the period", fmt::join(switches, ", "),
-                                     100.0 * p.fraction_positive);
-  const std::string title = fmt::format("{}\n{}", hold_caption, fmt::join(hold_setting_lines(p), "\n"));
-  const std::string settings = fmt::format(
-      R"(set title {title} font ',10'
-set xlabel 'mean anomaly M from perigee (deg)'
-set ylabel 'charge per unit mass q (C/kg)'
-set xrange [0:360]
-set xtics 0, 45, 360
-set yrange [{lo:.17g}:{hi:.17g}]
-set format y '%.2e'
-set grid
-set xzeroaxis lt -1 lw 0.5
-set lmargin at screen 0.12
-set rmargin at screen 0.97
-set tmargin at screen 0.82
-set bmargin at screen 0.29
-{marks}set key at screen 0.5, screen 0.13 center center vertical maxrows 3 samplen 3 width 2 box
-)",
-      fmt::arg("title", gnuplot_quote(title)), fmt::arg("lo", -1.3 * p.peak_C_kg), fmt::arg("hi", 1.3 * p.peak_C_kg),
-      fmt::arg("marks", marks));
-  const std::string drawing = fmt::format(
-      "plot {csv} using 1:2 with lines lw 2.5 lc rgb '#d95f02' title 'q(M), switched between +t* and -t*', \\\n"
-      "     {t} with lines lw 1 dt 2 lc rgb 'black' title {peak}, \\\n"
-      "     {minus_t} with lines lw 1 dt 2 lc rgb 'black' notitle, \\\n"
-      "     keyentry with lines dt 3 lw 1.5 lc rgb '#7570b3' title {switches}",
-      fmt::arg("csv", gnuplot_quote(csv.string())), fmt::arg("t", fmt::format("{:.17g}", p.peak_C_kg)),
-      fmt::arg("minus_t", fmt::format("{:.17g}", -p.peak_C_kg)),
-      fmt::arg("peak", gnuplot_quote(fmt::format("+-t* = +-{:.6e} C/kg, the least peak", p.peak_C_kg))),
-      fmt::arg("switches", gnuplot_quote(switches_text)));
-  return picture_script(settings + footnote_label(csv), drawing, picture_width, picture_height, png, svg);
+ProfileDescription hold_description(const ChargeProfile& p, const Environment& env, const std::filesystem::path& csv) {
+  return {hold_caption,
+          profile_setting_lines(p, hold_orbit(), env, SunWindow::full_year(), fmt::format("optimum of {}", hold_problem)),
+          figures_footnote_text(csv)};
 }
 
 OwnFigure hold_figure() {
   const Environment env = leo_environment();
   const ChargeProfile p = hold_profile(env);
-  return {"hold_profile", hold_csv(p, env),
-          [p](const std::filesystem::path& csv, const std::filesystem::path& png, const std::filesystem::path& svg) {
-            return hold_script(p, csv, png, svg);
+  return {"hold_profile", profile_csv(p, hold_orbit(), env, hold_description(p, env, "hold_profile.csv")),
+          [p, env](const std::filesystem::path& csv, const std::filesystem::path& png, const std::filesystem::path& svg) {
+            return profile_script(p, hold_orbit(), env, hold_description(p, env, csv), csv, png, svg);
           },
           {{"name", "hold_profile"},
            {"caption", hold_caption},
@@ -540,7 +438,7 @@ OwnFigure hold_figure() {
            {"sun_longitude_deg", degrees_shown(p.sun_longitude_rad)},
            {"peak_C_kg", p.peak_C_kg},
            {"q_at_perigee_C_kg", p.sign_at_perigee * p.peak_C_kg},
-           {"switch_mean_anomalies_deg", switches_deg(p)},
+           {"switch_mean_anomalies_deg", switch_anomalies_deg(p)},
            {"fraction_positive", p.fraction_positive},
            {"environment", environment_json(env)}}};
 }
@@ -616,8 +514,9 @@ void register_figures_command(CLI::App& app) {
       "    LEO worked point (e 0.05, h 0.7 rad, g 1.1 rad), with shadow none, cylindrical and conical, and\n"
       "    the shadow fraction;\n"
       "  hold_profile: the least-peak switched charge q(M) holding h and g at once along one orbit (mean\n"
-      "    anomaly M 0..360 deg, +-t* with the switches marked) at the optimum of\n"
-      "    problems/leo_hold_node_perigee.toml, at the sun longitude of its peak over the year.\n"
+      "    anomaly M 0..360 deg, +-t* with the switches marked) over the rates of h and g per unit charge,\n"
+      "    at the optimum of problems/leo_hold_node_perigee.toml, at the sun longitude of its peak over\n"
+      "    the year (qbal eval --hold ... --profile FILE.csv draws the same for any orbit).\n"
       "Each as .csv, .png and .svg, all recorded in figures.json. Example:  qbal figures --out figures/");
   add_out_option(*cmd, *out, "");
   cmd->callback([out] { run_figures(*out); });

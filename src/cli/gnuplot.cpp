@@ -60,6 +60,18 @@ std::string png_and_svg(const PictureFiles& files, std::string_view settings, st
   return script + "unset output\n";
 }
 
+std::string csv_picture_script(const fs::path& png, const fs::path& svg, int width_px, int height_px,
+                               std::string_view settings, std::string_view body) {
+  constexpr int figure_font_pt = 11;
+  return png_and_svg({png, svg, width_px, height_px, figure_font_pt}, fmt::format("set encoding utf8\nset datafile separator comma\n{}", settings),
+                     fmt::format("{}\n", body));
+}
+
+std::string footnote_label(std::string_view text) {
+  return fmt::format("set label 1 {} at screen 0.01, screen 0.02 font ',8'\n",
+                     gnuplot_quote(fmt::format("qbal {} · {}", QBAL_VERSION, text)));
+}
+
 void run_gnuplot(const std::string& script, const std::vector<fs::path>& outputs) {
   const fs::path dir = fs::temp_directory_path();
   const std::string stem = fmt::format("qbal-gnuplot-{}-{}", ::getpid(), reinterpret_cast<std::uintptr_t>(&script));

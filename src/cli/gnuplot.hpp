@@ -24,6 +24,14 @@ struct PictureFiles {
 // draw the SVG with the last panel's, and replot repeats only a body's last plot command.
 std::string png_and_svg(const PictureFiles& files, std::string_view settings, std::string_view body);
 
+// The script of one figure of comma-separated data (a CSV qbal wrote) with UTF-8 text, in the font
+// every figure shares: png_and_svg with those settings first.
+std::string csv_picture_script(const std::filesystem::path& png, const std::filesystem::path& svg, int width_px,
+                               int height_px, std::string_view settings, std::string_view body);
+
+// The line every figure carries at its bottom left: "qbal VERSION · `text`" (where its data are).
+std::string footnote_label(std::string_view text);
+
 // True when a `gnuplot` executable is on PATH.
 bool gnuplot_available();
 

@@ -39,23 +39,39 @@ std::string format_charge(const Charge& charge) {
   return charge.q_C_kg ? format_optional(charge.q_C_kg) : std::string(to_string(charge.status));
 }
 
-namespace {
-constexpr double seconds_per_day = 86400.0;
-constexpr double seconds_per_year = 365.25 * seconds_per_day;
-}  // namespace
-
 double deg_per_year(double rate_rad_s) { return without_negative_zero(units::rad_to_deg(rate_rad_s) * seconds_per_year); }
 
-std::string drift_text(Element x, double rate_si) {
-  rate_si = without_negative_zero(rate_si);
+RateUnit rate_unit(Element x) {
   switch (x) {
-    case Element::a: return fmt::format("{:.6e} m/s   ({:.6g} m/day)", rate_si, rate_si * seconds_per_day);
-    case Element::e: return fmt::format("{:.6e} 1/s   ({:.6g} 1/yr)", rate_si, rate_si * seconds_per_year);
+    case Element::a: return {"m/s", "m_s"};
+    case Element::e: return {"1/s", "per_s"};
     case Element::i:
     case Element::h:
-    case Element::g: return fmt::format("{:.6e} rad/s ({:.6g} deg/yr)", rate_si, deg_per_year(rate_si));
+    case Element::g: return {"rad/s", "rad_s"};
   }
-  return "";
+  return {};
+}
+
+std::string orbit_text(const Orbit& orbit) {
+  return fmt::format("a = {} km, e = {}, i = {} deg, h = {} deg, g = {} deg", units::m_to_km(orbit.a_m),
+                     without_negative_zero(orbit.e), degrees_shown(orbit.i_rad), degrees_shown(orbit.h_rad),
+                     degrees_shown(orbit.g_rad));
+}
+
+UserRate user_rate(Element x, double rate_si) {
+  switch (x) {
+    case Element::a: return {without_negative_zero(rate_si * seconds_per_day), "m/day"};
+    case Element::e: return {without_negative_zero(rate_si * seconds_per_year), "1/yr"};
+    case Element::i:
+    case Element::h:
+    case Element::g: return {deg_per_year(rate_si), "deg/yr"};
+  }
+  return {};
+}
+
+std::string drift_text(Element x, double rate_si) {
+  const UserRate user = user_rate(x, rate_si);
+  return fmt::format("{:.6e} {:<5} ({:.6g} {})", without_negative_zero(rate_si), rate_unit(x).text, user.value, user.unit);
 }
 
 }  // namespace qbal::cli

@@ -10,6 +10,7 @@
 #include "qbal/elements.hpp"
 #include "qbal/environment.hpp"
 #include "qbal/number_text.hpp"
+#include "qbal/orbit.hpp"
 #include "qbal/peak.hpp"
 
 namespace qbal::cli {
@@ -44,8 +45,30 @@ nlohmann::json environment_json(const Environment& env);
 std::string format_charge(const Charge& charge);
 std::string format_optional(const std::optional<double>& value);
 
+inline constexpr double seconds_per_day = 86400.0;
+inline constexpr double seconds_per_year = 365.25 * seconds_per_day;  // a Julian year
+
 // An angle's drift (rad/s) in deg/yr (a Julian year), the unit a designer reads.
 double deg_per_year(double rate_rad_s);
+
+// The SI unit of an element's rate: for people ("m/s", "1/s", "rad/s") and in column names
+// ("m_s", "per_s", "rad_s", as in ElementRates' fields).
+struct RateUnit {
+  std::string_view text;
+  std::string_view key;
+};
+RateUnit rate_unit(Element x);
+
+// "a = 6878 km, e = 0.001, i = 45 deg, h = 181.3944467 deg, g = 89.18342452 deg".
+std::string orbit_text(const Orbit& orbit);
+
+// A rate of one element in the unit a designer reads: m/day for a, 1/yr for e, deg/yr for the
+// angles (a Julian year).
+struct UserRate {
+  double value;
+  std::string_view unit;
+};
+UserRate user_rate(Element x, double rate_si);
 
 // A drift of one element in SI and in the unit a designer reads: m/day for a, 1/yr for e,
 // deg/yr for the angles, e.g. "-5.686371e-03 m/s   (-491.302 m/day)".

@@ -140,7 +140,7 @@ fs::path make_scratch_directory() {
   const auto refuse = [](const std::string& why) {
     const char* tmpdir = std::getenv("TMPDIR");
     return InputError("TMPDIR", tmpdir != nullptr ? tmpdir : "(unset: /tmp)",
-                      fmt::format("a writable directory for the pictures' scratch files ({}; --no-picture needs none)",
+                      fmt::format("a writable directory for the pictures' scratch files ({}; a run that draws no picture needs none)",
                                   why));
   };
   std::error_code ec;

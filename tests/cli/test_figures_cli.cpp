@@ -168,11 +168,15 @@ TEST_F(FiguresCli, OwnFiguresArePicturesNamingTheirModel) {
 // below zero, while the PNG was right.)
 TEST_F(FiguresCli, EachOwnSvgsAxesSpanItsData) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
+  // Every column of shadow_year against every number label; hold_profile's q alone against the
+  // labels of its q axis (written %.2e: its rates are drawn scaled, against an axis of their own).
   for (const std::string name : {"shadow_year", "hold_profile"}) {
+    const bool q_alone = name == "hold_profile";
     const Csv csv = read_csv(out() / (name + ".csv"));
+    const std::size_t columns = q_alone ? 1 : csv.columns.size() - 1;
     double lo = 0, hi = 0;
     for (const auto& row : csv.rows)
-      for (std::size_t k = 1; k < row.size(); ++k)
+      for (std::size_t k = 1; k <= columns && k < row.size(); ++k)
         if (!row[k].empty()) {
           lo = std::min(lo, std::stod(row[k]));
           hi = std::max(hi, std::stod(row[k]));
@@ -183,7 +187,7 @@ TEST_F(FiguresCli, EachOwnSvgsAxesSpanItsData) {
       const std::string text = svg.substr(at + 6, svg.find("</text>", at) - at - 6);
       char* end = nullptr;
       const double value = std::strtod(text.c_str(), &end);
-      if (!text.empty() && end == text.c_str() + text.size()) {
+      if (!text.empty() && end == text.c_str() + text.size() && (!q_alone || text.find('e') != std::string::npos)) {
         label_lo = std::min(label_lo, value);
         label_hi = std::max(label_hi, value);
       }
@@ -278,33 +282,18 @@ std::vector<double> numbers_in(std::string text) {
   return out;
 }
 
-// hold_profile's corners against `qbal eval --hold h,g` of the same orbit over the problem's
+// hold_profile's history against `qbal eval --hold h,g` of the same orbit over the problem's
 // window: the peak, the charge at perigee, the switches and the fraction at +t*.
 TEST_F(FiguresCli, HoldProfileAgreesWithEvalHold) {
   ASSERT_EQ(run_->exit_code, 0) << run_->err;
   const json record = own_record("hold_profile");
   EXPECT_EQ(record.at("held"), "h,g");
   EXPECT_EQ(record.at("shadow"), "none");
-  const Csv csv = read_csv(out() / "hold_profile.csv");
-  ASSERT_EQ(csv.columns, (std::vector<std::string>{"M_deg", "q_C_kg"}));
-  ASSERT_GE(csv.rows.size(), 2u);
-  ASSERT_EQ(csv.rows.size() % 2, 0u);
-  EXPECT_EQ(std::stod(csv.rows.front()[0]), 0.0);
-  EXPECT_EQ(std::stod(csv.rows.back()[0]), 360.0);
-  const double peak = std::abs(std::stod(csv.rows[0][1]));
-  std::vector<double> switches;
-  for (std::size_t k = 0; k < csv.rows.size(); ++k) {
-    EXPECT_EQ(std::abs(std::stod(csv.rows[k][1])), peak) << "row " << k;  // bang-bang: +-t* only
-    if (k % 2 == 1 && k + 1 < csv.rows.size()) {
-      // A switch: the same M twice, the charge flipping across it, and constant within an arc.
-      EXPECT_EQ(csv.rows[k][0], csv.rows[k + 1][0]) << "row " << k;
-      EXPECT_EQ(std::stod(csv.rows[k][1]), -std::stod(csv.rows[k + 1][1])) << "row " << k;
-      switches.push_back(std::stod(csv.rows[k][0]));
-    }
-    if (k % 2 == 1) {
-      EXPECT_EQ(csv.rows[k][1], csv.rows[k - 1][1]) << "row " << k;
-    }
-  }
+  const ProfileCsv profile = read_profile_csv(out() / "hold_profile.csv");
+  EXPECT_EQ(profile.csv.columns,
+            (std::vector<std::string>{"M_deg", "q_C_kg", "Gamma_h_rad_s_per_C_kg", "Gamma_g_rad_s_per_C_kg"}));
+  const double peak = profile.peak_C_kg;
+  const std::vector<double>& switches = profile.switches_deg;
   std::vector<std::string> args{"eval", "--srp-accel", "9.2e-5", "--theta-deg", "0:360", "--hold", "h,g"};
   const std::vector<std::string> orbit = orbit_flags(record.at("orbit"));
   args.insert(args.end(), orbit.begin(), orbit.end());
@@ -320,7 +309,7 @@ TEST_F(FiguresCli, HoldProfileAgreesWithEvalHold) {
   for (std::size_t k = 0; k < switches.size(); ++k) EXPECT_NEAR(switches[k], printed_switches[k], 5.1e-5) << k;
   const std::vector<double> at_perigee = numbers_in(printed_after(switch_line, "(q = "));
   ASSERT_FALSE(at_perigee.empty()) << switch_line;
-  EXPECT_NEAR(std::stod(csv.rows[0][1]), at_perigee[0], 1e-7 * peak);
+  EXPECT_NEAR(std::stod(profile.csv.rows[0][1]), at_perigee[0], 1e-7 * peak);
   const std::vector<double> fraction = numbers_in(printed_after(ev.out, "fraction of orbit at +t"));
   ASSERT_EQ(fraction.size(), 1u);
   EXPECT_NEAR(record.at("fraction_positive").get<double>(), fraction[0], 5.1e-7);

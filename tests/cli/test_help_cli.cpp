@@ -13,7 +13,7 @@ namespace {
 
 using namespace workflow_cli;
 
-const std::vector<std::string> verbs = {"eval", "batch", "map", "region", "figures", "limits", "optimize"};
+const std::vector<std::string> verbs = {"eval", "batch", "map", "region", "figures", "limits", "optimize", "propagate"};
 
 std::vector<std::string> lines_of(const std::string& text) {
   std::vector<std::string> lines;

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <filesystem>
@@ -189,6 +190,65 @@ inline Csv read_csv(const fs::path& path) {
     else csv.rows.push_back(split(line));
   }
   return csv;
+}
+
+// A charge profile's CSV (qbal eval --profile, qbal figures' hold_profile), checked as it is read:
+// M ascending from 0 to 360 deg, every 0.5 deg of it there, q = +-peak on every row, and q flipping
+// only across a switch, written as two rows at one M.
+struct ProfileCsv {
+  Csv csv;
+  double peak_C_kg = 0;
+  std::vector<double> switches_deg;
+};
+
+inline ProfileCsv read_profile_csv(const fs::path& path) {
+  ProfileCsv p;
+  p.csv = read_csv(path);
+  const auto& rows = p.csv.rows;
+  if (rows.empty()) {
+    ADD_FAILURE() << path << " has no rows";
+    return p;
+  }
+  EXPECT_EQ(p.csv.columns.at(0), "M_deg");
+  EXPECT_EQ(p.csv.columns.at(1), "q_C_kg");
+  EXPECT_EQ(std::stod(rows.front()[0]), 0.0);
+  EXPECT_EQ(std::stod(rows.back()[0]), 360.0);
+  p.peak_C_kg = std::abs(std::stod(rows[0][1]));
+  const std::string text = slurp(path);
+  const std::string peak_label = "# peak |q| = t* = ";
+  const std::size_t peak_at = text.find(peak_label);
+  if (peak_at == std::string::npos) ADD_FAILURE() << path << ": no \"" << peak_label << "\" in the preamble";
+  else EXPECT_EQ(std::stod(text.substr(peak_at + peak_label.size())), p.peak_C_kg) << path;
+  std::vector<double> grid;  // the rows at multiples of 0.5 deg, each once (a switch there stands for it)
+  for (std::size_t k = 0; k < rows.size(); ++k) {
+    const double m = std::stod(rows[k][0]), q = std::stod(rows[k][1]);
+    EXPECT_EQ(std::abs(q), p.peak_C_kg) << path << " row " << k;
+    if (std::fmod(m, 0.5) == 0.0 && (grid.empty() || grid.back() != m)) grid.push_back(m);
+    if (k == 0) continue;
+    const double m_before = std::stod(rows[k - 1][0]), q_before = std::stod(rows[k - 1][1]);
+    EXPECT_LE(m_before, m) << path << " row " << k;
+    if (q != q_before) {
+      EXPECT_EQ(m, m_before) << path << ": q flips between rows " << k - 1 << " and " << k << ", not at one M";
+      p.switches_deg.push_back(m);
+    }
+  }
+  EXPECT_EQ(grid.size(), 721u) << path;
+  for (std::size_t k = 0; k < grid.size(); ++k) EXPECT_EQ(grid[k], 0.5 * static_cast<double>(k)) << path;
+  return p;
+}
+
+// The time average over one orbit (uniform in M) of q times the column `gamma` of a profile's
+// CSV: the drift that the history drives in that element. Trapezoids, exact across a switch's pair.
+inline double time_average_of_q_times(const ProfileCsv& p, const std::string& gamma) {
+  const std::size_t column = p.csv.column(gamma);
+  double integral = 0;
+  for (std::size_t k = 1; k < p.csv.rows.size(); ++k) {
+    const auto& a = p.csv.rows[k - 1];
+    const auto& b = p.csv.rows[k];
+    integral += 0.5 * (std::stod(b[0]) - std::stod(a[0])) *
+                (std::stod(a[1]) * std::stod(a[column]) + std::stod(b[1]) * std::stod(b[column]));
+  }
+  return integral / 360.0;
 }
 
 // Width and height from a PNG's IHDR chunk, after checking the signature; {0, 0} when not a PNG.

@@ -38,6 +38,27 @@ TEST(CliOutput, DriftsCarryTheirSiUnitAndTheUnitADesignerReads) {
   EXPECT_EQ(qbal::cli::drift_text(Element::h, 5.293764e-10), "5.293764e-10 rad/s (0.957175 deg/yr)");
 }
 
+// Each element's rate unit, for people and in column names (a CSV's Gamma_a_m_s_per_C_kg).
+TEST(CliOutput, RateUnitsForPeopleAndColumns) {
+  EXPECT_EQ(qbal::cli::rate_unit(Element::a).text, "m/s");
+  EXPECT_EQ(qbal::cli::rate_unit(Element::a).key, "m_s");
+  EXPECT_EQ(qbal::cli::rate_unit(Element::e).text, "1/s");
+  EXPECT_EQ(qbal::cli::rate_unit(Element::e).key, "per_s");
+  for (const Element x : {Element::i, Element::h, Element::g}) {
+    EXPECT_EQ(qbal::cli::rate_unit(x).text, "rad/s");
+    EXPECT_EQ(qbal::cli::rate_unit(x).key, "rad_s");
+  }
+}
+
+// An orbit in edge units, angles as typed (30 deg, not 29.999999999999996; others to the 15 digits
+// of degrees_shown) and no -0.
+TEST(CliOutput, AnOrbitIsShownInEdgeUnitsAsTyped) {
+  EXPECT_EQ(qbal::cli::orbit_text(qbal::orbit_from_km_deg(6878.0, 0.001, 30.0, 181.3944467, 89.18342452)),
+            "a = 6878 km, e = 0.001, i = 30 deg, h = 181.3944467 deg, g = 89.18342452 deg");
+  EXPECT_EQ(qbal::cli::orbit_text({7100e3, -0.0, 0.7, 0.0, 1.1}),
+            "a = 7100 km, e = 0, i = 40.1070456591576 deg, h = 0 deg, g = 63.0253574643906 deg");
+}
+
 TEST(CliOutput, NegativeZeroIsShownAsZero) {
   EXPECT_EQ(qbal::cli::drift_text(Element::g, -0.0), "0.000000e+00 rad/s (0 deg/yr)");
   EXPECT_EQ(qbal::cli::format_optional(-0.0), "0.000000e+00");
