@@ -74,7 +74,7 @@ seed_corpora() {
   done < <(awk '/\\$/ { sub(/\\$/, ""); held = held $0; next }
                 { line = held $0; held = "" }
                 match(line, /(^|[ `\/])qbal [a-z]+/) { print substr(line, RSTART + (RSTART > 1) + 5) }' README.md docs/*.md |
-           sed 's/`.*$//; s/ *#.*$//; s/ *$//' | grep -E '^(eval|batch|map|region|figures|limits|optimize)( |$)' | sort -u)
+           sed 's/`.*$//; s/ *#.*$//; s/ *$//' | grep -E '^(eval|batch|map|region|figures|limits|optimize|propagate)( |$)' | sort -u)
 }
 seed_corpora
 

@@ -14,15 +14,7 @@ namespace qbal {
 namespace {
 
 void validate_plan_setup(const ProfilePropagationSetup& s) {
-  // The propagator checks one plan's worth; the run keeps them all.
-  constexpr int max_orbits = 100000;
-  constexpr long max_samples = 10000000;  // 1e7 samples of 56 bytes: 560 MB
-  if (s.orbits > max_orbits)
-    throw InputError("orbits", static_cast<double>(s.orbits), "at most " + std::to_string(max_orbits));
-  if (s.samples_per_orbit >= 1 && static_cast<long>(s.orbits) * s.samples_per_orbit > max_samples)
-    throw InputError("samples per orbit", static_cast<double>(s.samples_per_orbit),
-                     "at most " + std::to_string(max_samples / s.orbits) + " with " + std::to_string(s.orbits) +
-                         " orbits: at most 1e7 samples in all");
+  check_propagation_size(s.orbits, s.samples_per_orbit);  // the propagator checks one plan's; the run keeps all
   if (s.orbits_per_plan < 2)
     throw InputError("orbits per plan", static_cast<double>(s.orbits_per_plan),
                      "an integer of at least 2: the propagator runs two periods at least");

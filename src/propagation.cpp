@@ -23,6 +23,15 @@ using ScaledState = std::vector<double>;
 
 }  // namespace
 
+void check_propagation_size(int orbits, int samples_per_orbit) {
+  if (orbits > max_propagation_orbits)
+    throw InputError("orbits", static_cast<double>(orbits), "at most " + std::to_string(max_propagation_orbits));
+  if (samples_per_orbit >= 1 && static_cast<long>(orbits) * samples_per_orbit > max_propagation_samples)
+    throw InputError("samples per orbit", static_cast<double>(samples_per_orbit),
+                     "at most " + std::to_string(max_propagation_samples / orbits) + " with " + std::to_string(orbits) +
+                         " orbits: at most 1e7 samples in all");
+}
+
 void validate(const PropagationSetup& s) {
   validate(s.env);
   validate(s.initial, s.env);
@@ -48,19 +57,15 @@ void validate(const PropagationSetup& s) {
     throw InputError("sun longitude th (rad)", s.sun_longitude_rad, "a finite angle");
   if (!std::isfinite(s.sun_longitude_rate_rad_s))
     throw InputError("sun longitude rate (rad/s)", s.sun_longitude_rate_rad_s, "a finite number");
-  constexpr int max_orbits = 100000;
-  if (s.orbits < 2 || s.orbits > max_orbits)
+  if (s.orbits < 2 || s.orbits > max_propagation_orbits)
     throw InputError("orbits", static_cast<double>(s.orbits),
-                     "an integer in [2, " + std::to_string(max_orbits) + "]: a line needs two periods at least");
+                     "an integer in [2, " + std::to_string(max_propagation_orbits) +
+                         "]: a line needs two periods at least");
   constexpr int max_samples_per_orbit = 1000;
   if (s.samples_per_orbit < 1 || s.samples_per_orbit > max_samples_per_orbit)
     throw InputError("samples per orbit", static_cast<double>(s.samples_per_orbit),
                      "an integer in [1, " + std::to_string(max_samples_per_orbit) + "]");
-  constexpr long max_samples = 10000000;  // 1e7 samples of 56 bytes: 560 MB
-  if (static_cast<long>(s.orbits) * s.samples_per_orbit > max_samples)
-    throw InputError("samples per orbit", static_cast<double>(s.samples_per_orbit),
-                     "at most " + std::to_string(max_samples / s.orbits) + " with " + std::to_string(s.orbits) +
-                         " orbits: at most 1e7 samples in all");
+  check_propagation_size(s.orbits, s.samples_per_orbit);
   if (!(s.tolerance >= 1e-14 && s.tolerance <= 1e-6))
     throw InputError("tolerance", s.tolerance, "a number in [1e-14, 1e-6]: below, round-off stalls the steps");
 }

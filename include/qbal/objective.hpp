@@ -28,6 +28,11 @@ struct Objective {
 
   static Objective switched(HeldSet held) { return {held, ChargeFamily::switched, false}; }
   static Objective constant(Element held) { return {HeldSet{held}, ChargeFamily::constant, false}; }
+  // A charge profile's objective: switched for its set, or constant for its one element (a
+  // constant charge holds exactly one: charge_family_refusal).
+  static Objective of_profile(const HeldSet& held, ChargeFamily family) {
+    return family == ChargeFamily::switched ? switched(held) : constant(held.elements().front());
+  }
   static Objective larger_single_element() { return {HeldSet{Element::h, Element::g}, ChargeFamily::constant, true}; }
   // hold and charge do not matter to the comparison objective.
   bool operator==(const Objective& other) const {

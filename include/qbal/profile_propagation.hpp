@@ -63,17 +63,18 @@ struct ProfilePropagation {
   ElementRates predicted_srp;
   ElementRates predicted_residual;
 
-  // One sample per orbit (the first of each), for a secular fit (fit_secular_drift).
+  // One sample per orbit (the first of each): what the referee measured on before orbit averages.
   std::vector<ElementSample> once_per_orbit() const;
   // Each orbit's time average of the osculating elements: the mean of its samples_per_orbit
   // samples (uniform in time), at the orbit's middle, h and g continued across 0 and 2 pi (so they
-  // may leave [0, 2 pi)); mean_anomaly_rad is 0. A line through these does not see the sampling
-  // phase: at e = 0.7 the osculating a at perigee drifts by -8.7e-5 m/s under SRP alone, as the
+  // may leave [0, 2 pi)); mean_anomaly_rad is 0. With samples_per_orbit = 1 they are the samples
+  // themselves. With 8 or more, a line through them does not see the sampling phase: at e = 0.7 the osculating a at perigee drifts by -8.7e-5 m/s under SRP alone, as the
   // orbit turns under the constant force, while its orbit average moves by -8e-9 m/s.
   std::vector<ElementSample> orbit_averages() const;
 };
 
-// Throws InputError as propagate_osculating_elements and solve_charge_profile do; for
+// Throws InputError as propagate_osculating_elements and solve_charge_profile do; for orbits
+// above 100000 or orbits times samples_per_orbit above 1e7 (the run keeps every sample); for
 // orbits_per_plan below 2 (the propagator runs two periods at least) or orbits not a positive
 // multiple of it; for a non-finite sun longitude or rate; and for a plan whose profile is not ok,
 // naming its status, the reason and when: no history holds the set at those elements.

@@ -16,6 +16,14 @@
 
 namespace qbal {
 
+// How large a run may be: periods, and samples in all (56 bytes each: 560 MB).
+inline constexpr int max_propagation_orbits = 100000;
+inline constexpr long max_propagation_samples = 10000000;
+
+// Throws InputError naming "orbits" above max_propagation_orbits, or "samples per orbit" when
+// `orbits` periods of `samples_per_orbit` samples (at least 1) exceed max_propagation_samples.
+void check_propagation_size(int orbits, int samples_per_orbit);
+
 struct PropagationSetup {
   Orbit initial;                          // osculating elements at t = 0 (SI)
   double initial_mean_anomaly_rad = 0.0;  // at t = 0
@@ -44,8 +52,9 @@ struct PropagationSetup {
   // switch) is cut back to the crossing, located by bisection on the step length.
   ShadowModel shadow = ShadowModel::none;
   int orbits = 0;                         // N: the run lasts N T0
-  // S: samples are taken at t_k = k T0 / S, k = 0..N S. One per period (S = 1) for a secular fit;
-  // more to see the osculating elements move within an orbit, or to average over it.
+  // S: samples are taken at t_k = k T0 / S, k = 0..N S. One per period (S = 1) for a secular fit
+  // at low e; more to see the osculating elements move within an orbit, or to average over it
+  // (profile_propagation.hpp's orbit averages, which do not depend on the sampling phase).
   int samples_per_orbit = 1;
   // Relative and absolute error bound per step of the adaptive Runge-Kutta-Fehlberg 7(8)
   // integrator, in units where the initial a is 1 and the initial mean motion n0 is 1.
@@ -61,7 +70,8 @@ struct ElementSample {
 // Integrates for N initial Kepler periods T0 = 2 pi / n0 (n0 from the initial a) and returns the
 // N S + 1 osculating element sets at t_k = k T0 / S, k = 0..N S. Sampling once per period (S = 1)
 // at nearly the same mean anomaly lets the short-period terms fall out of the secular fit as a
-// near-constant offset. The Earth's surface is not modelled; the shadow is, when setup.shadow says so.
+// near-constant offset, as long as the orbit's shape holds still: at e = 0.7 under SRP the
+// osculating a at perigee drifts -8.7e-5 m/s while its orbit average moves -8.3e-9 m/s. The Earth's surface is not modelled; the shadow is, when setup.shadow says so.
 //
 // Throws InputError for: an orbit that validate(Orbit, env) rejects; e < min_defined_eccentricity
 // (g undefined at e = 0) or sin i < min_defined_sin_inclination (h undefined at i = 0, 180 deg);

@@ -180,10 +180,7 @@ void run_eval(const CLI::App& cmd, const EvalOptions& opt) {
   std::optional<ChargeProfile> profile;
   if (cmd.count("--hold") > 0) {  // given, even empty: an empty --hold is refused, not ignored
     if (opt.json) throw InputError("--hold", opt.hold, "text output only for now: drop --json");
-    const HeldSet held = parse_held_set(opt.hold, "--hold");
-    const ChargeFamily family = parse_charge_family(opt.charge, "--charge");
-    if (const auto why = charge_family_refusal(held, family, {"with --charge constant", "--charge switched"}))
-      throw InputError("--hold", opt.hold, *why);
+    const auto [held, family] = read_hold_flags(opt.hold, opt.charge);
     profile = peak_charge_profile(rq.orbit, rq.env, held, family, rq.window, shadow_model);
   }
   std::vector<std::filesystem::path> written;

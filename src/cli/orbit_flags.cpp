@@ -70,6 +70,14 @@ OrbitSetting read_orbit_flags(const CLI::App& cmd, const OrbitFlags& flags) {
   return out;
 }
 
+HoldFlags read_hold_flags(const std::string& hold, const std::string& charge) {
+  const HeldSet held = parse_held_set(hold, "--hold");
+  const ChargeFamily family = parse_charge_family(charge, "--charge");
+  if (const auto why = charge_family_refusal(held, family, {"with --charge constant", "--charge switched"}))
+    throw InputError("--hold", hold, *why);
+  return {held, family};
+}
+
 InputError with_flag_names(const InputError& error) {
   static const std::map<std::string, std::string> flag_of{
       {"a_km", "--a-km"}, {"e", "--e"}, {"i_deg", "--i-deg"}, {"h_deg", "--h-deg"}, {"g_deg", "--g-deg"},

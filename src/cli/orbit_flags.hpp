@@ -1,10 +1,12 @@
 #pragma once
 // The flags that name one orbit and its setting, shared by `qbal eval` and `qbal propagate`:
 // --preset (the paper's LEO or GSO case), --a-km, --e, --i-deg, --h-deg, --g-deg, --srp-accel,
-// --dipole and --theta-deg, read in edge units (km, deg) and checked as every front checks them.
+// --dipole and --theta-deg, read in edge units (km, deg) and checked as every front checks them;
+// and --hold and --charge, the charge profile they ask for.
 #include <CLI/CLI.hpp>
 #include <string>
 
+#include "qbal/charge_profile.hpp"
 #include "qbal/environment.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/orbit.hpp"
@@ -37,6 +39,14 @@ OrbitSetting read_orbit_flags(const CLI::App& cmd, const OrbitFlags& flags);
 // `error` with the field named as the user typed it (--a-km, --theta-deg) where the library names
 // it as problem files do (a_km, sun_longitude_deg); unchanged for other fields.
 InputError with_flag_names(const InputError& error);
+
+// --hold and --charge as eval and propagate read them: the set and the family, refused together
+// (naming --hold) when no charge of the family holds the set.
+struct HoldFlags {
+  HeldSet held;
+  ChargeFamily family;
+};
+HoldFlags read_hold_flags(const std::string& hold, const std::string& charge);
 
 // Runs `step`, its InputError renamed by with_flag_names.
 template <class Step>

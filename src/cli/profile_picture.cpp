@@ -73,8 +73,7 @@ std::string switches_text(const ChargeProfile& p) {
 
 std::vector<std::string> profile_setting_lines(const ChargeProfile& p, const Orbit& orbit, const Environment& env,
                                                const SunWindow& window, const std::string& source) {
-  const Objective objective = p.family == ChargeFamily::switched ? Objective::switched(p.held)
-                                                                  : Objective::constant(p.held.elements().front());
+  const Objective objective = Objective::of_profile(p.held, p.family);
   const std::string date = window.lo_rad == window.hi_rad
                                ? fmt::format("th = {} deg", degrees_shown(p.sun_longitude_rad))
                                : fmt::format("th = {} deg, where the peak over the {} is largest",

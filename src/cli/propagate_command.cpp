@@ -36,7 +36,6 @@ namespace {
 
 constexpr int picture_width_px = 1000;
 constexpr int picture_height_px = 1100;
-constexpr int max_orbits = 100000;
 
 struct PropagateOptions {
   OrbitFlags orbit;
@@ -177,15 +176,11 @@ void run_propagate(const CLI::App& cmd, const PropagateOptions& opt) {
   const OrbitSetting setting = read_orbit_flags(cmd, opt.orbit);
   if (setting.window.lo_rad != setting.window.hi_rad)
     throw InputError("--theta-deg", opt.orbit.theta, "one sun longitude, where the sun stands at the start (deg)");
-  const HeldSet held = parse_held_set(opt.hold, "--hold");
-  const ChargeFamily family = parse_charge_family(opt.charge, "--charge");
-  if (const auto why = charge_family_refusal(held, family, {"with --charge constant", "--charge switched"}))
-    throw InputError("--hold", opt.hold, *why);
+  const auto [held, family] = read_hold_flags(opt.hold, opt.charge);
   const ShadowModel shadow = parse_shadow_model(opt.shadow, "--shadow");
   if (opt.sun != "moving" && opt.sun != "fixed")
     throw InputError("--sun", opt.sun, "moving (one turn a year, default) or fixed (at --theta-deg all run)");
-  const Objective objective =
-      family == ChargeFamily::switched ? Objective::switched(held) : Objective::constant(held.elements().front());
+  const Objective objective = Objective::of_profile(held, family);
 
   ProfilePropagationSetup setup;
   setup.initial = setting.orbit;
@@ -333,12 +328,13 @@ void register_propagate_command(CLI::App& app) {
                   "moving (default: smoothly, one turn a year; each plan's history is for the sun at the plan's\n"
                   "middle) | fixed (at --theta-deg all run)");
   add_integer_option(*cmd, "--orbits", opt->orbits, "orbits to run (default 30), a multiple of --orbits-per-plan", 2,
-                     max_orbits);
+                     max_propagation_orbits);
   add_integer_option(*cmd, "--orbits-per-plan", opt->orbits_per_plan,
-                     "orbits between re-plans of the charge (default 2, at least 2)", 2, max_orbits);
+                     "orbits between re-plans of the charge (default 2, at least 2)", 2, max_propagation_orbits);
   add_integer_option(*cmd, "--samples-per-orbit", opt->samples_per_orbit,
                      "osculating samples per orbit in the CSV and the orbit averages the drift is measured on\n"
-                     "(default 36; fewer than 8 would alias the terms twice and thrice an orbit)",
+                     "(default 36, at least 8: an orbit's average of S samples cancels the wobble's harmonics\n"
+                     "below S, and at large e the wobble has many)",
                      8, 1000);
   add_out_option(*cmd, opt->out, "");
   cmd->add_flag("--no-picture", opt->no_picture, "write the CSVs and JSON only (no gnuplot)");

@@ -249,10 +249,6 @@ ProfileRun propagate(const ProfileCase& c, std::optional<HeldSet> held, qbal::Ch
 
 double measured(const qbal::SecularDrift& d, Element x) { return d.rates()[x]; }
 
-// Held elements move by under 3% of SRP's own drift, the others drift as predicted to 3% of the
-// prediction; both plus the referee's resolution: twice its error on SRP alone (how far SRP
-// alone strays from SRP's predicted drift) and three standard errors of the fitted slope. That
-// floor matters where a drift is near zero: h's at e = 0.01 (SRP's h rate goes with e).
 // The drifts the referee measures that the first-order prediction does not explain, printed so
 // that they stay visible, not asserted; nullptr for the others.
 const char* not_refereed(const ProfileCase& c, const ProfileRun& with, Element x) {
@@ -261,13 +257,18 @@ const char* not_refereed(const ProfileCase& c, const ProfileRun& with, Element x
   if (with.family == qbal::ChargeFamily::constant && x == Element::a) return "a constant charge, a";
   // At e = 0.7 the switched history leaves a drifting 5.3e-5 m/s (predicted 1.3e-7, resolution
   // 3.2e-6) and i -1.7e-12 rad/s (predicted 2.4e-14). Once-per-orbit samples hid this behind a
-  // resolution of 8.5e-5 m/s that came from the sampling phase. A suspect, not yet tested: the plans
-  // are made at the osculating elements and applied at the osculating M, not the mean ones.
+  // resolution of 8.5e-5 m/s that came from the sampling phase. It moves with where along the orbit
+  // the plans change (docs/charge_profiles.md: 12.6 m/day re-planned at perigee every 2 orbits,
+  // -2.6 at apogee, 1.6 with one plan), and this test's plans change near perigee (M = 0.3 rad).
   if (c.name == "e = 0.7" && with.family == qbal::ChargeFamily::switched && (x == Element::a || x == Element::i))
     return "e = 0.7, an open question";
   return nullptr;
 }
 
+// Held elements move by under 3% of SRP's own drift, the others drift as predicted to 3% of the
+// prediction; both plus the referee's resolution: twice its error on SRP alone (how far SRP
+// alone strays from SRP's predicted drift) and three standard errors of the fitted slope. That
+// floor matters where a drift is near zero: h's at e = 0.01 (SRP's h rate goes with e).
 void check_run(const ProfileCase& c, const ProfileRun& with, const qbal::SecularDrift& srp_alone) {
   for (const Element x : qbal::all_elements) {
     const std::string label = c.name + " hold " + with.held + ", " + HeldSet{x}.to_string();
