@@ -356,6 +356,7 @@ struct PhiEvaluation {
   MatrixXd hessian;                                   // sum over zeros of y' y'^T / (pi |p'|)
   std::array<double, element_count> signed_mean{};    // <sign(v.y') y_x>, all five, SI per C/kg
   std::vector<double> zeros_E;                        // ascending, in [0, 2 pi)
+  std::vector<double> sign_after;                     // of v.y' on the arc after each zero
   double sign_at_perigee = 1.0;
   double fraction_positive = 0.0;                     // in time (mean anomaly)
 };
@@ -429,6 +430,51 @@ double bracketed_root(const F& f, double lo, double hi) {
   return x;
 }
 
+// Each element's y_x and its primitive Y_x(E) = c_0 E + sum (c_m sin mE - s_m cos mE) / m at one
+// eccentric anomaly, from one rotation of the harmonics (c, sn: scratch).
+struct SeriesAtAnomaly {
+  std::array<double, element_count> value{}, primitive{};
+};
+SeriesAtAnomaly series_at_anomaly(const RateSeries& s, double ecc_anomaly, std::vector<double>& c,
+                                  std::vector<double>& sn) {
+  harmonics_at(ecc_anomaly, s.harmonics, c, sn);
+  SeriesAtAnomaly out;
+  for (const Element x : all_elements) {
+    const std::vector<double>& cc = s.cos_coeff[index(x)];
+    const std::vector<double>& sc = s.sin_coeff[index(x)];
+    double y = cc[0], big_y = cc[0] * ecc_anomaly;
+    for (std::size_t m = 1; m < cc.size(); ++m) {
+      y += cc[m] * c[m] + sc[m] * sn[m];
+      big_y += (cc[m] * sn[m] - sc[m] * c[m]) / static_cast<double>(m);
+    }
+    out.value[index(x)] = y;
+    out.primitive[index(x)] = big_y;
+  }
+  return out;
+}
+
+// <sign y_x> for each element: the time average of y_x times a sign that is sign_after[z] on the
+// arc after zeros_E[z] (ascending, in [0, 2 pi)), or sign_at_perigee all orbit without zeros;
+// exact from the primitives at the zeros.
+std::array<double, element_count> signed_mean(const RateSeries& s, std::span<const SeriesAtAnomaly> at_zeros,
+                                              std::span<const double> sign_after, double sign_at_perigee) {
+  std::array<double, element_count> integral{};  // over one turn of E
+  if (at_zeros.empty()) {
+    for (const Element x : all_elements) integral[index(x)] = sign_at_perigee * units::two_pi * s.cos_coeff[index(x)][0];
+  }
+  for (std::size_t z = 0; z < at_zeros.size(); ++z) {
+    const std::size_t z_next = (z + 1) % at_zeros.size();
+    const double wrap = z_next == 0 ? units::two_pi : 0.0;
+    for (const Element x : all_elements) {
+      const double end = at_zeros[z_next].primitive[index(x)] + wrap * s.cos_coeff[index(x)][0];
+      integral[index(x)] += sign_after[z] * (end - at_zeros[z].primitive[index(x)]);
+    }
+  }
+  std::array<double, element_count> out{};
+  for (const Element x : all_elements) out[index(x)] = integral[index(x)] / units::two_pi;
+  return out;
+}
+
 class PhiEvaluator {
  public:
   PhiEvaluator(const RateSeries& series, const HeldRows& rows) : series_(series), rows_(rows) {}
@@ -473,10 +519,9 @@ class PhiEvaluator {
     out.hessian = MatrixXd::Zero(k, k);
     out.sign_at_perigee = sign_of(grid[0]);
     const double step = units::two_pi / static_cast<double>(n);
-    std::vector<double> sign_after;  // sign of p on the arc after each zero
     const auto add_zero = [&](double zero, double sign) {
       out.zeros_E.push_back(zero >= units::two_pi ? zero - units::two_pi : zero);
-      sign_after.push_back(sign);
+      out.sign_after.push_back(sign);
     };
     for (std::size_t j = 0; j < n; ++j) {
       const std::size_t next = (j + 1) % n;
@@ -498,55 +543,29 @@ class PhiEvaluator {
     // A zero found in the last bracket may have wrapped to the front.
     if (out.zeros_E.size() > 1 && out.zeros_E.back() < out.zeros_E.front()) {
       std::rotate(out.zeros_E.rbegin(), out.zeros_E.rbegin() + 1, out.zeros_E.rend());
-      std::rotate(sign_after.rbegin(), sign_after.rbegin() + 1, sign_after.rend());
+      std::rotate(out.sign_after.rbegin(), out.sign_after.rbegin() + 1, out.sign_after.rend());
     }
 
-    std::array<double, element_count> integral{};  // of sign(p) y_x over one turn of E
-    if (out.zeros_E.empty()) {
-      for (const Element x : all_elements) integral[index(x)] = out.sign_at_perigee * units::two_pi * s.cos_coeff[index(x)][0];
-      out.fraction_positive = out.sign_at_perigee > 0.0 ? 1.0 : 0.0;
-    } else {
-      // Primitives Y_x(E) = c_0 E + sum (c_m sin mE - s_m cos mE) / m at each zero, and the terms
-      // of the Hessian there.
-      const std::size_t zc = out.zeros_E.size();
-      std::vector<std::array<double, element_count>> primitive(zc);
-      std::vector<double> c, sn;
-      for (std::size_t z = 0; z < zc; ++z) {
-        const double ez = out.zeros_E[z];
-        harmonics_at(ez, s.harmonics, c, sn);
-        std::array<double, element_count> value{};
-        for (const Element x : all_elements) {
-          const std::vector<double>& cc = s.cos_coeff[index(x)];
-          const std::vector<double>& sc = s.sin_coeff[index(x)];
-          double y = cc[0], big_y = cc[0] * ez;
-          for (std::size_t m = 1; m < nh; ++m) {
-            y += cc[m] * c[m] + sc[m] * sn[m];
-            big_y += (cc[m] * sn[m] - sc[m] * c[m]) / static_cast<double>(m);
-          }
-          value[index(x)] = y;
-          primitive[z][index(x)] = big_y;
-        }
-        double slope = 0.0;
-        for (std::size_t m = 1; m < nh; ++m) slope += static_cast<double>(m) * (ps[m] * c[m] - pc[m] * sn[m]);
-        VectorXd held_value(k);
-        for (Eigen::Index r = 0; r < k; ++r)
-          held_value[r] = value[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
-        if (slope != 0.0) out.hessian += held_value * held_value.transpose() / (units::pi * std::abs(slope));
-      }
-      for (std::size_t z = 0; z < zc; ++z) {
-        const std::size_t z_next = (z + 1) % zc;
-        const double wrap = z_next == 0 ? units::two_pi : 0.0;
-        for (const Element x : all_elements) {
-          const double end = primitive[z_next][index(x)] + wrap * s.cos_coeff[index(x)][0];
-          integral[index(x)] += sign_after[z] * (end - primitive[z][index(x)]);
-        }
-        if (sign_after[z] > 0.0) {
-          const double from = out.zeros_E[z], to = out.zeros_E[z_next] + wrap;
-          out.fraction_positive += ((to - s.e * std::sin(to)) - (from - s.e * std::sin(from))) / units::two_pi;
-        }
-      }
+    const std::size_t zc = out.zeros_E.size();
+    std::vector<SeriesAtAnomaly> at_zeros(zc);
+    std::vector<double> c, sn;
+    for (std::size_t z = 0; z < zc; ++z) {
+      at_zeros[z] = series_at_anomaly(s, out.zeros_E[z], c, sn);
+      double slope = 0.0;
+      for (std::size_t m = 1; m < nh; ++m) slope += static_cast<double>(m) * (ps[m] * c[m] - pc[m] * sn[m]);
+      VectorXd held_value(k);
+      for (Eigen::Index r = 0; r < k; ++r)
+        held_value[r] = at_zeros[z].value[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
+      if (slope != 0.0) out.hessian += held_value * held_value.transpose() / (units::pi * std::abs(slope));
     }
-    for (const Element x : all_elements) out.signed_mean[index(x)] = integral[index(x)] / units::two_pi;
+    out.signed_mean = signed_mean(s, at_zeros, out.sign_after, out.sign_at_perigee);
+    if (zc == 0) out.fraction_positive = out.sign_at_perigee > 0.0 ? 1.0 : 0.0;
+    for (std::size_t z = 0; z < zc; ++z) {
+      if (out.sign_after[z] < 0.0) continue;
+      const std::size_t z_next = (z + 1) % zc;
+      const double from = out.zeros_E[z], to = out.zeros_E[z_next] + (z_next == 0 ? units::two_pi : 0.0);
+      out.fraction_positive += ((to - s.e * std::sin(to)) - (from - s.e * std::sin(from))) / units::two_pi;
+    }
     for (Eigen::Index r = 0; r < k; ++r)
       out.grad[r] = out.signed_mean[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
     // phi is homogeneous of degree one, so v . grad phi = phi exactly.
@@ -780,8 +799,13 @@ class ProfileSolver {
   // dt*/dx by the envelope theorem at the dual optimum v* (normalized on the plane v . b = 1 of
   // unit b): t* = (v* . b) / phi(v*), and at the optimum the motion of v* does not count, so
   //   dt*/dx = (v* . db/dx - t* dphi/dx |_(v* fixed)) / phi(v*).
-  // db/dx and dphi/dx (= <sign(v*.Gamma) v* . dGamma/dx>, the zeros' motion contributing
-  // nothing because |v*.Gamma| vanishes there) by central differences of b and of phi at v*.
+  // db/dx by central differences of b; dphi/dx = <sign(v*.Gamma) v* . dGamma/dx>, the zeros'
+  // motion contributing nothing because |v*.Gamma| vanishes there, as the difference of the two
+  // perturbed series' averages against the signs of v*.Gamma at x. Not as a difference of phi
+  // itself: where v*.Gamma nearly touches zero (a pair of close switches, common near circular
+  // orbits), a step of 1e-6 in e opens the pair on one side and closes it on the other, and phi's
+  // difference then carries the area of the dip: at e = 0.001 that turned dt*/de from
+  // +4.4e-4 to -1.5e-2 C/kg per unit e, and stalled the optimizer.
   // The gradients at several sun longitudes share the orbit's perturbed rate series, the costly
   // part (ten of them); each longitude adds its own solve and SRP rates.
   std::vector<std::optional<std::array<double, element_count>>> gradients(std::span<const double> sun_longitudes) const {
@@ -818,8 +842,22 @@ class ProfileSolver {
       VectorXd v;
       const ChargeProfile base = solve(th, v);
       if (base.status != ProfileStatus::ok || v.size() == 0) continue;
-      const double phi = PhiEvaluator(series_, rows_)(v).phi;
+      const PhiEvaluation at_v = PhiEvaluator(series_, rows_)(v);
+      const double phi = at_v.phi;
       const double t = v.dot(b_of(orbit_, th)) / phi;
+      std::vector<SeriesAtAnomaly> at_zeros(at_v.zeros_E.size());
+      std::vector<double> c, sn;
+      // v* . <sign(v*.Gamma) Gamma'> of a perturbed series, against the signs at x.
+      const auto phi_with_signs_at_x = [&](const RateSeries& series) {
+        for (std::size_t z = 0; z < at_zeros.size(); ++z)
+          at_zeros[z] = series_at_anomaly(series, at_v.zeros_E[z], c, sn);
+        const std::array<double, element_count> mean =
+            signed_mean(series, at_zeros, at_v.sign_after, at_v.sign_at_perigee);
+        double value = 0.0;
+        for (Eigen::Index r = 0; r < k; ++r)
+          value += v[r] * mean[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
+        return value;
+      };
       std::array<double, element_count> gradient{};
       for (const Element x : all_elements) {
         Perturbed& p = perturbed[index(x)];
@@ -828,8 +866,7 @@ class ProfileSolver {
           p.minus_series = rate_series(p.minus, env_);
         }
         const double db = v.dot(b_of(p.plus, th) - b_of(p.minus, th)) / (2.0 * p.step);
-        const double dphi =
-            (PhiEvaluator(*p.plus_series, rows_)(v).phi - PhiEvaluator(*p.minus_series, rows_)(v).phi) / (2.0 * p.step);
+        const double dphi = (phi_with_signs_at_x(*p.plus_series) - phi_with_signs_at_x(*p.minus_series)) / (2.0 * p.step);
         gradient[index(x)] = (db - t * dphi) / phi;
       }
       out[n] = gradient;
@@ -933,8 +970,21 @@ namespace {
 
 ChargeProfile window_peak(const ProfileSolver& solver, const SunWindow& window, ShadowModel shadow) {
   VectorXd warm;
-  if (window.hi_rad > window.lo_rad && solver.has_direct_window_search())
-    return solver.solve(solver.peak_sun_longitude(window), warm);
+  if (window.hi_rad > window.lo_rad && solver.has_direct_window_search()) {
+    ChargeProfile best = solver.solve(solver.peak_sun_longitude(window), warm);
+    // Short of half a year, the direct search maximizes the largest of the ends' values and the
+    // crest's, which has a kink where two of them tie, as the ends do at a window's minimax
+    // optimum: there two local maxima can share one of its brackets, and its Brent stop on the
+    // lower (seen: 1.5e-5 below the peak). Each end's t* is solved outright.
+    if (best.status != ProfileStatus::ok || window.hi_rad - window.lo_rad >= units::pi) return best;
+    for (const double end : {window.lo_rad, window.hi_rad}) {
+      if (end == best.sun_longitude_rad) continue;
+      ChargeProfile at_end = solver.solve(end, warm);
+      if (at_end.status != ProfileStatus::ok) return at_end;
+      if (at_end.peak_C_kg > best.peak_C_kg) best = std::move(at_end);
+    }
+    return best;
+  }
   ChargeProfile best = solver.solve(window.lo_rad, warm);
   if (best.status != ProfileStatus::ok || window.hi_rad == window.lo_rad) return best;
   // Without a shadow b(th + pi) = -b(th), so t* has period pi.

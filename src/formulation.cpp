@@ -121,13 +121,20 @@ std::string describe(const PeakCandidate& c) {
 std::vector<SunWindow> profile_window_parts(const SunWindow& window, ShadowModel shadow) {
   if (window.hi_rad == window.lo_rad) return {window};
   const double length = window.hi_rad - window.lo_rad;
-  const double span = shadow == ShadowModel::none ? std::min(length, units::pi) : length;
+  // t* has period pi without a shadow (b(th + pi) = -b(th)), 2 pi with one.
+  const double period = shadow == ShadowModel::none ? units::pi : units::two_pi;
+  const double span = std::min(length, period);
+  // A window of a whole period may start anywhere, and its parts' ends should lie where no
+  // symmetry puts a peak: an orbit symmetric about the line of the equinoxes (h = 180 deg, g =
+  // 90 deg) peaks at th = 90 deg, and a part ending there makes two candidates with the same
+  // gradient at the optimum, where SLSQP crept for 120 evaluations without a feasible step.
+  // A golden-section fraction of a part is no such angle.
+  const double part = span / static_cast<double>(profile_window_part_count);
+  const double start = window.lo_rad + (length >= period ? 0.3819660112501051 * part : 0.0);
   std::vector<SunWindow> parts;
   for (std::size_t j = 0; j < profile_window_part_count; ++j)
-    parts.push_back({window.lo_rad + span * static_cast<double>(j) / profile_window_part_count,
-                     j + 1 == profile_window_part_count
-                         ? window.lo_rad + span
-                         : window.lo_rad + span * static_cast<double>(j + 1) / profile_window_part_count});
+    parts.push_back({start + part * static_cast<double>(j),
+                     j + 1 == profile_window_part_count ? start + span : start + part * static_cast<double>(j + 1)});
   return parts;
 }
 

@@ -400,7 +400,7 @@ const char* const hold_caption = "least-peak switched charge q(M) holding h and 
 const char* const hold_problem = "problems/leo_hold_node_perigee.toml";
 const HeldSet hold_elements{Element::h, Element::g};
 
-Orbit hold_orbit() { return orbit_from_km_deg(6878.0, 0.001, 45.0, 181.3944467, 89.18342452); }
+Orbit hold_orbit() { return orbit_from_km_deg(6878.0, 0.001, 45.0, 180.0, 270.0); }
 
 ChargeProfile hold_profile(const Environment& env) {
   const ChargeProfile p = peak_charge_profile(hold_orbit(), env, hold_elements, ChargeFamily::switched,

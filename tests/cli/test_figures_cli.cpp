@@ -265,7 +265,7 @@ TEST_F(FiguresCli, ShadowYearAgreesWithEval) {
   EXPECT_NEAR(scale(csv.column("q_h_C_kg_shadow_none")), 2.742281e-5, 1e-3 * 2.742281e-5);
 }
 
-// The text `qbal eval --hold` prints after `label` on its line, e.g. "0.0006876233 C/kg".
+// The text `qbal eval --hold` prints after `label` on its line, e.g. "0.0006874574 C/kg".
 std::string printed_after(const std::string& text, const std::string& label) {
   const auto at = text.find(label);
   EXPECT_NE(at, std::string::npos) << label << " in\n" << text;
@@ -316,8 +316,8 @@ TEST_F(FiguresCli, HoldProfileAgreesWithEvalHold) {
   const std::vector<double> th = numbers_in(printed_after(ev.out, "with a switched charge (sun longitude"));
   ASSERT_FALSE(th.empty());
   EXPECT_NEAR(record.at("sun_longitude_deg").get<double>(), th[0], 5e-4 * th[0]);
-  // docs/charge_profiles.md: the optimum of problems/leo_hold_node_perigee.toml needs 6.876233e-4 C/kg.
-  EXPECT_NEAR(peak, 6.876233e-4, 5e-11);
+  // docs/charge_profiles.md: the optimum of problems/leo_hold_node_perigee.toml needs 6.874574e-4 C/kg.
+  EXPECT_NEAR(peak, 6.874574e-4, 5e-11);
   EXPECT_EQ(record.at("peak_C_kg").get<double>(), peak);
 }
 

@@ -279,19 +279,34 @@ TEST(ChargeProfile, Names) {
 namespace {
 
 // The envelope-theorem gradient against central differences of the least peak itself, each side
-// re-solved (the dual direction free to move).
+// re-solved (the dual direction free to move). The third orbit is where the optimum of
+// problems/leo_hold_node_perigee.toml lies, near circular: there v*.Gamma nearly touches zero near
+// apogee (switches 0.04 deg apart), and a step of 1e-6 in e opens the pair on one side and closes
+// it on the other. A gradient that differenced phi itself gave dt*/de = -1.5e-2 there, for the
+// true +4.4e-4 C/kg per unit e.
 TEST(ChargeProfile, GradientMatchesFiniteDifferences) {
-  const qbal::Environment env = paper_env();
-  const qbal::Orbit orbits[] = {worked_orbit, qbal::orbit_from_km_deg(26560.0, 0.6, 63.4, 40.0, 250.0)};
-  for (const qbal::Orbit& o : orbits) {
+  struct Case {
+    qbal::Orbit orbit;
+    qbal::Environment env;
+    double sun_longitude_rad;
+  };
+  const qbal::Environment earth_dipole{};
+  const Case cases[] = {
+      {worked_orbit, paper_env(), 0.3},
+      {qbal::orbit_from_km_deg(26560.0, 0.6, 63.4, 40.0, 250.0), paper_env(), 0.3},
+      {qbal::orbit_from_km_deg(6878.0, 0.001, 45.0, 181.39, 89.18), earth_dipole, qbal::units::deg_to_rad(90.44)},
+  };
+  for (const Case& c : cases) {
+    const qbal::Orbit& o = c.orbit;
     for (const HeldSet& held : {HeldSet{Element::h, Element::g}, HeldSet{Element::a, Element::h, Element::g}}) {
-      const auto gradient = qbal::least_peak_gradient(o, env, held, 0.3);
+      const auto gradient = qbal::least_peak_gradient(o, c.env, held, c.sun_longitude_rad);
       ASSERT_TRUE(gradient.has_value());
       const auto peak = [&](const qbal::Orbit& p) {
-        return qbal::solve_charge_profile(p, env, held, ChargeFamily::switched, 0.3).peak_C_kg;
+        return qbal::solve_charge_profile(p, c.env, held, ChargeFamily::switched, c.sun_longitude_rad).peak_C_kg;
       };
       for (const Element x : qbal::all_elements) {
-        const double step = x == Element::a ? 2e-6 * o.a_m : 2e-6;
+        // Below e / 100, so that the near-circular orbit stays near circular on both sides.
+        const double step = x == Element::a ? 2e-6 * o.a_m : std::min(2e-6, 1e-2 * o.e);
         qbal::Orbit plus = o, minus = o;
         const auto shift = [&](qbal::Orbit& p, double by) {
           if (x == Element::a) p.a_m += by;
@@ -304,9 +319,7 @@ TEST(ChargeProfile, GradientMatchesFiniteDifferences) {
         shift(minus, -step);
         const double difference = (peak(plus) - peak(minus)) / (2.0 * step);
         const double scale = peak(o) / (x == Element::a ? o.a_m : 1.0);
-        // Worst seen: 1.1e-5 relative (d/de holding a, h, g at the worked point), where the
-        // other derivatives pass 1e-5; not yet explained.
-        EXPECT_NEAR((*gradient)[qbal::index(x)], difference, 1e-6 * scale + 3e-5 * std::abs(difference))
+        EXPECT_NEAR((*gradient)[qbal::index(x)], difference, 1e-6 * scale + 1e-6 * std::abs(difference))
             << held.to_string() << " d/d" << HeldSet{x}.to_string() << " at e = " << o.e;
       }
     }

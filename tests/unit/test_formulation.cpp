@@ -75,7 +75,6 @@ struct GradientCheck {
   std::size_t compared = 0;
   std::size_t skipped_at_kinks = 0;
   double worst_relative_error = 0.0;
-  std::vector<double> errors;  // of every compared component
 };
 
 template <class Value>
@@ -109,7 +108,6 @@ void check_gradient(GradientCheck& check, std::span<const double> x, std::span<c
                          std::max({std::abs(grad[k]), std::abs(central), floor});
     ++check.compared;
     check.worst_relative_error = std::max(check.worst_relative_error, error);
-    check.errors.push_back(error);
     EXPECT_LE(error, tolerance) << what << ", component " << k << ": analytic " << grad[k] << ", central difference "
                                 << central;
   }
@@ -174,16 +172,11 @@ TEST(FormulationGradients, SwitchedProfileEnvelopeMatchesFiniteDifferences) {
       for (std::size_t j = 0; j < f.candidates().size(); ++j) {
         f.squared_charge(j, u, grad);
         check_gradient(check, u, grad, [&](const std::vector<double>& y) { return f.squared_charge(j, y, {}); },
-                       fmt::format("switched h,g box {} point {} part {}", box, point, j), 2e-2);
+                       fmt::format("switched h,g box {} point {} part {}", box, point, j));
       }
     }
   }
   EXPECT_GT(check.compared, 300u);
-  // All within 2e-2, and nearly all within 1e-4: a few points sit where the differences of the
-  // peak see its window search (not yet understood; the optimizer's re-check uses the exact peak).
-  const auto loose = std::count_if(check.errors.begin(), check.errors.end(), [](double e) { return e > 1e-4; });
-  EXPECT_LE(static_cast<double>(loose), 0.01 * static_cast<double>(check.compared)) << loose << " components above 1e-4";
-  std::cout << fmt::format("switched h,g: {} above 1e-4\n", loose);
   std::cout << fmt::format("switched h,g: {} components compared, {} skipped at kinks, worst relative error {:.2e}\n",
                            check.compared, check.skipped_at_kinks, check.worst_relative_error);
 }

@@ -1,16 +1,15 @@
 // The `auto` pipeline on a charge profile's objective (the switched history holding h and g)
 // against a brute force that shares none of the optimizer's path (no Formulation, no candidates
-// over window parts, no envelope gradients, no SLSQP): a grid over the free elements of the
-// exact window peak (qbal::objective_peak), its best points refined by NLopt's COBYLA called
-// directly on that peak with the perigee as a constraint.
-//
-// The issue asks for agreement to 1e-6 relative. What this test holds is weaker: auto is never
-// worse than the brute force by more than `agreement`. Measured (it prints them): on the bundled
-// problem auto is 5.5e-3 below this brute force, whose grid and COBYLA miss the box-corner
-// optimum that GN_DIRECT_L finds 2.4e-4 below auto; on the random boxes they agree within 1e-5.
+// over the optimizer's window parts, no envelope gradients, no SLSQP): a grid over the free
+// elements of the exact window peak (qbal::objective_peak), its best points refined by NLopt's
+// COBYLA on an epigraph over eight parts of the window, with the perigee as a constraint, and
+// judged on the exact peak again. The two must agree to 1e-6 relative,
+// either way: a brute force that beats auto is a miss of auto's, one that loses is a miss of its
+// own, and the test cannot tell which without failing.
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <boost/math/tools/minima.hpp>
 #include <cmath>
 #include <filesystem>
 #include <fmt/format.h>
@@ -19,15 +18,18 @@
 #include <random>
 #include <vector>
 
+#include "qbal/charge_profile.hpp"
 #include "qbal/objective.hpp"
 #include "qbal/optimizer.hpp"
 #include "qbal/problem.hpp"
 
 namespace {
 
-constexpr double agreement = 1e-3;
+constexpr double agreement = 1e-6;
 constexpr std::size_t grid_points_total = 3000;
-constexpr std::size_t refined_points = 3;
+constexpr std::size_t refined_points = 2;
+// Not the optimizer's four: the brute force shares no split of the window with it.
+constexpr std::size_t brute_force_parts = 8;
 
 struct ProfileBruteForce {
   const qbal::Problem& problem;
@@ -62,42 +64,110 @@ struct ProfileBruteForce {
     return p.charge.q_C_kg.value_or(std::numeric_limits<double>::infinity());
   }
 
-  double refine(std::vector<double> u) const {
-    nlopt::opt opt(nlopt::LN_COBYLA, static_cast<unsigned>(free.size()));
-    opt.set_lower_bounds(std::vector<double>(free.size(), 0.0));
-    opt.set_upper_bounds(std::vector<double>(free.size(), 1.0));
-    auto objective = [](unsigned, const double* x, double*, void* data) {
-      const auto* self = static_cast<const ProfileBruteForce*>(data);
-      const std::vector<double> v(x, x + self->free.size());
-      // COBYLA needs a finite value where the constraint is violated: the peak at the clamped
-      // point is finite there in practice, the constraint does the rest.
-      const double q = self->peak_ignoring_perigee(v);
-      return std::isfinite(q) ? q : 1e6;
-    };
-    auto perigee = [](unsigned, const double* x, double*, void* data) {
-      const auto* self = static_cast<const ProfileBruteForce*>(data);
-      return self->perigee_violation(std::vector<double>(x, x + self->free.size()));
-    };
-    opt.set_min_objective(objective, const_cast<ProfileBruteForce*>(this));
-    opt.add_inequality_constraint(perigee, const_cast<ProfileBruteForce*>(this), 0.0);
-    opt.set_xtol_rel(1e-10);
-    opt.set_maxeval(800);
-    opt.set_initial_step(std::vector<double>(free.size(), 0.02));
-    double value = 0.0;
-    try {
-      opt.optimize(u, value);
-    } catch (const std::exception&) {
-      // a roundoff-limited stop keeps the best point so far in u
+  // The peak over each of brute_force_parts equal parts of the window (of one half-turn, where
+  // t* has period pi without a shadow), in C/kg, at the orbit of u, its e cut back to the perigee limit.
+  std::vector<double> part_peaks(const std::vector<double>& u) const {
+    qbal::Orbit o = orbit(u);
+    // COBYLA may try points below the perigee limit, where the peak may be undefined (under the
+    // surface); the constraint brings it back, so the peak at the limit serves there.
+    if (o.a_m * (1.0 - o.e) < radius_min_m) {
+      o.e = 1.0 - radius_min_m / o.a_m;
+      while (o.a_m * (1.0 - o.e) < radius_min_m) o.e = std::nextafter(o.e, 0.0);
     }
-    return peak(u);
+    const qbal::SunWindow& w = problem.window;
+    const double span = std::min(w.hi_rad - w.lo_rad, qbal::units::pi);
+    std::vector<qbal::SunWindow> parts;
+    for (std::size_t k = 0; k < brute_force_parts; ++k)
+      parts.push_back({w.lo_rad + span * static_cast<double>(k) / brute_force_parts,
+                       w.lo_rad + span * static_cast<double>(k + 1) / brute_force_parts});
+    std::vector<double> out;
+    for (const qbal::ChargeProfile& p : qbal::peak_charge_profiles(o, problem.env, problem.objective.hold,
+                                                                   problem.objective.charge, parts, problem.shadow))
+      out.push_back(p.status == qbal::ProfileStatus::ok ? p.peak_C_kg : 1e6);
+    return out;
   }
 
-  double peak_ignoring_perigee(const std::vector<double>& u) const {
-    const qbal::Orbit o = orbit(u);
-    if (o.a_m * (1.0 - o.e) <= problem.env.earth_radius_m) return std::numeric_limits<double>::infinity();
-    const qbal::ObjectivePeak p =
-        qbal::objective_peak(problem.objective, problem.law_set, problem.shadow, o, problem.env, problem.window);
-    return p.charge.q_C_kg.value_or(std::numeric_limits<double>::infinity());
+  // The minimum of a max is the minimum of s over points where every part's peak is at most s:
+  // each part's peak is smooth where the window's is kinked by two parts' peaks tying, so that
+  // COBYLA, which stalls on a kink, meets only smooth constraints. From u, scaled so that s
+  // starts at 1; u moves to the end if that is lower than best.
+  double epigraph_cobyla(std::vector<double>& u, double best) const {
+    const std::size_t n = free.size();
+    struct Context {
+      const ProfileBruteForce* self;
+      double scale_C_kg;
+    } context{this, best};
+    nlopt::opt opt(nlopt::LN_COBYLA, static_cast<unsigned>(n + 1));
+    std::vector<double> lower(n + 1, 0.0), upper(n + 1, 1.0);
+    lower[n] = 0.0;
+    upper[n] = 10.0;
+    opt.set_lower_bounds(lower);
+    opt.set_upper_bounds(upper);
+    opt.set_min_objective([](unsigned, const double* x, double*, void* data) {
+      return x[static_cast<const Context*>(data)->self->free.size()];
+    }, &context);
+    opt.add_inequality_mconstraint(
+        [](unsigned m, double* result, unsigned, const double* x, double*, void* data) {
+          const auto* c = static_cast<const Context*>(data);
+          const std::size_t dims = c->self->free.size();
+          const std::vector<double> v(x, x + dims);
+          const std::vector<double> peaks = c->self->part_peaks(v);
+          for (std::size_t k = 0; k < peaks.size(); ++k) result[k] = peaks[k] / c->scale_C_kg - x[dims];
+          result[m - 1] = c->self->perigee_violation(v);
+        },
+        &context, std::vector<double>(brute_force_parts + 1, 1e-12));
+    opt.set_xtol_rel(1e-12);
+    opt.set_maxeval(600);
+    std::vector<double> step(n + 1, 0.05);
+    step[n] = 0.05;
+    opt.set_initial_step(step);
+    std::vector<double> x = u;
+    x.push_back(1.0);
+    double value = 0.0;
+    try {
+      opt.optimize(x, value);
+    } catch (const std::exception&) {
+      // a roundoff-limited stop keeps the best point so far in x
+    }
+    x.resize(n);
+    const double reached = peak(x);
+    if (!(reached < best)) return best;
+    u = x;
+    return reached;
+  }
+
+  // Brent along each free element in turn over its whole range; u moves wherever that is lower.
+  // It gets past what stalls the epigraph's COBYLA at a box face (seen: 3e-3 above the minimum).
+  double coordinate_sweep(std::vector<double>& u, double best) const {
+    for (std::size_t k = 0; k < free.size(); ++k) {
+      std::vector<double> v = u;
+      const auto along = [&](double t) {
+        v[k] = t;
+        return peak(v);
+      };
+      std::uintmax_t iterations = 200;
+      const auto found = boost::math::tools::brent_find_minima(along, 0.0, 1.0, 40, iterations);
+      for (const double t : {found.first, 0.0, 1.0}) {
+        const double reached = along(t);
+        if (reached < best) {
+          best = reached;
+          u[k] = t;
+        }
+      }
+    }
+    return best;
+  }
+
+  // Rounds of the epigraph's COBYLA and a sweep, each from where the last ended, until one
+  // gains nothing.
+  double refine(std::vector<double> u) const {
+    double best = peak(u);
+    for (int round = 0; round < 6; ++round) {
+      const double before = best;
+      best = coordinate_sweep(u, epigraph_cobyla(u, best));
+      if (!(best < before * (1.0 - 1e-12))) break;
+    }
+    return best;
   }
 
   double solve() const {
@@ -134,7 +204,7 @@ void expect_agreement(const qbal::Problem& problem, const std::string& label) {
   const double reference = ProfileBruteForce(problem).solve();
   fmt::print("{}: auto {:.10e} C/kg in {:.2f} s, brute force {:.10e} C/kg, auto - brute force {:+.2e} relative\n",
              label, found, summary.wall_time_s, reference, (found - reference) / reference);
-  EXPECT_LE((found - reference) / reference, agreement)
+  EXPECT_LE(std::abs(found - reference) / reference, agreement)
       << label << fmt::format(": auto {:.12e} C/kg against the brute force's {:.12e} C/kg\n{}", found, reference,
                               summary.message);
 }
@@ -144,11 +214,11 @@ TEST(ProfileOptimizerBruteForce, TheBundledSwitchedProblem) {
                    "leo_hold_node_perigee.toml");
 }
 
-// Boxes of two or three free elements, LEO to GSO, windows full and partial.
+// Twenty boxes of two or three free elements, LEO to GSO, windows full and partial.
 TEST(ProfileOptimizerBruteForce, SeededRandomSwitchedProblems) {
   std::mt19937_64 rng(20261216);
   std::uniform_real_distribution<double> unit(0.0, 1.0);
-  for (int k = 0; k < 4; ++k) {
+  for (int k = 0; k < 20; ++k) {
     qbal::Problem p;
     p.name = "random switched";
     p.env.srp_accel_m_s2 = 2e-5 + 8e-5 * unit(rng);
@@ -163,7 +233,7 @@ TEST(ProfileOptimizerBruteForce, SeededRandomSwitchedProblems) {
     const double h = qbal::units::two_pi * unit(rng);
     p.range(qbal::Element::h) = k % 2 == 0 ? qbal::ElementRange{h, h} : qbal::ElementRange{h, h + 1.0};
     const double theta = qbal::units::two_pi * unit(rng);
-    p.window = k < 2 ? qbal::SunWindow::full_year() : qbal::SunWindow{theta, theta + 1.5};
+    p.window = k % 4 < 2 ? qbal::SunWindow::full_year() : qbal::SunWindow{theta, theta + 1.5};
     p.solver.seed = rng();
     expect_agreement(p, fmt::format("random switched problem {}", k));
   }
