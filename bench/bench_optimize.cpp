@@ -1,7 +1,11 @@
-// Wall time of the `auto` solve of the LEO least-peak problem (problems/leo_least_peak.toml), the
-// whole optimize() call: sampling, polishing, the exact re-check and the quadrature verification.
-// Target: under 20 ms median on the 2-core machine. The counter law_evaluations is the number of
-// law-set evaluations one solve makes.
+// Wall time of the `auto` solve of two LEO problems, the whole optimize() call: sampling,
+// polishing, the exact re-check and (for the balance laws) the quadrature verification.
+//  - problems/leo_least_peak.toml, the larger of the constant charges q_h, q_g: target under 20 ms
+//    median on the 2-core machine;
+//  - problems/leo_hold_node_perigee.toml, the switched history holding h and g over a year:
+//    target 200 ms median.
+// The counter law_evaluations is the number of law-set (or charge-profile) evaluations one solve
+// makes.
 //
 //   build/<dir>/bench/bench_optimize --benchmark_repetitions=10 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
@@ -13,15 +17,12 @@
 
 namespace {
 
-// The problem file beside this source: bench/../problems.
-const qbal::Problem& leo_least_peak() {
-  static const qbal::Problem problem = qbal::load_problem(
-      std::filesystem::path(__FILE__).parent_path().parent_path() / "problems" / "leo_least_peak.toml");
-  return problem;
+// A problem file beside this source: bench/../problems.
+qbal::Problem bundled_problem(const char* name) {
+  return qbal::load_problem(std::filesystem::path(__FILE__).parent_path().parent_path() / "problems" / name);
 }
 
-void auto_solve_leo_least_peak(benchmark::State& state) {
-  const qbal::Problem& problem = leo_least_peak();
+void auto_solve(benchmark::State& state, const qbal::Problem& problem) {
   qbal::OptimizeOptions options;
   options.pipeline = qbal::parse_pipeline("auto");
   qbal::Summary summary;
@@ -34,7 +35,17 @@ void auto_solve_leo_least_peak(benchmark::State& state) {
   state.counters["least_peak_C_kg"] = summary.objective_value.q_C_kg.value_or(0.0);
 }
 
+void auto_solve_leo_least_peak(benchmark::State& state) {
+  static const qbal::Problem problem = bundled_problem("leo_least_peak.toml");
+  auto_solve(state, problem);
+}
+void auto_solve_leo_hold_node_perigee(benchmark::State& state) {
+  static const qbal::Problem problem = bundled_problem("leo_hold_node_perigee.toml");
+  auto_solve(state, problem);
+}
+
 BENCHMARK(auto_solve_leo_least_peak)->Unit(benchmark::kMillisecond);
+BENCHMARK(auto_solve_leo_hold_node_perigee)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

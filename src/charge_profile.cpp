@@ -215,20 +215,29 @@ Eigen::FFT<double>& thread_fft() {
   return fft;
 }
 
-// dy_x/dE at the samples E_j from the series: Re sum_m m (s_m + i c_m) e^{i m E_j}, one inverse FFT.
-void fit_slopes(RateSeries& series) {
+// dy_x/dE at the samples E_j from the series, Re sum_m m (s_m + i c_m) e^{i m E_j}, and with
+// values_and_slopes y_x too, Re sum_m (c_m - i s_m) e^{i m E_j}: one inverse FFT each. Samples
+// replaced after a cut of the series keep the signs phi reads from them and the roots it finds
+// on the series those of one function.
+enum class Resampled { slopes, values_and_slopes };
+void resample_from_series(RateSeries& series, Resampled what) {
   const auto n = static_cast<std::size_t>(series.samples);
-  std::vector<std::complex<double>> derivative(n), at_samples;
+  std::vector<std::complex<double>> spectrum(n), at_samples;
   for (const Element x : all_elements) {
     const std::vector<double>& cc = series.cos_coeff[index(x)];
     const std::vector<double>& sc = series.sin_coeff[index(x)];
-    std::fill(derivative.begin(), derivative.end(), std::complex<double>{});
-    for (std::size_t m = 1; m < cc.size(); ++m)
-      derivative[m] = {static_cast<double>(m) * sc[m], static_cast<double>(m) * cc[m]};
-    thread_fft().inv(at_samples, derivative);  // scaled by 1/n
-    std::vector<double>& slopes = series.slopes[index(x)];
-    slopes.resize(n);
-    for (std::size_t j = 0; j < n; ++j) slopes[j] = static_cast<double>(n) * at_samples[j].real();
+    for (const bool slope : {false, true}) {
+      if (!slope && what == Resampled::slopes) continue;
+      std::fill(spectrum.begin(), spectrum.end(), std::complex<double>{});
+      for (std::size_t m = slope ? 1 : 0; m < cc.size(); ++m) {
+        const auto order = static_cast<double>(m);
+        spectrum[m] = slope ? std::complex<double>{order * sc[m], order * cc[m]} : std::complex<double>{cc[m], -sc[m]};
+      }
+      thread_fft().inv(at_samples, spectrum);  // scaled by 1/n
+      std::vector<double>& out = slope ? series.slopes[index(x)] : series.values[index(x)];
+      out.resize(n);
+      for (std::size_t j = 0; j < n; ++j) out[j] = static_cast<double>(n) * at_samples[j].real();
+    }
   }
 }
 
@@ -312,33 +321,50 @@ RateSeries rate_series(const Orbit& orbit, const Environment& env) {
       if (a_is_noise)
         for (auto* part : {&series.values, &series.cos_coeff, &series.sin_coeff})
           std::fill((*part)[index(Element::a)].begin(), (*part)[index(Element::a)].end(), 0.0);
-      // Keep only the harmonics that matter to double precision: at small e the coefficients
-      // fall so fast that most of the table's are zero in all but the last digits, and every
-      // evaluation of phi pays for each harmonic kept.
-      std::size_t needed = 1;
-      for (const Element x : all_elements) {
-        const std::vector<double>& cc = series.cos_coeff[index(x)];
-        const std::vector<double>& sc = series.sin_coeff[index(x)];
-        for (std::size_t m = cc.size(); m-- > needed;)
-          if (std::abs(cc[m]) + std::abs(sc[m]) > 1e-17 * scale[index(x)]) {
-            needed = m;
-            break;
-          }
-      }
-      series.harmonics = static_cast<int>(needed);
-      for (const Element x : all_elements) {
-        series.cos_coeff[index(x)].resize(needed + 1);
-        series.sin_coeff[index(x)].resize(needed + 1);
-      }
       // The slopes at the samples, which let phi see a sign change that begins and ends between
       // two samples (a local extremum crossing zero).
-      fit_slopes(series);
+      resample_from_series(series, Resampled::slopes);
       return series;
     }
     if (n >= max_samples)
       throw InternalError("the rates per unit charge of this orbit need more than " + std::to_string(max_samples) +
                           " samples per orbit (e = " + format_number(orbit.e) + ")");
   }
+}
+
+// Where each rate's harmonics are cut (keep_harmonics_above): every evaluation of phi pays for
+// each harmonic kept, and at small e the coefficients fall so fast that most of the table is
+// rounding. The samples' rounding leaves every coefficient near 1e-16 of its element's largest,
+// so a cut at 1e-15 keeps 7 harmonics of 64 at e = 0.001 and 13 at e = 0.05, where one at 1e-17
+// keeps all 64. The cut changes each rate by about 1e-15 of itself, which the certificate sees
+// through the held rows' conditioning: sets whose Gram matrix has an eigenvalue ratio below
+// cut_series_conditioning keep 1e-17 (a, i, h and g held at e = 0.0015 near GSO, nearly
+// dependent, failed its certificate with the coarser cut).
+constexpr double series_cut = 1e-15;
+constexpr double series_cut_near_dependent = 1e-17;
+constexpr double cut_series_conditioning = 1e-4;
+
+// Drops the harmonics above the last one of any element that exceeds relative_cut of that
+// element's largest coefficient, and resamples the values and slopes from what is kept.
+void keep_harmonics_above(RateSeries& series, double relative_cut, double a_m) {
+  const std::array<double, element_count> scale = coefficient_scales(series, a_m);
+  std::size_t needed = 1;
+  for (const Element x : all_elements) {
+    const std::vector<double>& cc = series.cos_coeff[index(x)];
+    const std::vector<double>& sc = series.sin_coeff[index(x)];
+    for (std::size_t m = cc.size(); m-- > needed;)
+      if (std::abs(cc[m]) + std::abs(sc[m]) > relative_cut * scale[index(x)]) {
+        needed = m;
+        break;
+      }
+  }
+  if (needed >= static_cast<std::size_t>(series.harmonics)) return;
+  series.harmonics = static_cast<int>(needed);
+  for (const Element x : all_elements) {
+    series.cos_coeff[index(x)].resize(needed + 1);
+    series.sin_coeff[index(x)].resize(needed + 1);
+  }
+  resample_from_series(series, Resampled::values_and_slopes);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -692,6 +718,10 @@ class ProfileSolver {
     // Rates that are linearly dependent over the orbit leave some b unreachable by any history.
     gram_ = samples * samples.transpose() / static_cast<double>(n);
     const Eigen::SelfAdjointEigenSolver<MatrixXd> eigen(gram_, Eigen::EigenvaluesOnly);
+    series_cut_ = eigen.eigenvalues().minCoeff() > cut_series_conditioning * eigen.eigenvalues().maxCoeff()
+                      ? series_cut
+                      : series_cut_near_dependent;
+    keep_harmonics_above(series_, series_cut_, orbit.a_m);
     if (!(eigen.eigenvalues().minCoeff() > 1e-10 * eigen.eigenvalues().maxCoeff())) {
       if (held.contains(Element::a) && held.contains(Element::e) && held.contains(Element::i))
         structural_.emplace(ProfileStatus::energy_momentum,
@@ -864,6 +894,8 @@ class ProfileSolver {
         if (!p.plus_series) {
           p.plus_series = rate_series(p.plus, env_);
           p.minus_series = rate_series(p.minus, env_);
+          keep_harmonics_above(*p.plus_series, series_cut_, p.plus.a_m);
+          keep_harmonics_above(*p.minus_series, series_cut_, p.minus.a_m);
         }
         const double db = v.dot(b_of(p.plus, th) - b_of(p.minus, th)) / (2.0 * p.step);
         const double dphi = (phi_with_signs_at_x(*p.plus_series) - phi_with_signs_at_x(*p.minus_series)) / (2.0 * p.step);
@@ -940,6 +972,7 @@ class ProfileSolver {
   ShadowModel shadow_;
   std::optional<std::pair<ProfileStatus, std::string>> structural_;
   RateSeries series_;
+  double series_cut_ = series_cut_near_dependent;  // keep_harmonics_above's, for series_ and its neighbours
   HeldRows rows_;
   MatrixXd gram_;
 };
