@@ -78,7 +78,7 @@ std::vector<ElementSample> ProfilePropagation::orbit_averages() const {
       // h and g continued from the sample before, so that an orbit's mean does not straddle 2 pi.
       if (k > 0)
         for (const std::size_t j : {index(Element::h), index(Element::g)})
-          v[j] -= units::two_pi * std::round((v[j] - previous[j]) / units::two_pi);
+          v[j] = units::continued_angle(v[j], previous[j]);
       previous = v;
       for (std::size_t j = 0; j < element_count; ++j) mean[j] += v[j] / static_cast<double>(per_orbit);
     }

@@ -256,7 +256,7 @@ namespace {
 // Adds whole turns so that consecutive values differ by less than pi.
 std::vector<double> unwrapped(std::vector<double> angles) {
   for (std::size_t k = 1; k < angles.size(); ++k)
-    angles[k] -= units::two_pi * std::round((angles[k] - angles[k - 1]) / units::two_pi);
+    angles[k] = units::continued_angle(angles[k], angles[k - 1]);
   return angles;
 }
 

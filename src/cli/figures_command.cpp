@@ -224,14 +224,6 @@ Environment leo_environment() {
   return env;
 }
 
-nlohmann::json orbit_record(const Orbit& orbit) {
-  return {{"a_km", units::m_to_km(orbit.a_m)},
-          {"e", orbit.e},
-          {"i_deg", units::rad_to_deg(orbit.i_rad)},
-          {"h_deg", units::rad_to_deg(orbit.h_rad)},
-          {"g_deg", units::rad_to_deg(orbit.g_rad)}};
-}
-
 // One of qbal's own figures: its file stem, the data and script it is drawn from, its record.
 struct OwnFigure {
   std::string stem;
@@ -381,7 +373,7 @@ OwnFigure year_figure() {
           {{"name", "shadow_year"},
            {"caption", year_caption},
            {"case", paper_leo.name},
-           {"orbit", orbit_record(year_orbit())},
+           {"orbit", orbit_json(year_orbit())},
            {"orbit_source", year_setting_text()},
            {"law_set", to_string(LawSet::secular)},
            {"dipole", to_string(own_figures_dipole)},
@@ -426,7 +418,7 @@ OwnFigure hold_figure() {
           {{"name", "hold_profile"},
            {"caption", hold_caption},
            {"problem", hold_problem},
-           {"orbit", orbit_record(hold_orbit())},
+           {"orbit", orbit_json(hold_orbit())},
            {"orbit_source", fmt::format("the optimum qbal optimize {} reports (seed 1), as printed", hold_problem)},
            {"law_set", to_string(LawSet::secular)},
            {"dipole", to_string(own_figures_dipole)},

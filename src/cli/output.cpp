@@ -58,6 +58,13 @@ std::string orbit_text(const Orbit& orbit) {
                      degrees_shown(orbit.g_rad));
 }
 
+nlohmann::json orbit_json(const Orbit& orbit) {
+  const std::array<double, element_count> si{orbit.a_m, orbit.e, orbit.i_rad, orbit.h_rad, orbit.g_rad};
+  nlohmann::json out = nlohmann::json::object();
+  for (const Element x : all_elements) out[std::string(element_key(x))] = edge_units_shown(x, si[index(x)]);
+  return out;
+}
+
 UserRate user_rate(Element x, double rate_si) {
   switch (x) {
     case Element::a: return {without_negative_zero(rate_si * seconds_per_day), "m/day"};

@@ -62,10 +62,12 @@ struct Run {
 // An element of a sample in edge units (km, deg), h and g continued past 0 and 360 deg from
 // `previous` (the sample before), so that a drift reads as a line and not a saw.
 std::array<double, element_count> edge_values(const Orbit& o, const std::array<double, element_count>* previous) {
-  std::array<double, element_count> v{units::m_to_km(o.a_m), o.e, units::rad_to_deg(o.i_rad),
-                                       units::rad_to_deg(o.h_rad), units::rad_to_deg(o.g_rad)};
+  const std::array<double, element_count> si{o.a_m, o.e, o.i_rad, o.h_rad, o.g_rad};
+  std::array<double, element_count> v{};
+  for (const Element x : all_elements) v[index(x)] = to_edge_units(x, si[index(x)]);
   if (previous)
-    for (const Element x : {Element::h, Element::g}) v[index(x)] -= 360.0 * std::round((v[index(x)] - (*previous)[index(x)]) / 360.0);
+    for (const Element x : {Element::h, Element::g})
+      v[index(x)] = units::continued_angle(v[index(x)], (*previous)[index(x)], 360.0);
   return v;
 }
 
@@ -241,12 +243,7 @@ void run_propagate(const CLI::App& cmd, const PropagateOptions& opt) {
   outputs.add("averaged.csv", averaged);
   nlohmann::json record{{"qbal_version", QBAL_VERSION},
                         {"command", "propagate"},
-                        {"orbit", {{"a_km", units::m_to_km(setting.orbit.a_m)},
-                                   {"e", setting.orbit.e},
-                                   {"i_deg", degrees_shown(setting.orbit.i_rad)},
-                                   {"h_deg", degrees_shown(setting.orbit.h_rad)},
-                                   {"g_deg", degrees_shown(setting.orbit.g_rad)},
-                                   {"mean_anomaly_deg", 0.0}}},
+                        {"orbit", orbit_json(setting.orbit)},
                         {"law_set", to_string(LawSet::secular)},
                         {"dipole", to_string(setting.env.dipole)},
                         {"shadow", to_string(shadow)},
@@ -265,6 +262,7 @@ void run_propagate(const CLI::App& cmd, const PropagateOptions& opt) {
                         {"predicted", {{"srp_alone", rates_json(alone.result.predicted_srp)},
                                        {"srp_and_charge", rates_json(with.result.predicted_residual)}}},
                         {"environment", environment_json(setting.env)}};
+  record["orbit"]["mean_anomaly_deg"] = 0.0;  // the run starts at perigee
   if (!opt.no_picture) {
     const std::vector<std::string> title{
         "h, g and a with SRP alone and with the charge: the drift SRP causes, and the drift that remains", lines[1],
