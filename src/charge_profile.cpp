@@ -338,8 +338,10 @@ RateSeries rate_series(const Orbit& orbit, const Environment& env) {
 // so a cut at 1e-15 keeps 7 harmonics of 64 at e = 0.001 and 13 at e = 0.05, where one at 1e-17
 // keeps all 64. The cut changes each rate by about 1e-15 of itself, which the certificate sees
 // through the held rows' conditioning: sets whose Gram matrix has an eigenvalue ratio below
-// cut_series_conditioning keep 1e-17 (a, i, h and g held at e = 0.0015 near GSO, nearly
-// dependent, failed its certificate with the coarser cut).
+// cut_series_conditioning take 1e-17 instead (a, i, h and g held at e = 0.0015 near GSO, nearly
+// dependent, failed its certificate with the coarser cut), which seldom drops a harmonic; where it
+// does, their samples are resampled too. The held rows' scales and Gram matrix come from the
+// samples before the cut, 1e-15 away.
 constexpr double series_cut = 1e-15;
 constexpr double series_cut_near_dependent = 1e-17;
 constexpr double cut_series_conditioning = 1e-4;

@@ -130,7 +130,9 @@ std::vector<SunWindow> profile_window_parts(const SunWindow& window, ShadowModel
   // gradient at the optimum, where SLSQP crept for 120 evaluations without a feasible step.
   // A golden-section fraction of a part is no such angle.
   const double part = span / static_cast<double>(profile_window_part_count);
-  const double start = window.lo_rad + (length >= period ? 0.3819660112501051 * part : 0.0);
+  // A window typed in degrees, e.g. [51, 231], falls an ulp or so short of pi.
+  const bool whole_period = length >= period * (1.0 - 1e-12);
+  const double start = window.lo_rad + (whole_period ? 0.3819660112501051 * part : 0.0);
   std::vector<SunWindow> parts;
   for (std::size_t j = 0; j < profile_window_part_count; ++j)
     parts.push_back({start + part * static_cast<double>(j),

@@ -92,7 +92,10 @@ std::string describe(const PeakCandidate& candidate);
 // over the window: a max over th of t*(th), minimized where several local maxima in th tie, a kink
 // no single smooth candidate can express. Its candidates are the peaks over equal parts of the
 // window (of one half-turn without a shadow, where t* has period pi), each smooth where its
-// maximum is unique; the epigraph then handles the ties, as it does for q_h against q_g.
+// maximum is unique; the epigraph then handles the ties, as it does for q_h against q_g. A
+// window of a whole period starts its parts a golden-section fraction of a part past its first
+// longitude (they may end past its last): a part ending where a symmetric orbit peaks (0, 45, 90,
+// 135 deg) would give two candidates with one gradient at the optimum.
 inline constexpr std::size_t profile_window_part_count = 4;
 std::vector<SunWindow> profile_window_parts(const SunWindow& window, ShadowModel shadow);
 std::vector<PeakCandidate> peak_candidates(const Objective& objective, ShadowModel shadow, const SunWindow& window);

@@ -156,6 +156,27 @@ TEST(ChargeProfile, WindowPeakAgainstSampling) {
   }
 }
 
+// Where a window's two ends nearly tie, as they do at a window's minimax optimum: the direct
+// search's function of the dual direction has a kink between two local maxima that share one
+// bracket, and it had returned the lower end's t*, 1.5e-5 below the higher end's. The orbit is
+// the optimum of a random box of the optimizer's brute-force test (seeded random problem 2),
+// moved 5e-4 deg in g, with the Earth's polarity.
+TEST(ChargeProfile, WindowPeakWhereItsEndsTie) {
+  qbal::Environment env;
+  env.srp_accel_m_s2 = 2.440978972994653e-05;
+  const qbal::Orbit orbit{8900320.8123686332, 0.071769685970475616, 2.220226196501033, 3.7188939158929695,
+                          6.0360677861278456};
+  const qbal::SunWindow window{1.5664426002964704, 3.0664426002964706};
+  const HeldSet held{Element::h, Element::g};
+  const qbal::ChargeProfile peak = qbal::peak_charge_profile(orbit, env, held, ChargeFamily::switched, window);
+  ASSERT_EQ(peak.status, ProfileStatus::ok);
+  const double at_lo = qbal::solve_charge_profile(orbit, env, held, ChargeFamily::switched, window.lo_rad).peak_C_kg;
+  const double at_hi = qbal::solve_charge_profile(orbit, env, held, ChargeFamily::switched, window.hi_rad).peak_C_kg;
+  std::cout << "ends tie: t*(lo) " << at_lo << ", t*(hi) " << at_hi << ", window peak " << peak.peak_C_kg << "\n";
+  ASSERT_LT(std::abs(at_hi - at_lo), 1e-4 * at_hi) << "the ends no longer nearly tie: the case tests nothing";
+  EXPECT_GE(peak.peak_C_kg, std::max(at_lo, at_hi) * (1.0 - 1e-12));
+}
+
 TEST(ChargeProfile, AllFiveAreUnholdable) {
   const qbal::ChargeProfile p =
       at_worked_point({Element::a, Element::e, Element::i, Element::h, Element::g});
@@ -279,11 +300,11 @@ TEST(ChargeProfile, Names) {
 namespace {
 
 // The envelope-theorem gradient against central differences of the least peak itself, each side
-// re-solved (the dual direction free to move). The third orbit is where the optimum of
-// problems/leo_hold_node_perigee.toml lies, near circular: there v*.Gamma nearly touches zero near
-// apogee (switches 0.04 deg apart), and a step of 1e-6 in e opens the pair on one side and closes
-// it on the other. A gradient that differenced phi itself gave dt*/de = -1.5e-2 there, for the
-// true +4.4e-4 C/kg per unit e.
+// re-solved (the dual direction free to move). The last two orbits are near circular, from the
+// optimizer's path on problems/leo_hold_node_perigee.toml: where it had stopped, and the optimum.
+// At both v*.Gamma nearly touches zero near apogee (switches 0.07 deg apart), and a step of 1e-6
+// in e opens the pair on one side and closes it on the other. A gradient that differenced phi
+// itself gave dt*/de = -1.5e-2 at the first, for the true +4.4e-4 C/kg per unit e.
 TEST(ChargeProfile, GradientMatchesFiniteDifferences) {
   struct Case {
     qbal::Orbit orbit;
@@ -295,6 +316,7 @@ TEST(ChargeProfile, GradientMatchesFiniteDifferences) {
       {worked_orbit, paper_env(), 0.3},
       {qbal::orbit_from_km_deg(26560.0, 0.6, 63.4, 40.0, 250.0), paper_env(), 0.3},
       {qbal::orbit_from_km_deg(6878.0, 0.001, 45.0, 181.39, 89.18), earth_dipole, qbal::units::deg_to_rad(90.44)},
+      {qbal::orbit_from_km_deg(6878.0, 0.001, 45.0, 180.0, 270.0), earth_dipole, qbal::units::deg_to_rad(90.0)},
   };
   for (const Case& c : cases) {
     const qbal::Orbit& o = c.orbit;
@@ -305,8 +327,7 @@ TEST(ChargeProfile, GradientMatchesFiniteDifferences) {
         return qbal::solve_charge_profile(p, c.env, held, ChargeFamily::switched, c.sun_longitude_rad).peak_C_kg;
       };
       for (const Element x : qbal::all_elements) {
-        // Below e / 100, so that the near-circular orbit stays near circular on both sides.
-        const double step = x == Element::a ? 2e-6 * o.a_m : std::min(2e-6, 1e-2 * o.e);
+        const double step = x == Element::a ? 2e-6 * o.a_m : 2e-6;
         qbal::Orbit plus = o, minus = o;
         const auto shift = [&](qbal::Orbit& p, double by) {
           if (x == Element::a) p.a_m += by;

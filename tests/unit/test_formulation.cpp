@@ -177,6 +177,8 @@ TEST(FormulationGradients, SwitchedProfileEnvelopeMatchesFiniteDifferences) {
     }
   }
   EXPECT_GT(check.compared, 300u);
+  // A kink of the peak (two parts' maxima meeting) is skipped, not compared: few are expected.
+  EXPECT_LE(static_cast<double>(check.skipped_at_kinks), 0.02 * static_cast<double>(check.compared));
   std::cout << fmt::format("switched h,g: {} components compared, {} skipped at kinks, worst relative error {:.2e}\n",
                            check.compared, check.skipped_at_kinks, check.worst_relative_error);
 }
@@ -256,6 +258,33 @@ TEST(FormulationCandidates, ProfileCandidatesNameTheirPartOfTheWindow) {
             "the charge profile's peak over sun longitudes 0 to 22.5 deg (part 1 of 4 of the window)");
   EXPECT_EQ(qbal::describe(quarter[3]),
             "the charge profile's peak over sun longitudes 67.5 to 90 deg (part 4 of 4 of the window)");
+}
+
+// A window of a whole period (half a year without a shadow, a year with one) starts its parts a
+// golden-section fraction of a part late, so that no part ends at 0, 45, 90 or 135 deg, where a
+// symmetric orbit's peak lies; a half-year typed in degrees, a hair short of pi, is one too.
+TEST(FormulationCandidates, WholePeriodPartsEndOffTheSymmetricAngles) {
+  const double golden = 0.3819660112501051;
+  const struct {
+    qbal::SunWindow window;
+    qbal::ShadowModel shadow;
+    double period_rad;
+  } cases[] = {{qbal::SunWindow::full_year(), qbal::ShadowModel::none, qbal::units::pi},
+               {{deg_to_rad(51.0), deg_to_rad(231.0)}, qbal::ShadowModel::none, qbal::units::pi},
+               {qbal::SunWindow::full_year(), qbal::ShadowModel::cylindrical, qbal::units::two_pi}};
+  for (const auto& c : cases) {
+    const std::vector<qbal::SunWindow> parts = qbal::profile_window_parts(c.window, c.shadow);
+    ASSERT_EQ(parts.size(), qbal::profile_window_part_count);
+    const double part = c.period_rad / static_cast<double>(qbal::profile_window_part_count);
+    EXPECT_NEAR(parts.front().lo_rad, c.window.lo_rad + golden * part, 1e-12);
+    EXPECT_NEAR(parts.back().hi_rad, parts.front().lo_rad + c.period_rad, 1e-12);
+    for (std::size_t j = 1; j < parts.size(); ++j) EXPECT_EQ(parts[j].lo_rad, parts[j - 1].hi_rad);
+  }
+  // Short of a period the parts tile the window itself.
+  const std::vector<qbal::SunWindow> partial =
+      qbal::profile_window_parts({deg_to_rad(10.0), deg_to_rad(100.0)}, qbal::ShadowModel::none);
+  EXPECT_EQ(partial.front().lo_rad, deg_to_rad(10.0));
+  EXPECT_EQ(partial.back().hi_rad, deg_to_rad(100.0));
 }
 
 // At i = 90 deg, g = 45 deg the Lorentz rate of g per unit charge vanishes for every a and e, and

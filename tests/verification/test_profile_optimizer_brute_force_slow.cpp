@@ -14,6 +14,7 @@
 #include <filesystem>
 #include <fmt/format.h>
 #include <limits>
+#include <numbers>
 #include <nlopt.hpp>
 #include <random>
 #include <vector>
@@ -64,8 +65,10 @@ struct ProfileBruteForce {
     return p.charge.q_C_kg.value_or(std::numeric_limits<double>::infinity());
   }
 
-  // The peak over each of brute_force_parts equal parts of the window (of one half-turn, where
-  // t* has period pi without a shadow), in C/kg, at the orbit of u, its e cut back to the perigee limit.
+  // The peak over each of brute_force_parts equal parts of the window (of one period of t*: pi
+  // without a shadow, 2 pi with one), in C/kg, at the orbit of u, its e cut back to the perigee
+  // limit. A window of a whole period starts its parts 1/sqrt(2) of a part late, so that no part
+  // ends where a symmetric orbit peaks (the bundled problem's optimum peaks at 90 deg).
   std::vector<double> part_peaks(const std::vector<double>& u) const {
     qbal::Orbit o = orbit(u);
     // COBYLA may try points below the perigee limit, where the peak may be undefined (under the
@@ -75,11 +78,14 @@ struct ProfileBruteForce {
       while (o.a_m * (1.0 - o.e) < radius_min_m) o.e = std::nextafter(o.e, 0.0);
     }
     const qbal::SunWindow& w = problem.window;
-    const double span = std::min(w.hi_rad - w.lo_rad, qbal::units::pi);
+    const double period = problem.shadow == qbal::ShadowModel::none ? qbal::units::pi : qbal::units::two_pi;
+    const double span = std::min(w.hi_rad - w.lo_rad, period);
+    const double part = span / static_cast<double>(brute_force_parts);
+    const double start = w.lo_rad + (span == period ? std::numbers::sqrt2 / 2.0 * part : 0.0);
     std::vector<qbal::SunWindow> parts;
     for (std::size_t k = 0; k < brute_force_parts; ++k)
-      parts.push_back({w.lo_rad + span * static_cast<double>(k) / brute_force_parts,
-                       w.lo_rad + span * static_cast<double>(k + 1) / brute_force_parts});
+      parts.push_back({start + part * static_cast<double>(k),
+                       k + 1 == brute_force_parts ? start + span : start + part * static_cast<double>(k + 1)});
     std::vector<double> out;
     for (const qbal::ChargeProfile& p : qbal::peak_charge_profiles(o, problem.env, problem.objective.hold,
                                                                    problem.objective.charge, parts, problem.shadow))
@@ -224,7 +230,9 @@ TEST(ProfileOptimizerBruteForce, SeededRandomSwitchedProblems) {
     p.env.srp_accel_m_s2 = 2e-5 + 8e-5 * unit(rng);
     const double a_km = unit(rng) < 0.6 ? 7000.0 + 2000.0 * unit(rng) : 26000.0 + 16000.0 * unit(rng);
     p.range(qbal::Element::a) = {a_km * 1e3, a_km * 1e3};
-    const double e_lo = 0.01 + 0.1 * unit(rng);
+    // Every fifth box near circular, where v*.Gamma nearly touches zero (a gradient in e had erred
+    // there), the others from 0.01.
+    const double e_lo = k % 5 == 4 ? 0.001 * (1.0 + unit(rng)) : 0.01 + 0.1 * unit(rng);
     p.range(qbal::Element::e) = {e_lo, e_lo + 0.1 * unit(rng)};
     const double i = qbal::units::deg_to_rad(20.0 + 120.0 * unit(rng));
     p.range(qbal::Element::i) = {i, i};
