@@ -136,7 +136,9 @@ std::vector<SunWindow> profile_window_parts(const SunWindow& window, ShadowModel
   std::vector<SunWindow> parts;
   for (std::size_t j = 0; j < profile_window_part_count; ++j)
     parts.push_back({start + part * static_cast<double>(j),
-                     j + 1 == profile_window_part_count ? start + span : start + part * static_cast<double>(j + 1)});
+                     j + 1 < profile_window_part_count ? start + part * static_cast<double>(j + 1)
+                     : whole_period                    ? start + span
+                                                       : window.hi_rad});
   return parts;
 }
 

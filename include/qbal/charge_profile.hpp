@@ -135,9 +135,12 @@ ChargeProfile solve_charge_profile(const Orbit& orbit, const Environment& env, c
 
 // The profile at the sun longitude of the window where its peak is largest (sun_longitude_rad
 // tells which). Without a shadow b(th) is linear in (cos th, sin th), so t*(th + pi) = t*(th)
-// and one half-turn is searched. The search: t* on a grid of at most pi/32 spacing over the
-// window, each local maximum refined by Brent's method on th; warm-started Newton solves. Throws
-// as solve_charge_profile, and InputError for an invalid window (validate(SunWindow)).
+// and one half-turn is searched. Two held elements without a shadow: a direct search over the
+// dual direction (16 points, then Brent), and for a window shorter than half a year t* solved at
+// both its ends too. Otherwise t* on a grid of at most pi/32 spacing over the window, each local
+// maximum refined by Brent's method on th; warm-started Newton solves. A solve that fails its
+// certificate anywhere the search looks makes the result uncertified. Throws as
+// solve_charge_profile, and InputError for an invalid window (validate(SunWindow)).
 ChargeProfile peak_charge_profile(const Orbit& orbit, const Environment& env, const HeldSet& held, ChargeFamily family,
                                   const SunWindow& window, ShadowModel shadow = ShadowModel::none);
 

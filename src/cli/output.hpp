@@ -62,7 +62,8 @@ RateUnit rate_unit(Element x);
 // "a = 6878 km, e = 0.001, i = 45 deg, h = 181.3944467 deg, g = 89.18342452 deg".
 std::string orbit_text(const Orbit& orbit);
 // {"a_km": 6878, "e": 0.001, "i_deg": 45, "h_deg": 180, "g_deg": 270}: the element table's keys and
-// edge units (edge_units_shown), the same in every verb's JSON.
+// edge units (edge_units_shown), as eval, figures and propagate write an orbit they were given.
+// An optimum is written unrounded instead (orbit_json(const Summary&), summary_json.hpp).
 nlohmann::json orbit_json(const Orbit& orbit);
 
 // A rate of one element in the unit a designer reads: m/day for a, 1/yr for e, deg/yr for the

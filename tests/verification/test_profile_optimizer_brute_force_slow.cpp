@@ -81,7 +81,7 @@ struct ProfileBruteForce {
     const double period = problem.shadow == qbal::ShadowModel::none ? qbal::units::pi : qbal::units::two_pi;
     const double span = std::min(w.hi_rad - w.lo_rad, period);
     const double part = span / static_cast<double>(brute_force_parts);
-    const double start = w.lo_rad + (span == period ? std::numbers::sqrt2 / 2.0 * part : 0.0);
+    const double start = w.lo_rad + (span >= period * (1.0 - 1e-12) ? std::numbers::sqrt2 / 2.0 * part : 0.0);
     std::vector<qbal::SunWindow> parts;
     for (std::size_t k = 0; k < brute_force_parts; ++k)
       parts.push_back({start + part * static_cast<double>(k),
