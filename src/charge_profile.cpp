@@ -138,7 +138,12 @@ namespace {
 using Eigen::MatrixXd;
 using Eigen::VectorXd;
 
-constexpr int min_samples = 128;
+// The fit starts coarse (the rates of orbits near circular need few harmonics, and the fit is most
+// of a profile's cost) and doubles until its upper half of harmonics has converged; phi reads the
+// signs of v . y' on a table of no fewer than sign_grid_min_samples points (HeldRows), whatever
+// the fit needed.
+constexpr int min_samples = 32;
+constexpr int sign_grid_min_samples = 128;
 constexpr int max_samples = 4096;
 // A series is accepted when its upper half of harmonics is below this fraction of its scale
 // (coefficient_scales): the rates are analytic in E, so the coefficients fall geometrically and
@@ -154,14 +159,13 @@ constexpr double refused_duality_gap = 1e-6;
 
 // y_x(E) = Gamma_x(E) (1 - e cos E), so that <X> = (1/2 pi) integral of X(E) (1 - e cos E) dE
 // becomes a plain integral over E. Stored as samples at E_j = 2 pi j / n and as the coefficients
-// of y_x(E) = c_0 + sum_{m=1}^{n/2} (c_m cos mE + s_m sin mE), whose integrals are exact.
+// of y_x(E) = c_0 + sum_{m=1}^{harmonics} (c_m cos mE + s_m sin mE), whose integrals are exact.
 struct RateSeries {
   int samples = 0;
   int harmonics = 0;
   double e = 0.0;
-  std::array<std::vector<double>, element_count> values;  // y_x(E_j)
+  std::array<std::vector<double>, element_count> values;  // y_x(E_j), as sampled
   std::array<std::vector<double>, element_count> cos_coeff, sin_coeff;
-  std::array<std::vector<double>, element_count> slopes;  // dy_x/dE at E_j, from the series
 };
 
 // cos mE and sin mE for m = 0..harmonics, by rotation (one sincos).
@@ -180,6 +184,8 @@ void harmonics_at(double ecc_anomaly, int harmonics, std::vector<double>& c, std
 // The discrete Fourier transform of the samples as a direct sum (an FFT's other round-off tipped
 // nearly dependent held sets, a and i at e near 0, from certified to uncertified). The table
 // index m j mod n is carried along, not divided out: the division was most of a profile's cost.
+// The ten sums of one harmonic run side by side, each in its own order, so that none waits on
+// the addition before it.
 void fit_coefficients(RateSeries& series) {
   const int n = series.samples, h = series.harmonics;
   const auto size = static_cast<std::size_t>(n);
@@ -189,21 +195,23 @@ void fit_coefficients(RateSeries& series) {
     sin_table[static_cast<std::size_t>(k)] = std::sin(units::two_pi * k / n);
   }
   for (const Element x : all_elements) {
-    const std::vector<double>& y = series.values[index(x)];
-    std::vector<double>& cc = series.cos_coeff[index(x)];
-    std::vector<double>& sc = series.sin_coeff[index(x)];
-    cc.assign(static_cast<std::size_t>(h) + 1, 0.0);
-    sc.assign(cc.size(), 0.0);
-    for (std::size_t m = 0; m <= static_cast<std::size_t>(h); ++m) {
-      double sum_c = 0.0, sum_s = 0.0;
-      for (std::size_t j = 0, k = 0; j < size; ++j, k = k + m >= size ? k + m - size : k + m) {
-        sum_c += y[j] * cos_table[k];
-        sum_s += y[j] * sin_table[k];
+    series.cos_coeff[index(x)].assign(static_cast<std::size_t>(h) + 1, 0.0);
+    series.sin_coeff[index(x)].assign(static_cast<std::size_t>(h) + 1, 0.0);
+  }
+  for (std::size_t m = 0; m <= static_cast<std::size_t>(h); ++m) {
+    std::array<double, element_count> sum_c{}, sum_s{};
+    for (std::size_t j = 0, k = 0; j < size; ++j, k = k + m >= size ? k + m - size : k + m) {
+      const double c = cos_table[k], s = sin_table[k];
+      for (std::size_t x = 0; x < element_count; ++x) {
+        sum_c[x] += series.values[x][j] * c;
+        sum_s[x] += series.values[x][j] * s;
       }
-      // The mean and the Nyquist term carry weight 1/n, the others 2/n.
-      const double weight = (m == 0 || m == static_cast<std::size_t>(h)) ? 1.0 / n : 2.0 / n;
-      cc[m] = weight * sum_c;
-      sc[m] = (m == static_cast<std::size_t>(h)) ? 0.0 : weight * sum_s;
+    }
+    // The mean and the Nyquist term carry weight 1/n, the others 2/n.
+    const double weight = (m == 0 || m == static_cast<std::size_t>(h)) ? 1.0 / n : 2.0 / n;
+    for (std::size_t x = 0; x < element_count; ++x) {
+      series.cos_coeff[x][m] = weight * sum_c[x];
+      series.sin_coeff[x][m] = (m == static_cast<std::size_t>(h)) ? 0.0 : weight * sum_s[x];
     }
   }
 }
@@ -215,30 +223,31 @@ Eigen::FFT<double>& thread_fft() {
   return fft;
 }
 
-// dy_x/dE at the samples E_j from the series, Re sum_m m (s_m + i c_m) e^{i m E_j}, and with
-// values_and_slopes y_x too, Re sum_m (c_m - i s_m) e^{i m E_j}: one inverse FFT each. Samples
-// replaced after a cut of the series keep the signs phi reads from them and the roots it finds
-// on the series those of one function.
-enum class Resampled { slopes, values_and_slopes };
-void resample_from_series(RateSeries& series, Resampled what) {
-  const auto n = static_cast<std::size_t>(series.samples);
+// y_x and dy_x/dE at E_j = 2 pi j / samples from the (cut) series, Re sum_m (c_m - i s_m)
+// e^{i m E_j} and Re sum_m m (s_m + i c_m) e^{i m E_j}: one inverse FFT each. Taken from the
+// series, not the samples, so that the signs phi reads on the grid and the roots it finds on the
+// series are those of one function.
+struct GridValues {
+  std::vector<double> values, slopes;
+};
+GridValues grid_from_series(const RateSeries& series, Element x, std::size_t samples) {
+  const std::size_t n = samples;
+  const std::vector<double>& cc = series.cos_coeff[index(x)];
+  const std::vector<double>& sc = series.sin_coeff[index(x)];
   std::vector<std::complex<double>> spectrum(n), at_samples;
-  for (const Element x : all_elements) {
-    const std::vector<double>& cc = series.cos_coeff[index(x)];
-    const std::vector<double>& sc = series.sin_coeff[index(x)];
-    for (const bool slope : {false, true}) {
-      if (!slope && what == Resampled::slopes) continue;
-      std::fill(spectrum.begin(), spectrum.end(), std::complex<double>{});
-      for (std::size_t m = slope ? 1 : 0; m < cc.size(); ++m) {
-        const auto order = static_cast<double>(m);
-        spectrum[m] = slope ? std::complex<double>{order * sc[m], order * cc[m]} : std::complex<double>{cc[m], -sc[m]};
-      }
-      thread_fft().inv(at_samples, spectrum);  // scaled by 1/n
-      std::vector<double>& out = slope ? series.slopes[index(x)] : series.values[index(x)];
-      out.resize(n);
-      for (std::size_t j = 0; j < n; ++j) out[j] = static_cast<double>(n) * at_samples[j].real();
+  GridValues out;
+  for (const bool slope : {false, true}) {
+    std::fill(spectrum.begin(), spectrum.end(), std::complex<double>{});
+    for (std::size_t m = slope ? 1 : 0; m < cc.size(); ++m) {
+      const auto order = static_cast<double>(m);
+      spectrum[m] = slope ? std::complex<double>{order * sc[m], order * cc[m]} : std::complex<double>{cc[m], -sc[m]};
     }
+    thread_fft().inv(at_samples, spectrum);  // scaled by 1/n
+    std::vector<double>& to = slope ? out.slopes : out.values;
+    to.resize(n);
+    for (std::size_t j = 0; j < n; ++j) to[j] = static_cast<double>(n) * at_samples[j].real();
   }
+  return out;
 }
 
 // Where a's Lorentz rate (proportional to omega_E) is below this fraction of the rates it is
@@ -321,9 +330,6 @@ RateSeries rate_series(const Orbit& orbit, const Environment& env) {
       if (a_is_noise)
         for (auto* part : {&series.values, &series.cos_coeff, &series.sin_coeff})
           std::fill((*part)[index(Element::a)].begin(), (*part)[index(Element::a)].end(), 0.0);
-      // The slopes at the samples, which let phi see a sign change that begins and ends between
-      // two samples (a local extremum crossing zero).
-      resample_from_series(series, Resampled::slopes);
       return series;
     }
     if (n >= max_samples)
@@ -347,7 +353,7 @@ constexpr double series_cut_near_dependent = 1e-17;
 constexpr double cut_series_conditioning = 1e-4;
 
 // Drops the harmonics above the last one of any element that exceeds relative_cut of that
-// element's largest coefficient, and resamples the values and slopes from what is kept.
+// element's largest coefficient.
 void keep_harmonics_above(RateSeries& series, double relative_cut, double a_m) {
   const std::array<double, element_count> scale = coefficient_scales(series, a_m);
   std::size_t needed = 1;
@@ -366,7 +372,6 @@ void keep_harmonics_above(RateSeries& series, double relative_cut, double a_m) {
     series.cos_coeff[index(x)].resize(needed + 1);
     series.sin_coeff[index(x)].resize(needed + 1);
   }
-  resample_from_series(series, Resampled::values_and_slopes);
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -376,6 +381,11 @@ struct HeldRows {
   std::vector<Element> elements;
   VectorXd scale;     // rms of y_x over the samples
   VectorXd mean_abs;  // mean of |y'_x| over the samples (the size of one equation, for its residual)
+  // Each held y_x and its slope on a grid of E (grid_from_series), where phi brackets the zeros of
+  // v . y' and, from the slopes, sees a sign change that begins and ends between two points;
+  // indexed by element, empty for those not held.
+  std::size_t grid_samples = 0;
+  std::array<std::vector<double>, element_count> grid_values, grid_slopes;
 };
 
 struct PhiEvaluation {
@@ -431,13 +441,12 @@ struct ValueAndSlope {
   double value, slope;
 };
 
-// The root of f in [lo, hi], where f(lo) and f(hi) differ in sign (to within round-off): Newton's
-// method from the chord's root, kept inside the shrinking bracket by bisection; f gives the value
-// and the slope. Where the ends' values share a sign (the series and the samples that bracketed
-// the root disagree within round-off of a root at an end), the end nearer to zero.
+// The root of f in [lo, hi], where f's values there, f_lo and f_hi (known to the caller, who
+// bracketed the root with them), differ in sign: Newton's method from the chord's root, kept
+// inside the shrinking bracket by bisection; f gives the value and the slope. Where the ends'
+// values share a sign (a root at an end, within round-off), the end nearer to zero.
 template <class F>
-double bracketed_root(const F& f, double lo, double hi) {
-  const double f_lo = f(lo).value, f_hi = f(hi).value;
+double bracketed_root(const F& f, double lo, double hi, double f_lo, double f_hi) {
   if (f_lo == 0.0 || (f_lo > 0.0) == (f_hi > 0.0)) return std::abs(f_lo) <= std::abs(f_hi) ? lo : hi;
   const bool rising = f_lo < 0.0;
   double x = lo - f_lo * (hi - lo) / (f_hi - f_lo);
@@ -537,9 +546,9 @@ class PhiEvaluator {
       const SeriesPoint at = series_point(pc, ps, ecc_anomaly);
       return ValueAndSlope{at.slope, at.curvature};
     };
-    const auto n = static_cast<std::size_t>(s.samples);
+    const std::size_t n = rows_.grid_samples;
     std::vector<double> grid, grid_slope;
-    combine(s.values, s.slopes, n, grid, grid_slope);
+    combine(rows_.grid_values, rows_.grid_slopes, n, grid, grid_slope);
     const auto sign_of = [](double value) { return value >= 0.0 ? 1.0 : -1.0; };
 
     PhiEvaluation out;
@@ -556,15 +565,16 @@ class PhiEvaluator {
       const double lo = step * static_cast<double>(j), hi = lo + step;
       const double sign = sign_of(grid[j]);
       if (sign != sign_of(grid[next])) {
-        add_zero(bracketed_root(p_at, lo, hi), sign_of(grid[next]));
+        add_zero(bracketed_root(p_at, lo, hi, grid[j], grid[next]), sign_of(grid[next]));
       } else if (sign * grid_slope[j] < 0.0 && sign * grid_slope[next] > 0.0 &&
                  may_dip_through_zero(sign * grid[j], sign * grid_slope[j] * step, sign * grid[next],
                                       sign * grid_slope[next] * step)) {
         // |p| has a minimum between the samples: it may dip through zero and back.
-        const double extremum = bracketed_root(slope_at, lo, hi);
-        if (sign * p_at(extremum).value < 0.0) {
-          add_zero(bracketed_root(p_at, lo, extremum), -sign);
-          add_zero(bracketed_root(p_at, extremum, hi), sign);
+        const double extremum = bracketed_root(slope_at, lo, hi, grid_slope[j], grid_slope[next]);
+        const double at_extremum = p_at(extremum).value;
+        if (sign * at_extremum < 0.0) {
+          add_zero(bracketed_root(p_at, lo, extremum, grid[j], at_extremum), -sign);
+          add_zero(bracketed_root(p_at, extremum, hi, at_extremum, grid[next]), sign);
         }
       }
     }
@@ -724,6 +734,12 @@ class ProfileSolver {
                       ? series_cut
                       : series_cut_near_dependent;
     keep_harmonics_above(series_, series_cut_, orbit.a_m);
+    rows_.grid_samples = static_cast<std::size_t>(std::max(sign_grid_min_samples, series_.samples));
+    for (const Element x : rows_.elements) {
+      GridValues grid = grid_from_series(series_, x, rows_.grid_samples);
+      rows_.grid_values[index(x)] = std::move(grid.values);
+      rows_.grid_slopes[index(x)] = std::move(grid.slopes);
+    }
     if (!(eigen.eigenvalues().minCoeff() > 1e-10 * eigen.eigenvalues().maxCoeff())) {
       if (held.contains(Element::a) && held.contains(Element::e) && held.contains(Element::i))
         structural_.emplace(ProfileStatus::energy_momentum,
@@ -770,13 +786,13 @@ class ProfileSolver {
       // On the plane v . b_unit = 1 the dual direction is of order one whatever the size of b, so
       // that round-off in v stays below the resolution the certificate asks for.
       const double b_norm = b.norm();
-      // Starts, in order: the warm start (a nearby th), the dual of the least-squares history
-      // (q = w . y', G w = b), whose signs are those of the least-peak history for
-      // well-conditioned sets, then b itself and each held axis. The first solve that meets the
+      // Starts, in order: the warm start (a nearby th's dual or the window search's, turned to
+      // face b), the dual of the least-squares history (q = w . y', G w = b), whose signs are those
+      // of the least-peak history for well-conditioned sets, then b itself and each held axis. The first solve that meets the
       // certificate is taken; phi is convex, so another start only helps where the safeguarded
       // Newton stalled on a sign pattern.
       std::vector<VectorXd> starts;
-      if (warm.size() == k && warm.allFinite() && warm.dot(b) > 0.0) starts.push_back(warm);
+      if (warm.size() == k && warm.allFinite() && warm.dot(b) != 0.0) starts.push_back(warm.dot(b) > 0.0 ? warm : -warm);
       starts.push_back(gram_.ldlt().solve(b));
       starts.push_back(b);
       for (Eigen::Index r = 0; r < k; ++r)
@@ -916,7 +932,11 @@ class ProfileSolver {
     return !structural_ && shadow_ == ShadowModel::none && family_ == ChargeFamily::switched &&
            rows_.elements.size() == 2;
   }
-  double peak_sun_longitude(const SunWindow& window) const {
+  struct WindowCrest {
+    double sun_longitude_rad;
+    VectorXd dual;  // the maximizing v, the dual optimum at that th up to sign: a warm start
+  };
+  WindowCrest peak_sun_longitude(const SunWindow& window) const {
     const PhiEvaluator phi(series_, rows_);
     const ElementRates at_0 = secular_srp_element_rates(orbit_, env_, 0.0, shadow_).rates;
     const ElementRates at_90 = secular_srp_element_rates(orbit_, env_, 0.5 * units::pi, shadow_).rates;
@@ -931,26 +951,61 @@ class ProfileSolver {
       return SunLinear<double>{std::cos(psi) * b_cos[0] + std::sin(psi) * b_cos[1],
                                std::cos(psi) * b_sin[0] + std::sin(psi) * b_sin[1]};
     };
-    const auto ratio = [&](double psi) {
-      const VectorXd v = Eigen::Vector2d(std::cos(psi), std::sin(psi));
-      return peak_magnitude(sun_linear(psi), prepared) / phi(v).phi;
+    // The ratio N(psi) / phi(psi), N the window peak of v . b(th), and, where N is smooth (a half
+    // year or more: N^2 = v^T S v, S = C C^T + S S^T), the first two derivatives of its logarithm,
+    // phi's from its gradient and Hessian: phi' = grad . w, phi'' = w^T H w - phi, w = dv/dpsi.
+    const bool smooth = prepared.span == PreparedSunWindow::Span::half_year_or_more;
+    const Eigen::Matrix2d sun_gram = b_cos * b_cos.transpose() + b_sin * b_sin.transpose();
+    struct RatioAt {
+      double ratio = 0.0;
+      ValueAndSlope log_slope{0.0, 0.0};  // d log ratio / dpsi, with its own derivative
+    };
+    const auto ratio_at = [&](double psi) {
+      const Eigen::Vector2d v(std::cos(psi), std::sin(psi)), w(-std::sin(psi), std::cos(psi));
+      const PhiEvaluation at = phi(v);
+      RatioAt out{peak_magnitude(sun_linear(psi), prepared) / at.phi};
+      if (smooth) {
+        const double f = v.dot(sun_gram * v), f1 = 2.0 * w.dot(sun_gram * v), f2 = 2.0 * (w.dot(sun_gram * w) - f);
+        const double phi1 = at.grad.dot(w) / at.phi, phi2 = w.dot(at.hessian * w) / at.phi - 1.0;
+        out.log_slope = {0.5 * f1 / f - phi1, 0.5 * f2 / f - 0.5 * (f1 / f) * (f1 / f) - (phi2 - phi1 * phi1)};
+      }
+      return out;
     };
     // ratio has period pi in psi (v and -v give the same peak and phi). The ratio of two norms can
-    // have several local maxima: each one of the grid is refined, and the best refined one kept.
+    // have several local maxima: each one of the grid is refined, and the best refined one kept;
+    // where N is smooth by Newton's method on the log-derivative's sign change (a few phi), else by
+    // Brent's search on the ratio itself.
     constexpr std::size_t grid = 16;
-    std::array<double, grid> values{};
-    for (std::size_t j = 0; j < grid; ++j) values[j] = ratio(units::pi * static_cast<double>(j) / grid);
+    std::array<RatioAt, grid> at_grid{};
+    for (std::size_t j = 0; j < grid; ++j) at_grid[j] = ratio_at(units::pi * static_cast<double>(j) / grid);
     const double step = units::pi / grid;
-    double best_psi = 0.0, best_value = -1.0;
+    std::vector<double> crests;
     for (std::size_t j = 0; j < grid; ++j) {
-      if (values[j] < values[(j + grid - 1) % grid] || values[j] < values[(j + 1) % grid]) continue;
-      std::uintmax_t iterations = 60;
-      const double center = step * static_cast<double>(j);
-      const auto found = boost::math::tools::brent_find_minima([&](double psi) { return -ratio(psi); }, center - step,
-                                                               center + step, 24, iterations);
-      if (-found.second > best_value) {
-        best_value = -found.second;
-        best_psi = found.first;
+      const std::size_t after = (j + 1) % grid, before = (j + grid - 1) % grid;
+      const double psi = step * static_cast<double>(j);
+      if (smooth) {
+        const double rising = at_grid[j].log_slope.value, beyond = at_grid[after].log_slope.value;
+        if (rising > 0.0 && beyond <= 0.0)
+          crests.push_back(bracketed_root([&](double x) { return ratio_at(x).log_slope; }, psi, psi + step, rising,
+                                          beyond));
+      } else if (at_grid[j].ratio >= at_grid[before].ratio && at_grid[j].ratio >= at_grid[after].ratio) {
+        std::uintmax_t iterations = 60;
+        crests.push_back(boost::math::tools::brent_find_minima([&](double x) { return -ratio_at(x).ratio; },
+                                                               psi - step, psi + step, 24, iterations)
+                             .first);
+      }
+    }
+    double best_psi = 0.0, best_value = -1.0;
+    for (std::size_t j = 0; j < grid; ++j)
+      if (crests.empty() && at_grid[j].ratio > best_value) {
+        best_value = at_grid[j].ratio;
+        best_psi = step * static_cast<double>(j);
+      }
+    for (const double psi : crests) {
+      const double value = crests.size() == 1 ? 0.0 : ratio_at(psi).ratio;
+      if (value > best_value) {
+        best_value = value;
+        best_psi = psi;
       }
     }
     // Where in the window v* . b(th) peaks: at its phase (or the opposite one) when the window
@@ -963,7 +1018,7 @@ class ProfileSolver {
     for (double candidate = phase + units::pi * std::ceil((window.lo_rad - phase) / units::pi);
          candidate <= window.hi_rad; candidate += units::pi)
       if (std::abs(x.at(candidate)) > std::abs(x.at(theta))) theta = candidate;
-    return theta;
+    return {theta, Eigen::Vector2d(std::cos(best_psi), std::sin(best_psi))};
   }
 
  private:
@@ -1006,7 +1061,9 @@ namespace {
 ChargeProfile window_peak(const ProfileSolver& solver, const SunWindow& window, ShadowModel shadow) {
   VectorXd warm;
   if (window.hi_rad > window.lo_rad && solver.has_direct_window_search()) {
-    ChargeProfile best = solver.solve(solver.peak_sun_longitude(window), warm);
+    const auto crest = solver.peak_sun_longitude(window);
+    warm = crest.dual;
+    ChargeProfile best = solver.solve(crest.sun_longitude_rad, warm);
     // Short of half a year, the direct search maximizes the largest of the ends' values and the
     // crest's, which has a kink where two of them tie, as the ends do at a window's minimax
     // optimum: there two local maxima can share one of its brackets, and its Brent stop on the
