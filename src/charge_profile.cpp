@@ -392,11 +392,9 @@ struct PhiEvaluation {
   double phi = 0.0;
   VectorXd grad;                                      // <sign(v.y') y'>, held
   MatrixXd hessian;                                   // sum over zeros of y' y'^T / (pi |p'|)
-  std::array<double, element_count> signed_mean{};    // <sign(v.y') y_x>, all five, SI per C/kg
   std::vector<double> zeros_E;                        // ascending, in [0, 2 pi)
   std::vector<double> sign_after;                     // of v.y' on the arc after each zero
   double sign_at_perigee = 1.0;
-  double fraction_positive = 0.0;                     // in time (mean anomaly)
 };
 
 // Whether a positive function with values f0, f1 and slopes d0, d1 (per unit of the interval) at
@@ -414,10 +412,10 @@ bool may_dip_through_zero(double f0, double d0, double f1, double d1) {
   return lowest < 0.1 * std::max(f0, f1);
 }
 
-// p(E) = sum_m c_m cos mE + s_m sin mE with its first two derivatives, the harmonics by rotation
+// p(E) = sum_m c_m cos mE + s_m sin mE with its first three derivatives, the harmonics by rotation
 // from one sincos and never stored.
 struct SeriesPoint {
-  double value = 0.0, slope = 0.0, curvature = 0.0;
+  double value = 0.0, slope = 0.0, curvature = 0.0, third = 0.0;
 };
 SeriesPoint series_point(const std::vector<double>& cos_coeff, const std::vector<double>& sin_coeff,
                          double ecc_anomaly) {
@@ -433,18 +431,20 @@ SeriesPoint series_point(const std::vector<double>& cos_coeff, const std::vector
     out.value += even;
     out.slope += order * odd;
     out.curvature -= order * order * even;
+    out.third -= order * order * order * odd;
   }
   return out;
 }
 
+// A function's value and first two derivatives at a point; curvature 0 where it is not known.
 struct ValueAndSlope {
-  double value, slope;
+  double value = 0.0, slope = 0.0, curvature = 0.0;
 };
 
 // The root of f in [lo, hi], where f's values there, f_lo and f_hi (known to the caller, who
-// bracketed the root with them), differ in sign: Newton's method from the chord's root, kept
-// inside the shrinking bracket by bisection; f gives the value and the slope. Where the ends'
-// values share a sign (a root at an end, within round-off), the end nearer to zero.
+// bracketed the root with them), differ in sign: from the chord's root, Halley's method where f
+// gives its curvature (Newton's where not), kept inside the shrinking bracket by bisection. Where
+// the ends' values share a sign (a root at an end, within round-off), the end nearer to zero.
 template <class F>
 double bracketed_root(const F& f, double lo, double hi, double f_lo, double f_hi) {
   if (f_lo == 0.0 || (f_lo > 0.0) == (f_hi > 0.0)) return std::abs(f_lo) <= std::abs(f_hi) ? lo : hi;
@@ -454,29 +454,38 @@ double bracketed_root(const F& f, double lo, double hi, double f_lo, double f_hi
     const ValueAndSlope at = f(x);
     if (at.value == 0.0) return x;
     if ((at.value < 0.0) == rising) lo = x; else hi = x;
-    const double newton = x - at.value / at.slope;
-    const bool inside = newton >= lo && newton <= hi;  // false also where the slope is 0
-    // Newton's error after a step of d is of order d^2: after a step of 1e-12 the next would be
-    // below round-off. Only inside the bracket: a step out of it heads for another zero.
+    const double newton_step = at.value / at.slope;
+    // Halley's correction of Newton's step, taken only where it is a small one (near the root).
+    const double correction = 1.0 - 0.5 * newton_step * at.curvature / at.slope;
+    const bool halley = at.curvature != 0.0 && correction > 0.5 && correction < 2.0;
+    const double step = halley ? newton_step / correction : newton_step;
+    const double next_guess = x - step;
+    const bool inside = next_guess >= lo && next_guess <= hi;  // false also where the slope is 0
+    // The error after a step of d is of order d^2 (Newton) or d^3 (Halley): after a step of 1e-12
+    // the next would be below round-off. Halley's method is not trusted to stop sooner: at 1e-9 a
+    // nearly dependent set (a, i, h, g at e = 0.0015 near GSO) failed its certificate, the zeros
+    // it left no longer precise enough for phi's gradient there. Only inside the bracket: a step
+    // out of it heads for another zero.
     const double scale = std::max(1.0, std::abs(x));
-    if (inside && std::abs(newton - x) <= 1e-12 * scale) return newton;
-    const double next = inside && newton != lo && newton != hi ? newton : 0.5 * (lo + hi);
+    if (inside && std::abs(step) <= 1e-12 * scale) return next_guess;
+    const double next = inside && next_guess != lo && next_guess != hi ? next_guess : 0.5 * (lo + hi);
     if (hi - lo <= 4.0 * std::numeric_limits<double>::epsilon() * scale) return next;
     x = next;
   }
   return x;
 }
 
-// Each element's y_x and its primitive Y_x(E) = c_0 E + sum (c_m sin mE - s_m cos mE) / m at one
-// eccentric anomaly, from one rotation of the harmonics (c, sn: scratch).
+// The listed elements' y_x and primitives Y_x(E) = c_0 E + sum (c_m sin mE - s_m cos mE) / m at
+// one eccentric anomaly, from one rotation of the harmonics (c, sn: scratch); phi needs the held
+// elements only, a profile's output all five.
 struct SeriesAtAnomaly {
   std::array<double, element_count> value{}, primitive{};
 };
-SeriesAtAnomaly series_at_anomaly(const RateSeries& s, double ecc_anomaly, std::vector<double>& c,
-                                  std::vector<double>& sn) {
+SeriesAtAnomaly series_at_anomaly(const RateSeries& s, std::span<const Element> elements, double ecc_anomaly,
+                                  std::vector<double>& c, std::vector<double>& sn) {
   harmonics_at(ecc_anomaly, s.harmonics, c, sn);
   SeriesAtAnomaly out;
-  for (const Element x : all_elements) {
+  for (const Element x : elements) {
     const std::vector<double>& cc = s.cos_coeff[index(x)];
     const std::vector<double>& sc = s.sin_coeff[index(x)];
     double y = cc[0], big_y = cc[0] * ecc_anomaly;
@@ -490,25 +499,50 @@ SeriesAtAnomaly series_at_anomaly(const RateSeries& s, double ecc_anomaly, std::
   return out;
 }
 
-// <sign y_x> for each element: the time average of y_x times a sign that is sign_after[z] on the
-// arc after zeros_E[z] (ascending, in [0, 2 pi)), or sign_at_perigee all orbit without zeros;
-// exact from the primitives at the zeros.
-std::array<double, element_count> signed_mean(const RateSeries& s, std::span<const SeriesAtAnomaly> at_zeros,
+// <sign y_x> for each listed element (the others 0): the time average of y_x times a sign that is
+// sign_after[z] on the arc after zeros_E[z] (ascending, in [0, 2 pi)), or sign_at_perigee all
+// orbit without zeros; exact from the primitives at the zeros.
+std::array<double, element_count> signed_mean(const RateSeries& s, std::span<const Element> elements,
+                                              std::span<const SeriesAtAnomaly> at_zeros,
                                               std::span<const double> sign_after, double sign_at_perigee) {
   std::array<double, element_count> integral{};  // over one turn of E
   if (at_zeros.empty()) {
-    for (const Element x : all_elements) integral[index(x)] = sign_at_perigee * units::two_pi * s.cos_coeff[index(x)][0];
+    for (const Element x : elements) integral[index(x)] = sign_at_perigee * units::two_pi * s.cos_coeff[index(x)][0];
   }
   for (std::size_t z = 0; z < at_zeros.size(); ++z) {
-    const std::size_t z_next = (z + 1) % at_zeros.size();
+    const std::size_t z_next = z + 1 == at_zeros.size() ? 0 : z + 1;
     const double wrap = z_next == 0 ? units::two_pi : 0.0;
-    for (const Element x : all_elements) {
+    for (const Element x : elements) {
       const double end = at_zeros[z_next].primitive[index(x)] + wrap * s.cos_coeff[index(x)][0];
       integral[index(x)] += sign_after[z] * (end - at_zeros[z].primitive[index(x)]);
     }
   }
   std::array<double, element_count> out{};
-  for (const Element x : all_elements) out[index(x)] = integral[index(x)] / units::two_pi;
+  for (const Element x : elements) out[index(x)] = integral[index(x)] / units::two_pi;
+  return out;
+}
+
+// The same for the sign pattern of v . y' that a phi evaluation found, on any series (that of a
+// nearby orbit, for a gradient).
+std::array<double, element_count> signed_mean(const RateSeries& s, std::span<const Element> elements,
+                                              const PhiEvaluation& signs) {
+  std::vector<SeriesAtAnomaly> at_zeros(signs.zeros_E.size());
+  std::vector<double> c, sn;
+  for (std::size_t z = 0; z < at_zeros.size(); ++z) at_zeros[z] = series_at_anomaly(s, elements, signs.zeros_E[z], c, sn);
+  return signed_mean(s, elements, at_zeros, signs.sign_after, signs.sign_at_perigee);
+}
+
+// The fraction of the orbit, in time (mean anomaly), where v . y' > 0.
+double fraction_positive(const PhiEvaluation& signs, double e) {
+  const std::size_t zc = signs.zeros_E.size();
+  if (zc == 0) return signs.sign_at_perigee > 0.0 ? 1.0 : 0.0;
+  double out = 0.0;
+  for (std::size_t z = 0; z < zc; ++z) {
+    if (signs.sign_after[z] < 0.0) continue;
+    const std::size_t z_next = z + 1 == zc ? 0 : z + 1;
+    const double from = signs.zeros_E[z], to = signs.zeros_E[z_next] + (z_next == 0 ? units::two_pi : 0.0);
+    out += ((to - e * std::sin(to)) - (from - e * std::sin(from))) / units::two_pi;
+  }
   return out;
 }
 
@@ -537,14 +571,14 @@ class PhiEvaluator {
     // The combined series p(E) = v . y'(E).
     std::vector<double> pc, ps;
     combine(s.cos_coeff, s.sin_coeff, nh, pc, ps);
-    // p with its slope, and p' with its own: what Newton's method needs for a zero of either.
+    // p with its slope and curvature, and p' with its own: what Halley's method needs for a zero of either.
     const auto p_at = [&](double ecc_anomaly) {
       const SeriesPoint at = series_point(pc, ps, ecc_anomaly);
-      return ValueAndSlope{at.value, at.slope};
+      return ValueAndSlope{at.value, at.slope, at.curvature};
     };
     const auto slope_at = [&](double ecc_anomaly) {
       const SeriesPoint at = series_point(pc, ps, ecc_anomaly);
-      return ValueAndSlope{at.slope, at.curvature};
+      return ValueAndSlope{at.slope, at.curvature, at.third};
     };
     const std::size_t n = rows_.grid_samples;
     std::vector<double> grid, grid_slope;
@@ -561,7 +595,7 @@ class PhiEvaluator {
       out.sign_after.push_back(sign);
     };
     for (std::size_t j = 0; j < n; ++j) {
-      const std::size_t next = (j + 1) % n;
+      const std::size_t next = j + 1 == n ? 0 : j + 1;  // not (j + 1) % n: a division in phi's hottest loop
       const double lo = step * static_cast<double>(j), hi = lo + step;
       const double sign = sign_of(grid[j]);
       if (sign != sign_of(grid[next])) {
@@ -588,7 +622,7 @@ class PhiEvaluator {
     std::vector<SeriesAtAnomaly> at_zeros(zc);
     std::vector<double> c, sn;
     for (std::size_t z = 0; z < zc; ++z) {
-      at_zeros[z] = series_at_anomaly(s, out.zeros_E[z], c, sn);
+      at_zeros[z] = series_at_anomaly(s, rows_.elements, out.zeros_E[z], c, sn);
       double slope = 0.0;
       for (std::size_t m = 1; m < nh; ++m) slope += static_cast<double>(m) * (ps[m] * c[m] - pc[m] * sn[m]);
       VectorXd held_value(k);
@@ -596,16 +630,10 @@ class PhiEvaluator {
         held_value[r] = at_zeros[z].value[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
       if (slope != 0.0) out.hessian += held_value * held_value.transpose() / (units::pi * std::abs(slope));
     }
-    out.signed_mean = signed_mean(s, at_zeros, out.sign_after, out.sign_at_perigee);
-    if (zc == 0) out.fraction_positive = out.sign_at_perigee > 0.0 ? 1.0 : 0.0;
-    for (std::size_t z = 0; z < zc; ++z) {
-      if (out.sign_after[z] < 0.0) continue;
-      const std::size_t z_next = (z + 1) % zc;
-      const double from = out.zeros_E[z], to = out.zeros_E[z_next] + (z_next == 0 ? units::two_pi : 0.0);
-      out.fraction_positive += ((to - s.e * std::sin(to)) - (from - s.e * std::sin(from))) / units::two_pi;
-    }
+    const std::array<double, element_count> mean =
+        signed_mean(s, rows_.elements, at_zeros, out.sign_after, out.sign_at_perigee);
     for (Eigen::Index r = 0; r < k; ++r)
-      out.grad[r] = out.signed_mean[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
+      out.grad[r] = mean[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
     // phi is homogeneous of degree one, so v . grad phi = phi exactly.
     out.phi = v.dot(out.grad);
     return out;
@@ -829,13 +857,14 @@ class ProfileSolver {
       }
       out.peak_C_kg = t_dual;
       out.sign_at_perigee = at.sign_at_perigee;
-      out.fraction_positive = at.fraction_positive;
+      out.fraction_positive = fraction_positive(at, orbit_.e);
       for (const double ez : at.zeros_E) {
         const double m = ez - orbit_.e * std::sin(ez);
         out.switch_mean_anomalies_rad.push_back(m >= units::two_pi ? m - units::two_pi : m);
       }
       std::sort(out.switch_mean_anomalies_rad.begin(), out.switch_mean_anomalies_rad.end());
-      for (const Element y : all_elements) lorentz[index(y)] = t_dual * at.signed_mean[index(y)];
+      const std::array<double, element_count> mean = signed_mean(series_, all_elements, at);
+      for (const Element y : all_elements) lorentz[index(y)] = t_dual * mean[index(y)];
     }
     out.lorentz_rates = {lorentz[0], lorentz[1], lorentz[2], lorentz[3], lorentz[4]};
     out.residual_rates = {out.srp_rates.a_m_s + lorentz[0], out.srp_rates.e_per_s + lorentz[1],
@@ -893,14 +922,9 @@ class ProfileSolver {
       const PhiEvaluation at_v = PhiEvaluator(series_, rows_)(v);
       const double phi = at_v.phi;
       const double t = v.dot(b_of(orbit_, th)) / phi;
-      std::vector<SeriesAtAnomaly> at_zeros(at_v.zeros_E.size());
-      std::vector<double> c, sn;
       // v* . <sign(v*.Gamma) Gamma'> of a perturbed series, against the signs at x.
       const auto phi_with_signs_at_x = [&](const RateSeries& series) {
-        for (std::size_t z = 0; z < at_zeros.size(); ++z)
-          at_zeros[z] = series_at_anomaly(series, at_v.zeros_E[z], c, sn);
-        const std::array<double, element_count> mean =
-            signed_mean(series, at_zeros, at_v.sign_after, at_v.sign_at_perigee);
+        const std::array<double, element_count> mean = signed_mean(series, rows_.elements, at_v);
         double value = 0.0;
         for (Eigen::Index r = 0; r < k; ++r)
           value += v[r] * mean[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
@@ -958,12 +982,13 @@ class ProfileSolver {
     const Eigen::Matrix2d sun_gram = b_cos * b_cos.transpose() + b_sin * b_sin.transpose();
     struct RatioAt {
       double ratio = 0.0;
-      ValueAndSlope log_slope{0.0, 0.0};  // d log ratio / dpsi, with its own derivative
+      ValueAndSlope log_slope;  // d log ratio / dpsi, with its own derivative
     };
     const auto ratio_at = [&](double psi) {
       const Eigen::Vector2d v(std::cos(psi), std::sin(psi)), w(-std::sin(psi), std::cos(psi));
       const PhiEvaluation at = phi(v);
-      RatioAt out{peak_magnitude(sun_linear(psi), prepared) / at.phi};
+      RatioAt out;
+      out.ratio = peak_magnitude(sun_linear(psi), prepared) / at.phi;
       if (smooth) {
         const double f = v.dot(sun_gram * v), f1 = 2.0 * w.dot(sun_gram * v), f2 = 2.0 * (w.dot(sun_gram * w) - f);
         const double phi1 = at.grad.dot(w) / at.phi, phi2 = w.dot(at.hessian * w) / at.phi - 1.0;
