@@ -15,6 +15,7 @@
 #include "qbal/balance.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/lorentz_gauss_rates.hpp"
+#include "qbal/problem.hpp"
 #include "qbal/srp_rates.hpp"
 
 namespace qbal {
@@ -781,10 +782,19 @@ class ProfileSolver {
     }
   }
 
-  // The profile at th, and the dual direction found (a warm start for a nearby th).
-  ChargeProfile solve(double sun_longitude_rad, VectorXd& warm) const {
+  // A profile with the dual direction it was solved with, v* on the plane v . b_unit = 1 (empty
+  // unless switched), and phi there: a warm start for a nearby th, and the gradient's base point.
+  struct Solved {
+    ChargeProfile profile;
+    VectorXd dual;
+    std::optional<PhiEvaluation> at_dual;
+  };
+
+  // The profile at th; warm (optional) a dual direction of a nearby th.
+  Solved solve(double sun_longitude_rad, const VectorXd& warm) const {
     if (!std::isfinite(sun_longitude_rad)) throw InputError("sun longitude th (rad)", sun_longitude_rad, "a finite angle");
-    ChargeProfile out;
+    Solved solved_profile;
+    ChargeProfile& out = solved_profile.profile;
     out.family = family_;
     out.held = held_;
     out.sun_longitude_rad = sun_longitude_rad;
@@ -792,7 +802,7 @@ class ProfileSolver {
     if (structural_) {
       out.status = structural_->first;
       out.reason = structural_->second;
-      return out;
+      return solved_profile;
     }
     out.srp_rates = secular_srp_element_rates(orbit_, env_, sun_longitude_rad, shadow_).rates;
     out.certificate.samples_per_orbit = series_.samples;
@@ -839,7 +849,8 @@ class ProfileSolver {
                                             std::max(std::abs(b[r]), t_dual * rows_.mean_abs[r]));
         if (residual <= max_equation_residual && std::abs(t_primal - t_dual) / t_dual <= max_duality_gap) break;
       }
-      warm = solved.v;
+      solved_profile.dual = solved.v;
+      solved_profile.at_dual = solved.at_v;
       const PhiEvaluation& at = solved.at_v;
       out.certificate = {residual, std::abs(t_primal - t_dual) / t_dual, solved.iterations, series_.samples};
       // Seen where the held rates are nearly dependent (e and i held on a face g = 0, 90, 180 deg:
@@ -853,7 +864,7 @@ class ProfileSolver {
                      format_number(orbit_.g_rad) + " rad, th = " + format_number(sun_longitude_rad) +
                      " rad (equation residual " + format_number(residual) + ", duality gap " +
                      format_number(out.certificate.duality_gap) + "): the held rates are nearly dependent here";
-        return out;
+        return solved_profile;
       }
       out.peak_C_kg = t_dual;
       out.sign_at_perigee = at.sign_at_perigee;
@@ -870,7 +881,7 @@ class ProfileSolver {
     out.residual_rates = {out.srp_rates.a_m_s + lorentz[0], out.srp_rates.e_per_s + lorentz[1],
                           out.srp_rates.i_rad_s + lorentz[2], out.srp_rates.h_rad_s + lorentz[3],
                           out.srp_rates.g_rad_s + lorentz[4]};
-    return out;
+    return solved_profile;
   }
 
   // dt*/dx by the envelope theorem at the dual optimum v* (normalized on the plane v . b = 1 of
@@ -883,84 +894,74 @@ class ProfileSolver {
   // orbits), a step of 1e-6 in e opens the pair on one side and closes it on the other, and phi's
   // difference then carries the area of the dip: at e = 0.001 that turned dt*/de from
   // +4.4e-4 to -1.5e-2 C/kg per unit e, and stalled the optimizer.
-  // The gradients at several sun longitudes share the orbit's perturbed rate series, the costly
-  // part (ten of them); each longitude adds its own solve and SRP rates.
-  std::vector<std::optional<std::array<double, element_count>>> gradients(std::span<const double> sun_longitudes) const {
-    std::vector<std::optional<std::array<double, element_count>>> out(sun_longitudes.size());
-    if (family_ != ChargeFamily::switched) return out;
+  // The gradients of one orbit share its perturbed rate series, the costly part, made at the
+  // first one asked for: eight of them, for a, e, i and g. The co-rotating dipole is symmetric
+  // about the Earth's axis, so the rates per unit charge do not depend on the node h: dphi/dh = 0
+  // and h enters through b alone.
+  std::optional<std::array<double, element_count>> gradient(const Solved& at) const {
+    if (family_ != ChargeFamily::switched || at.profile.status != ProfileStatus::ok || !at.at_dual) return std::nullopt;
     const auto k = static_cast<Eigen::Index>(rows_.elements.size());
-    const auto b_of = [&](const Orbit& o, double th) {
+    const double th = at.profile.sun_longitude_rad;
+    const auto b_of = [&](const Orbit& o) {
       const ElementRates srp = secular_srp_element_rates(o, env_, th, shadow_).rates;
       VectorXd b(k);
       for (Eigen::Index r = 0; r < k; ++r) b[r] = -srp[rows_.elements[static_cast<std::size_t>(r)]] / rows_.scale[r];
       return b;
     };
-    struct Perturbed {
-      Orbit plus, minus;
-      double step;
-      std::optional<RateSeries> plus_series, minus_series;
+    const VectorXd& v = at.dual;
+    const PhiEvaluation& at_v = *at.at_dual;
+    const double phi = at_v.phi;
+    const double t = v.dot(b_of(orbit_)) / phi;
+    // v* . <sign(v*.Gamma) Gamma'> of a perturbed series, against the signs at x.
+    const auto phi_with_signs_at_x = [&](const RateSeries& series) {
+      const std::array<double, element_count> mean = signed_mean(series, rows_.elements, at_v);
+      double value = 0.0;
+      for (Eigen::Index r = 0; r < k; ++r)
+        value += v[r] * mean[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
+      return value;
     };
-    std::array<Perturbed, element_count> perturbed;
+    std::array<double, element_count> out{};
     for (const Element x : all_elements) {
-      Perturbed& p = perturbed[index(x)];
-      p.step = x == Element::a ? 1e-6 * orbit_.a_m : 1e-6;
-      p.plus = orbit_;
-      p.minus = orbit_;
-      double* const plus_x = x == Element::a ? &p.plus.a_m : x == Element::e ? &p.plus.e : x == Element::i ? &p.plus.i_rad
-                                                            : x == Element::h ? &p.plus.h_rad : &p.plus.g_rad;
-      double* const minus_x = x == Element::a ? &p.minus.a_m : x == Element::e ? &p.minus.e
-                                                : x == Element::i ? &p.minus.i_rad : x == Element::h ? &p.minus.h_rad
-                                                                                     : &p.minus.g_rad;
-      *plus_x += p.step;
-      *minus_x -= p.step;
-    }
-    for (std::size_t n = 0; n < sun_longitudes.size(); ++n) {
-      const double th = sun_longitudes[n];
-      VectorXd v;
-      const ChargeProfile base = solve(th, v);
-      if (base.status != ProfileStatus::ok || v.size() == 0) continue;
-      const PhiEvaluation at_v = PhiEvaluator(series_, rows_)(v);
-      const double phi = at_v.phi;
-      const double t = v.dot(b_of(orbit_, th)) / phi;
-      // v* . <sign(v*.Gamma) Gamma'> of a perturbed series, against the signs at x.
-      const auto phi_with_signs_at_x = [&](const RateSeries& series) {
-        const std::array<double, element_count> mean = signed_mean(series, rows_.elements, at_v);
-        double value = 0.0;
-        for (Eigen::Index r = 0; r < k; ++r)
-          value += v[r] * mean[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
-        return value;
-      };
-      std::array<double, element_count> gradient{};
-      for (const Element x : all_elements) {
-        Perturbed& p = perturbed[index(x)];
-        if (!p.plus_series) {
-          p.plus_series = rate_series(p.plus, env_);
-          p.minus_series = rate_series(p.minus, env_);
-          keep_harmonics_above(*p.plus_series, series_cut_, p.plus.a_m);
-          keep_harmonics_above(*p.minus_series, series_cut_, p.minus.a_m);
+      const double step = x == Element::a ? 1e-6 * orbit_.a_m : 1e-6;
+      Orbit plus = orbit_, minus = orbit_;
+      plus.*orbit_member(x) += step;
+      minus.*orbit_member(x) -= step;
+      const double db = v.dot(b_of(plus) - b_of(minus)) / (2.0 * step);
+      double dphi = 0.0;
+      if (x != Element::h) {
+        std::optional<std::pair<RateSeries, RateSeries>>& series = perturbed_series_[index(x)];
+        if (!series) {
+          series.emplace(rate_series(plus, env_), rate_series(minus, env_));
+          keep_harmonics_above(series->first, series_cut_, plus.a_m);
+          keep_harmonics_above(series->second, series_cut_, minus.a_m);
         }
-        const double db = v.dot(b_of(p.plus, th) - b_of(p.minus, th)) / (2.0 * p.step);
-        const double dphi = (phi_with_signs_at_x(*p.plus_series) - phi_with_signs_at_x(*p.minus_series)) / (2.0 * p.step);
-        gradient[index(x)] = (db - t * dphi) / phi;
+        dphi = (phi_with_signs_at_x(series->first) - phi_with_signs_at_x(series->second)) / (2.0 * step);
       }
-      out[n] = gradient;
+      out[index(x)] = (db - t * dphi) / phi;
     }
     return out;
   }
 
-  // The sun longitude of the window's largest t*, for two held elements without a shadow. There
-  // b(th) = C cos th + S sin th, so max over th of t*(th) = max over v of
-  // (window peak of v . b(th)) / phi(v) (peak.hpp), and v only turns on a half circle: a 1-D
-  // search with one phi per point and no Newton solve inside.
+  // For two held elements without a shadow, b(th) = C cos th + S sin th, so t*(th) = max over v
+  // of v . b(th) / phi(v), and max over th of t*(th) = max over v of N(v) / phi(v), N(v) =
+  // sqrt((v . C)^2 + (v . S)^2) the amplitude of v . b(th) over a year: v only turns on a half
+  // circle, a 1-D search with one phi per point and no Newton solve inside. Its local maxima, the
+  // crests, are the interior local maxima of t*(th) too: at an interior maximum th0 of t* with
+  // dual v0, v0 . b(th) / phi(v0) <= t*(th) <= t*(th0) near th0, so th0 is v0's crest in th, and
+  // no v near v0 does better over th. The peak over a window is thus t* at its ends or at a crest
+  // inside it, each a solve.
   bool has_direct_window_search() const {
     return !structural_ && shadow_ == ShadowModel::none && family_ == ChargeFamily::switched &&
            rows_.elements.size() == 2;
   }
-  struct WindowCrest {
-    double sun_longitude_rad;
-    VectorXd dual;  // the maximizing v, the dual optimum at that th up to sign: a warm start
+  struct Crest {
+    VectorXd dual;             // v, of unit length: the dual optimum at sun_longitude_rad up to sign
+    double sun_longitude_rad;  // where v . b(th) peaks, in (-pi, pi]; t* has period pi
+    double ratio;              // N(v) / phi(v): t* there
   };
-  WindowCrest peak_sun_longitude(const SunWindow& window) const {
+  // Every crest, found once per orbit and kept for all its windows.
+  const std::vector<Crest>& crests() const {
+    if (crests_) return *crests_;
     const PhiEvaluator phi(series_, rows_);
     const ElementRates at_0 = secular_srp_element_rates(orbit_, env_, 0.0, shadow_).rates;
     const ElementRates at_90 = secular_srp_element_rates(orbit_, env_, 0.5 * units::pi, shadow_).rates;
@@ -970,80 +971,44 @@ class ProfileSolver {
       b_cos[r] = -at_0[x] / rows_.scale[r];
       b_sin[r] = -at_90[x] / rows_.scale[r];
     }
-    const PreparedSunWindow prepared = prepare(window);
-    const auto sun_linear = [&](double psi) {
-      return SunLinear<double>{std::cos(psi) * b_cos[0] + std::sin(psi) * b_cos[1],
-                               std::cos(psi) * b_sin[0] + std::sin(psi) * b_sin[1]};
-    };
-    // The ratio N(psi) / phi(psi), N the window peak of v . b(th), and, where N is smooth (a half
-    // year or more: N^2 = v^T S v, S = C C^T + S S^T), the first two derivatives of its logarithm,
-    // phi's from its gradient and Hessian: phi' = grad . w, phi'' = w^T H w - phi, w = dv/dpsi.
-    const bool smooth = prepared.span == PreparedSunWindow::Span::half_year_or_more;
+    // The first two derivatives of log(N / phi) in psi, v = (cos psi, sin psi): N^2 = v^T S v
+    // with S = C C^T + S S^T, and phi' = grad . w, phi'' = w^T H w - phi, w = dv/dpsi.
     const Eigen::Matrix2d sun_gram = b_cos * b_cos.transpose() + b_sin * b_sin.transpose();
     struct RatioAt {
-      double ratio = 0.0;
-      ValueAndSlope log_slope;  // d log ratio / dpsi, with its own derivative
+      Crest crest;
+      ValueAndSlope log_slope;
     };
     const auto ratio_at = [&](double psi) {
       const Eigen::Vector2d v(std::cos(psi), std::sin(psi)), w(-std::sin(psi), std::cos(psi));
       const PhiEvaluation at = phi(v);
-      RatioAt out;
-      out.ratio = peak_magnitude(sun_linear(psi), prepared) / at.phi;
-      if (smooth) {
-        const double f = v.dot(sun_gram * v), f1 = 2.0 * w.dot(sun_gram * v), f2 = 2.0 * (w.dot(sun_gram * w) - f);
-        const double phi1 = at.grad.dot(w) / at.phi, phi2 = w.dot(at.hessian * w) / at.phi - 1.0;
-        out.log_slope = {0.5 * f1 / f - phi1, 0.5 * f2 / f - 0.5 * (f1 / f) * (f1 / f) - (phi2 - phi1 * phi1)};
-      }
-      return out;
+      const double f = v.dot(sun_gram * v), f1 = 2.0 * w.dot(sun_gram * v), f2 = 2.0 * (w.dot(sun_gram * w) - f);
+      const double phi1 = at.grad.dot(w) / at.phi, phi2 = w.dot(at.hessian * w) / at.phi - 1.0;
+      const SunLinear<double> x{v.dot(b_cos), v.dot(b_sin)};
+      return RatioAt{{v, std::atan2(x.sin_coeff, x.cos_coeff), std::sqrt(f) / at.phi},
+                     {0.5 * f1 / f - phi1, 0.5 * f2 / f - 0.5 * (f1 / f) * (f1 / f) - (phi2 - phi1 * phi1)}};
     };
-    // ratio has period pi in psi (v and -v give the same peak and phi). The ratio of two norms can
-    // have several local maxima: each one of the grid is refined, and the best refined one kept;
-    // where N is smooth by Newton's method on the log-derivative's sign change (a few phi), else by
-    // Brent's search on the ratio itself.
+    // The ratio has period pi in psi (v and -v give the same N and phi), and can have several local
+    // maxima: each sign change of its log-derivative on the grid is refined by Newton's method.
     constexpr std::size_t grid = 16;
-    std::array<RatioAt, grid> at_grid{};
-    for (std::size_t j = 0; j < grid; ++j) at_grid[j] = ratio_at(units::pi * static_cast<double>(j) / grid);
     const double step = units::pi / grid;
-    std::vector<double> crests;
+    std::vector<RatioAt> at_grid;
+    for (std::size_t j = 0; j < grid; ++j) at_grid.push_back(ratio_at(step * static_cast<double>(j)));
+    std::vector<Crest> found;
     for (std::size_t j = 0; j < grid; ++j) {
-      const std::size_t after = (j + 1) % grid, before = (j + grid - 1) % grid;
+      const double rising = at_grid[j].log_slope.value, beyond = at_grid[j + 1 == grid ? 0 : j + 1].log_slope.value;
       const double psi = step * static_cast<double>(j);
-      if (smooth) {
-        const double rising = at_grid[j].log_slope.value, beyond = at_grid[after].log_slope.value;
-        if (rising > 0.0 && beyond <= 0.0)
-          crests.push_back(bracketed_root([&](double x) { return ratio_at(x).log_slope; }, psi, psi + step, rising,
-                                          beyond));
-      } else if (at_grid[j].ratio >= at_grid[before].ratio && at_grid[j].ratio >= at_grid[after].ratio) {
-        std::uintmax_t iterations = 60;
-        crests.push_back(boost::math::tools::brent_find_minima([&](double x) { return -ratio_at(x).ratio; },
-                                                               psi - step, psi + step, 24, iterations)
-                             .first);
-      }
+      if (rising > 0.0 && beyond <= 0.0)
+        found.push_back(
+            ratio_at(bracketed_root([&](double x) { return ratio_at(x).log_slope; }, psi, psi + step, rising, beyond))
+                .crest);
     }
-    double best_psi = 0.0, best_value = -1.0;
-    for (std::size_t j = 0; j < grid; ++j)
-      if (crests.empty() && at_grid[j].ratio > best_value) {
-        best_value = at_grid[j].ratio;
-        best_psi = step * static_cast<double>(j);
-      }
-    for (const double psi : crests) {
-      const double value = crests.size() == 1 ? 0.0 : ratio_at(psi).ratio;
-      if (value > best_value) {
-        best_value = value;
-        best_psi = psi;
-      }
-    }
-    // Where in the window v* . b(th) peaks: at its phase (or the opposite one) when the window
-    // holds it, else at the end with the larger magnitude. The window may lie anywhere on the
-    // real line (validate(SunWindow) takes any finite one up to 360 deg long): the candidates are
-    // counted from its lower end.
-    const SunLinear<double> x = sun_linear(best_psi);
-    const double phase = std::atan2(x.sin_coeff, x.cos_coeff);
-    double theta = std::abs(x.at(window.lo_rad)) >= std::abs(x.at(window.hi_rad)) ? window.lo_rad : window.hi_rad;
-    for (double candidate = phase + units::pi * std::ceil((window.lo_rad - phase) / units::pi);
-         candidate <= window.hi_rad; candidate += units::pi)
-      if (std::abs(x.at(candidate)) > std::abs(x.at(theta))) theta = candidate;
-    return {theta, Eigen::Vector2d(std::cos(best_psi), std::sin(best_psi))};
+    // No sign change on the grid (a ratio flat to round-off): the grid's best point.
+    if (found.empty())
+      found.push_back(std::max_element(at_grid.begin(), at_grid.end(), [](const RatioAt& l, const RatioAt& r) {
+                        return l.crest.ratio < r.crest.ratio;
+                      })->crest);
+    crests_ = std::move(found);
+    return *crests_;
   }
 
  private:
@@ -1055,6 +1020,9 @@ class ProfileSolver {
   std::optional<std::pair<ProfileStatus, std::string>> structural_;
   RateSeries series_;
   double series_cut_ = series_cut_near_dependent;  // keep_harmonics_above's, for series_ and its neighbours
+  // The series of the orbit stepped up and down in each element, made by the first gradient.
+  mutable std::array<std::optional<std::pair<RateSeries, RateSeries>>, element_count> perturbed_series_;
+  mutable std::optional<std::vector<Crest>> crests_;
   HeldRows rows_;
   MatrixXd gram_;
 };
@@ -1063,47 +1031,65 @@ class ProfileSolver {
 
 ChargeProfile solve_charge_profile(const Orbit& orbit, const Environment& env, const HeldSet& held,
                                    ChargeFamily family, double sun_longitude_rad, ShadowModel shadow) {
-  const ProfileSolver solver(orbit, env, held, family, shadow);
-  VectorXd warm;
-  return solver.solve(sun_longitude_rad, warm);
+  return ProfileSolver(orbit, env, held, family, shadow).solve(sun_longitude_rad, VectorXd()).profile;
 }
 
 std::optional<std::array<double, element_count>> least_peak_gradient(const Orbit& orbit, const Environment& env,
                                                                      const HeldSet& held, double sun_longitude_rad,
                                                                      ShadowModel shadow) {
-  const std::array<double, 1> th{sun_longitude_rad};
-  return ProfileSolver(orbit, env, held, ChargeFamily::switched, shadow).gradients(th).front();
-}
-
-std::vector<std::optional<std::array<double, element_count>>> least_peak_gradients(
-    const Orbit& orbit, const Environment& env, const HeldSet& held, std::span<const double> sun_longitudes_rad,
-    ShadowModel shadow) {
-  return ProfileSolver(orbit, env, held, ChargeFamily::switched, shadow).gradients(sun_longitudes_rad);
+  const ProfileSolver solver(orbit, env, held, ChargeFamily::switched, shadow);
+  return solver.gradient(solver.solve(sun_longitude_rad, VectorXd()));
 }
 
 namespace {
 
-ChargeProfile window_peak(const ProfileSolver& solver, const SunWindow& window, ShadowModel shadow) {
+using Solved = ProfileSolver::Solved;
+
+// The peak over one window. `solved_ends`: the solves at window ends so far, which the parts of
+// one window share.
+Solved window_peak(const ProfileSolver& solver, const SunWindow& window, ShadowModel shadow,
+                   std::vector<Solved>& solved_ends) {
   VectorXd warm;
+  const auto solve = [&](double th) {
+    Solved out = solver.solve(th, warm);
+    if (out.dual.size() > 0) warm = out.dual;
+    return out;
+  };
   if (window.hi_rad > window.lo_rad && solver.has_direct_window_search()) {
-    const auto crest = solver.peak_sun_longitude(window);
-    warm = crest.dual;
-    ChargeProfile best = solver.solve(crest.sun_longitude_rad, warm);
-    // Short of half a year, the direct search maximizes the largest of the ends' values and the
-    // crest's, which has a kink where two of them tie, as the ends do at a window's minimax
-    // optimum: there two local maxima can share one of its brackets, and its Brent stop on the
-    // lower (seen: 1.5e-5 below the peak). Each end's t* is solved outright.
-    if (best.status != ProfileStatus::ok || window.hi_rad - window.lo_rad >= units::pi) return best;
-    for (const double end : {window.lo_rad, window.hi_rad}) {
-      if (end == best.sun_longitude_rad) continue;
-      ChargeProfile at_end = solver.solve(end, warm);
-      if (at_end.status != ProfileStatus::ok) return at_end;
-      if (at_end.peak_C_kg > best.peak_C_kg) best = std::move(at_end);
+    const std::vector<ProfileSolver::Crest>& crests = solver.crests();
+    // The first of th_c + k pi at or above th (the window may lie anywhere on the real line:
+    // validate(SunWindow) takes any finite one up to 360 deg long).
+    const auto first_at_or_above = [](double crest_rad, double th) {
+      return crest_rad + units::pi * std::ceil((th - crest_rad) / units::pi);
+    };
+    if (window.hi_rad - window.lo_rad >= units::pi) {  // holds every th modulo pi: the best crest
+      const ProfileSolver::Crest& best = *std::max_element(
+          crests.begin(), crests.end(), [](const auto& l, const auto& r) { return l.ratio < r.ratio; });
+      warm = best.dual;
+      return solve(first_at_or_above(best.sun_longitude_rad, window.lo_rad));
     }
-    return best;
+    std::optional<Solved> best;
+    // false where a solve is not ok: an unproved point could hide the peak, so it is the result.
+    const auto consider = [&](Solved candidate) {
+      const bool ok = candidate.profile.status == ProfileStatus::ok;
+      if (!ok || !best || candidate.profile.peak_C_kg > best->profile.peak_C_kg) best = std::move(candidate);
+      return ok;
+    };
+    for (const double end : {window.lo_rad, window.hi_rad}) {
+      const auto known = std::find_if(solved_ends.begin(), solved_ends.end(),
+                                      [&](const Solved& e) { return e.profile.sun_longitude_rad == end; });
+      if (!consider(known != solved_ends.end() ? *known : solved_ends.emplace_back(solve(end)))) return *best;
+    }
+    for (const ProfileSolver::Crest& crest : crests)
+      for (double th = first_at_or_above(crest.sun_longitude_rad, window.lo_rad); th < window.hi_rad; th += units::pi) {
+        if (th == window.lo_rad) continue;
+        warm = crest.dual;
+        if (!consider(solve(th))) return *best;
+      }
+    return *best;
   }
-  ChargeProfile best = solver.solve(window.lo_rad, warm);
-  if (best.status != ProfileStatus::ok || window.hi_rad == window.lo_rad) return best;
+  Solved best = solve(window.lo_rad);
+  if (best.profile.status != ProfileStatus::ok || window.hi_rad == window.lo_rad) return best;
   // Without a shadow b(th + pi) = -b(th), so t* has period pi.
   const double hi = shadow == ShadowModel::none ? std::min(window.hi_rad, window.lo_rad + units::pi) : window.hi_rad;
   const double span = hi - window.lo_rad;
@@ -1111,10 +1097,10 @@ ChargeProfile window_peak(const ProfileSolver& solver, const SunWindow& window, 
   std::vector<double> theta(static_cast<std::size_t>(intervals) + 1), peak(theta.size());
   for (std::size_t j = 0; j < theta.size(); ++j) {
     theta[j] = window.lo_rad + span * static_cast<double>(j) / intervals;
-    const ChargeProfile p = j == 0 ? best : solver.solve(theta[j], warm);
-    if (p.status != ProfileStatus::ok) return p;  // an unproved point could hide the peak
-    peak[j] = p.peak_C_kg;
-    if (p.peak_C_kg > best.peak_C_kg) best = p;
+    Solved p = j == 0 ? best : solve(theta[j]);
+    if (p.profile.status != ProfileStatus::ok) return p;  // an unproved point could hide the peak
+    peak[j] = p.profile.peak_C_kg;
+    if (p.profile.peak_C_kg > best.profile.peak_C_kg) best = std::move(p);
   }
   for (std::size_t j = 0; j < theta.size(); ++j) {
     const bool left_ok = j == 0 || peak[j] >= peak[j - 1];
@@ -1122,33 +1108,55 @@ ChargeProfile window_peak(const ProfileSolver& solver, const SunWindow& window, 
     if (!(left_ok && right_ok)) continue;
     const double lo = theta[j == 0 ? 0 : j - 1], hi_j = theta[std::min(j + 1, theta.size() - 1)];
     VectorXd local = warm;
-    const auto negative_peak = [&](double th) { return -solver.solve(th, local).peak_C_kg; };
+    const auto negative_peak = [&](double th) {
+      Solved at = solver.solve(th, local);
+      if (at.dual.size() > 0) local = at.dual;
+      return -at.profile.peak_C_kg;
+    };
     std::uintmax_t iterations = 100;
     const auto found = boost::math::tools::brent_find_minima(negative_peak, lo, hi_j, 40, iterations);
-    const ChargeProfile p = solver.solve(found.first, local);
-    if (p.status != ProfileStatus::ok) return p;
-    if (p.peak_C_kg > best.peak_C_kg) best = p;
+    Solved p = solver.solve(found.first, local);
+    if (p.profile.status != ProfileStatus::ok) return p;
+    if (p.profile.peak_C_kg > best.profile.peak_C_kg) best = std::move(p);
   }
   return best;
+}
+
+std::vector<Solved> window_peaks(const ProfileSolver& solver, std::span<const SunWindow> windows, ShadowModel shadow) {
+  std::vector<Solved> out, solved_ends;
+  out.reserve(windows.size());
+  for (const SunWindow& window : windows) out.push_back(window_peak(solver, window, shadow, solved_ends));
+  return out;
 }
 
 }  // namespace
 
 ChargeProfile peak_charge_profile(const Orbit& orbit, const Environment& env, const HeldSet& held, ChargeFamily family,
                                   const SunWindow& window, ShadowModel shadow) {
-  validate(window);
-  const ProfileSolver solver(orbit, env, held, family, shadow);
-  return window_peak(solver, window, shadow);
+  return peak_charge_profiles(orbit, env, held, family, std::span<const SunWindow>(&window, 1), shadow).front();
 }
 
 std::vector<ChargeProfile> peak_charge_profiles(const Orbit& orbit, const Environment& env, const HeldSet& held,
                                                 ChargeFamily family, std::span<const SunWindow> windows,
                                                 ShadowModel shadow) {
   for (const SunWindow& window : windows) validate(window);
-  const ProfileSolver solver(orbit, env, held, family, shadow);
   std::vector<ChargeProfile> out;
-  out.reserve(windows.size());
-  for (const SunWindow& window : windows) out.push_back(window_peak(solver, window, shadow));
+  for (Solved& peak : window_peaks(ProfileSolver(orbit, env, held, family, shadow), windows, shadow))
+    out.push_back(std::move(peak.profile));
+  return out;
+}
+
+std::vector<ProfilePeakWithGradient> peak_charge_profiles_with_gradients(const Orbit& orbit, const Environment& env,
+                                                                         const HeldSet& held,
+                                                                         std::span<const SunWindow> windows,
+                                                                         ShadowModel shadow) {
+  for (const SunWindow& window : windows) validate(window);
+  const ProfileSolver solver(orbit, env, held, ChargeFamily::switched, shadow);
+  std::vector<ProfilePeakWithGradient> out;
+  for (Solved& peak : window_peaks(solver, windows, shadow)) {
+    std::optional<std::array<double, element_count>> gradient = solver.gradient(peak);
+    out.push_back({std::move(peak.profile), gradient});
+  }
   return out;
 }
 

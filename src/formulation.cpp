@@ -213,7 +213,7 @@ std::array<double, element_count> Formulation::elements_at(std::span<const doubl
 
 void Formulation::values_by_law_set(std::span<const double> u, std::span<double> values) const {
   if (on_charge_profile()) {
-    const std::vector<ChargeProfile> peaks = profile_peaks_at(u).peaks;
+    const std::vector<ChargeProfile> peaks = profile_peaks_at(u, WithGradients::no).peaks;
     for (std::size_t j = 0; j < peaks.size(); ++j)
       values[j] = peaks[j].status == ProfileStatus::ok ? peaks[j].peak_C_kg * peaks[j].peak_C_kg
                                                        : unholdable_squared_charge_C2_kg2;
@@ -225,13 +225,29 @@ void Formulation::values_by_law_set(std::span<const double> u, std::span<double>
   squared_charges_of<double>(rates, o.a_m, problem_.env, candidates_, problem_.window, values);
 }
 
-Formulation::ProfilePeaks Formulation::profile_peaks_at(std::span<const double> u) const {
+Formulation::ProfilePeaks Formulation::profile_peaks_at(std::span<const double> u, WithGradients with_gradients) const {
   const Orbit raw = regularized(orbit_at(elements_at(u)));
-  const Orbit o = above_surface(raw, problem_.env);
+  ProfilePeaks out;
+  out.orbit = above_surface(raw, problem_.env);
+  const Orbit& o = out.orbit;
+  out.lifted = o.e != raw.e || o.a_m != raw.a_m;
   ++law_evaluations_;
-  return {o, o.e != raw.e || o.a_m != raw.a_m,
-          peak_charge_profiles(o, problem_.env, problem_.objective.hold, problem_.objective.charge, profile_parts_,
-                               problem_.shadow)};
+  const HeldSet& held = problem_.objective.hold;
+  // Lifted orbits are differentiated by differences, which see the extension's own slope.
+  const double edge = 1e-6;
+  const bool inside =
+      !out.lifted && o.e >= edge && o.e <= 1.0 - edge && o.i_rad >= edge && o.i_rad <= units::pi - edge;
+  if (with_gradients == WithGradients::yes && inside && problem_.objective.charge == ChargeFamily::switched) {
+    for (ProfilePeakWithGradient& peak :
+         peak_charge_profiles_with_gradients(o, problem_.env, held, profile_parts_, problem_.shadow)) {
+      out.peaks.push_back(std::move(peak.profile));
+      out.gradients.push_back(peak.gradient);
+    }
+    return out;
+  }
+  out.peaks = peak_charge_profiles(o, problem_.env, held, problem_.objective.charge, profile_parts_, problem_.shadow);
+  out.gradients.resize(out.peaks.size());
+  return out;
 }
 
 void Formulation::automatic_jacobian(std::span<const double> u) const {
@@ -253,30 +269,17 @@ void Formulation::automatic_jacobian(std::span<const double> u) const {
   }
 }
 
-// At the peak's sun longitude, by least_peak_gradient; where it has none (a status other than ok,
-// or an orbit too near the domain's edge for its differences), by central differences.
+// At the peak's sun longitude, by the envelope theorem (profile_peaks_at); where a peak has no
+// such gradient, by central differences.
 void Formulation::envelope_jacobian(std::span<const double> u) const {
-  const ProfilePeaks at = profile_peaks_at(u);
-  const Orbit& o = at.orbit;
-  const std::vector<ChargeProfile>& peaks = at.peaks;
-  const double edge = 1e-6;
-  // Lifted orbits are differentiated by differences, which see the extension's own slope.
-  const bool inside =
-      !at.lifted && o.e >= edge && o.e <= 1.0 - edge && o.i_rad >= edge && o.i_rad <= units::pi - edge;
-  std::vector<double> sun_longitudes;
-  for (const ChargeProfile& peak : peaks) sun_longitudes.push_back(peak.sun_longitude_rad);
-  const bool all_ok = std::all_of(peaks.begin(), peaks.end(),
-                                  [](const ChargeProfile& p) { return p.status == ProfileStatus::ok; });
-  const auto gradients =
-      inside && all_ok ? least_peak_gradients(o, problem_.env, problem_.objective.hold, sun_longitudes, problem_.shadow)
-                       : std::vector<std::optional<std::array<double, element_count>>>(peaks.size());
-  for (std::size_t j = 0; j < peaks.size(); ++j) {
-    const auto& gradient = gradients[j];
+  const ProfilePeaks at = profile_peaks_at(u, WithGradients::yes);
+  for (std::size_t j = 0; j < at.peaks.size(); ++j) {
+    const auto& gradient = at.gradients[j];
     if (!gradient) {
       finite_difference_jacobian(u);
       return;
     }
-    const double q = peaks[j].peak_C_kg;
+    const double q = at.peaks[j].peak_C_kg;
     cache_.values[j] = q * q;
     for (std::size_t k = 0; k < dimension(); ++k) {
       const ElementRange& r = problem_.range(free_[k]);

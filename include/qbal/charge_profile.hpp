@@ -136,11 +136,12 @@ ChargeProfile solve_charge_profile(const Orbit& orbit, const Environment& env, c
 // The profile at the sun longitude of the window where its peak is largest (sun_longitude_rad
 // tells which). Without a shadow b(th) is linear in (cos th, sin th), so t*(th + pi) = t*(th)
 // and one half-turn is searched. Two held elements without a shadow: a direct search over the
-// dual direction (16 points, then Brent), and for a window shorter than half a year t* solved at
-// both its ends too. Otherwise t* on a grid of at most pi/32 spacing over the window, each local
-// maximum refined by Brent's method on th; warm-started Newton solves. A solve that fails its
-// certificate anywhere the search looks makes the result uncertified. Throws as
-// solve_charge_profile, and InputError for an invalid window (validate(SunWindow)).
+// dual direction (16 points, then Newton's method) finds the crests, the local maxima of t*(th)
+// over all th, once per orbit; a window of half a year or more peaks at the highest, a shorter
+// one at its ends or a crest inside it. Otherwise t* on a grid of at most pi/32 spacing over the
+// window, each local maximum refined by Brent's method on th; warm-started Newton solves. A
+// solve that fails its certificate anywhere the search looks makes the result uncertified.
+// Throws as solve_charge_profile, and InputError for an invalid window (validate(SunWindow)).
 ChargeProfile peak_charge_profile(const Orbit& orbit, const Environment& env, const HeldSet& held, ChargeFamily family,
                                   const SunWindow& window, ShadowModel shadow = ShadowModel::none);
 
@@ -158,9 +159,17 @@ std::vector<ChargeProfile> peak_charge_profiles(const Orbit& orbit, const Enviro
 std::optional<std::array<double, element_count>> least_peak_gradient(const Orbit& orbit, const Environment& env,
                                                                      const HeldSet& held, double sun_longitude_rad,
                                                                      ShadowModel shadow = ShadowModel::none);
-// The same at several sun longitudes of one orbit, sharing its perturbed rate tables.
-std::vector<std::optional<std::array<double, element_count>>> least_peak_gradients(
-    const Orbit& orbit, const Environment& env, const HeldSet& held, std::span<const double> sun_longitudes_rad,
-    ShadowModel shadow = ShadowModel::none);
+// The switched peak over each window (peak_charge_profiles) with its gradient at the peak's sun
+// longitude (Danskin's theorem: the gradient of a maximum over th is that at the maximizing th),
+// as least_peak_gradient; the windows share the orbit's rate tables, perturbed ones included,
+// and each gradient starts from its peak's own dual. gradient is nullopt where the status is not ok.
+struct ProfilePeakWithGradient {
+  ChargeProfile profile;
+  std::optional<std::array<double, element_count>> gradient;
+};
+std::vector<ProfilePeakWithGradient> peak_charge_profiles_with_gradients(const Orbit& orbit, const Environment& env,
+                                                                         const HeldSet& held,
+                                                                         std::span<const SunWindow> windows,
+                                                                         ShadowModel shadow = ShadowModel::none);
 
 }  // namespace qbal

@@ -159,13 +159,17 @@ class Formulation {
     bool has_jacobian = false;
   };
   // A charge profile's peaks over the window parts at u, at the orbit lifted above the surface
-  // (lifted: whether it had to be).
+  // (lifted: whether it had to be), and, when asked, each peak's envelope gradient: nullopt where
+  // it has none (a status other than ok, a lifted orbit, or one too near the domain's edge for
+  // its differences).
   struct ProfilePeaks {
     Orbit orbit;
     bool lifted = false;
     std::vector<ChargeProfile> peaks;
+    std::vector<std::optional<std::array<double, element_count>>> gradients;
   };
-  ProfilePeaks profile_peaks_at(std::span<const double> u) const;
+  enum class WithGradients : bool { no, yes };
+  ProfilePeaks profile_peaks_at(std::span<const double> u, WithGradients with_gradients) const;
   void evaluate_at(std::span<const double> u, bool with_jacobian) const;
   void values_by_law_set(std::span<const double> u, std::span<double> values) const;
   void automatic_jacobian(std::span<const double> u) const;

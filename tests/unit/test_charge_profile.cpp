@@ -9,6 +9,7 @@
 #include <cmath>
 #include <fmt/format.h>
 #include <iostream>
+#include <random>
 #include <utility>
 #include <vector>
 
@@ -16,6 +17,7 @@
 #include "qbal/errors.hpp"
 #include "qbal/law_set.hpp"
 #include "qbal/lorentz_gauss_rates.hpp"
+#include "support/random_orbits.hpp"
 #include "support/worked_point.hpp"
 
 namespace {
@@ -175,6 +177,40 @@ TEST(ChargeProfile, WindowPeakWhereItsEndsTie) {
   std::cout << "ends tie: t*(lo) " << at_lo << ", t*(hi) " << at_hi << ", window peak " << peak.peak_C_kg << "\n";
   ASSERT_LT(std::abs(at_hi - at_lo), 1e-4 * at_hi) << "the ends no longer nearly tie: the case tests nothing";
   EXPECT_GE(peak.peak_C_kg, std::max(at_lo, at_hi) * (1.0 - 1e-12));
+}
+
+// The peak over a window shorter than half a year is t* at one of its ends or at a crest inside
+// it (a local maximum of t*(th) over all th, found once per orbit). Against a dense sampling of
+// t*(th), seeded random orbits and windows: never below a sample, above the best only by what
+// the samples' spacing misses (t* is smooth between its crests, so that is of its square).
+TEST(ChargeProfile, ShortWindowPeaksAgainstDenseSampling) {
+  const qbal::Environment env;
+  const HeldSet held{Element::h, Element::g};
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> start(-qbal::units::two_pi, qbal::units::two_pi), length(0.02, 3.1);
+  int crest_inside = 0;
+  for (const qbal::Orbit& o : qbal::test_support::random_orbits(12, std::uint64_t{5})) {
+    for (int w = 0; w < 3; ++w) {
+      const double lo = start(rng);
+      const qbal::SunWindow window{lo, lo + length(rng)};
+      const qbal::ChargeProfile peak = qbal::peak_charge_profile(o, env, held, ChargeFamily::switched, window);
+      ASSERT_EQ(peak.status, ProfileStatus::ok);
+      ASSERT_GE(peak.sun_longitude_rad, window.lo_rad);
+      ASSERT_LE(peak.sun_longitude_rad, window.hi_rad);
+      if (peak.sun_longitude_rad != window.lo_rad && peak.sun_longitude_rad != window.hi_rad) ++crest_inside;
+      constexpr int samples = 200;
+      double sampled = 0.0;
+      for (int k = 0; k <= samples; ++k) {
+        const double th = window.lo_rad + (window.hi_rad - window.lo_rad) * k / samples;
+        sampled = std::max(sampled, qbal::solve_charge_profile(o, env, held, ChargeFamily::switched, th).peak_C_kg);
+      }
+      EXPECT_GE(peak.peak_C_kg, sampled * (1.0 - 1e-12)) << "window " << window.lo_rad << ".." << window.hi_rad;
+      EXPECT_LE(peak.peak_C_kg, sampled * (1.0 + 1e-3)) << "window " << window.lo_rad << ".." << window.hi_rad;
+    }
+  }
+  // Both kinds of peak were tried: at an end and at a crest inside.
+  EXPECT_GT(crest_inside, 0);
+  EXPECT_LT(crest_inside, 36);
 }
 
 TEST(ChargeProfile, AllFiveAreUnholdable) {
@@ -343,6 +379,31 @@ TEST(ChargeProfile, GradientMatchesFiniteDifferences) {
         EXPECT_NEAR((*gradient)[qbal::index(x)], difference, 1e-6 * scale + 1e-6 * std::abs(difference))
             << held.to_string() << " d/d" << HeldSet{x}.to_string() << " at e = " << o.e;
       }
+    }
+  }
+}
+
+// The optimizer's gradients come with the window peaks (peak_charge_profiles_with_gradients),
+// each from the dual its window search found: they are least_peak_gradient's at the peak's sun
+// longitude, a fresh solve's, to round-off of the dual.
+TEST(ChargeProfile, PeaksWithGradientsAreTheGradientsAtThePeaks) {
+  const qbal::Environment env;
+  const HeldSet held{Element::h, Element::g};
+  const qbal::Orbit orbit = qbal::orbit_from_km_deg(7000.0, 0.05, 60.0, 30.0, 120.0);
+  const std::vector<qbal::SunWindow> parts{{0.3, 1.1}, {1.1, 1.9}, {1.9, 2.7}, {2.7, 0.3 + qbal::units::pi}};
+  const auto peaks = qbal::peak_charge_profiles_with_gradients(orbit, env, held, parts);
+  ASSERT_EQ(peaks.size(), parts.size());
+  for (std::size_t j = 0; j < parts.size(); ++j) {
+    const qbal::ChargeProfile alone = qbal::peak_charge_profile(orbit, env, held, ChargeFamily::switched, parts[j]);
+    ASSERT_EQ(peaks[j].profile.status, ProfileStatus::ok);
+    EXPECT_EQ(peaks[j].profile.peak_C_kg, alone.peak_C_kg) << "part " << j;
+    ASSERT_TRUE(peaks[j].gradient.has_value());
+    const auto fresh = qbal::least_peak_gradient(orbit, env, held, peaks[j].profile.sun_longitude_rad);
+    ASSERT_TRUE(fresh.has_value());
+    for (const Element x : qbal::all_elements) {
+      const double scale = peaks[j].profile.peak_C_kg / (x == Element::a ? orbit.a_m : 1.0);
+      EXPECT_NEAR((*peaks[j].gradient)[qbal::index(x)], (*fresh)[qbal::index(x)], 1e-8 * scale)
+          << "part " << j << ", d/d" << HeldSet{x}.to_string();
     }
   }
 }
