@@ -164,7 +164,6 @@ constexpr double refused_duality_gap = 1e-6;
 struct RateSeries {
   int samples = 0;
   int harmonics = 0;
-  double e = 0.0;
   std::array<std::vector<double>, element_count> values;  // y_x(E_j), as sampled
   std::array<std::vector<double>, element_count> cos_coeff, sin_coeff;
 };
@@ -304,7 +303,6 @@ bool converged(const RateSeries& series, const std::array<double, element_count>
 RateSeries rate_series(const Orbit& orbit, const Environment& env) {
   const PerifocalFrame<double> frame = perifocal_frame(orbit);
   RateSeries series;
-  series.e = orbit.e;
   const auto sample = [&](double ecc_anomaly, std::size_t j) {
     const ElementRates rates = lorentz_gauss_rates_at_eccentric_anomaly(orbit, frame, env, ecc_anomaly);
     const double weight = 1.0 - orbit.e * std::cos(ecc_anomaly);
@@ -442,18 +440,25 @@ struct ValueAndSlope {
   double value = 0.0, slope = 0.0, curvature = 0.0;
 };
 
+// When bracketed_root stops: after a step below `step` (relative to max(1, |x|)), or at a value
+// of f within `value` of zero.
+struct RootStop {
+  double step = 1e-12;
+  double value = 0.0;
+};
+
 // The root of f in [lo, hi], where f's values there, f_lo and f_hi (known to the caller, who
 // bracketed the root with them), differ in sign: from the chord's root, Halley's method where f
 // gives its curvature (Newton's where not), kept inside the shrinking bracket by bisection. Where
 // the ends' values share a sign (a root at an end, within round-off), the end nearer to zero.
 template <class F>
-double bracketed_root(const F& f, double lo, double hi, double f_lo, double f_hi) {
+double bracketed_root(const F& f, double lo, double hi, double f_lo, double f_hi, RootStop stop = {}) {
   if (f_lo == 0.0 || (f_lo > 0.0) == (f_hi > 0.0)) return std::abs(f_lo) <= std::abs(f_hi) ? lo : hi;
   const bool rising = f_lo < 0.0;
   double x = lo - f_lo * (hi - lo) / (f_hi - f_lo);
   for (int iteration = 0; iteration < 100; ++iteration) {
     const ValueAndSlope at = f(x);
-    if (at.value == 0.0) return x;
+    if (std::abs(at.value) <= stop.value) return x;
     if ((at.value < 0.0) == rising) lo = x; else hi = x;
     const double newton_step = at.value / at.slope;
     // Halley's correction of Newton's step, taken only where it is a small one (near the root).
@@ -468,7 +473,7 @@ double bracketed_root(const F& f, double lo, double hi, double f_lo, double f_hi
     // it left no longer precise enough for phi's gradient there. Only inside the bracket: a step
     // out of it heads for another zero.
     const double scale = std::max(1.0, std::abs(x));
-    if (inside && std::abs(step) <= 1e-12 * scale) return next_guess;
+    if (inside && std::abs(step) <= stop.step * scale) return next_guess;
     const double next = inside && next_guess != lo && next_guess != hi ? next_guess : 0.5 * (lo + hi);
     if (hi - lo <= 4.0 * std::numeric_limits<double>::epsilon() * scale) return next;
     x = next;
@@ -648,11 +653,58 @@ class PhiEvaluator {
 // Minimizes phi on the plane v . b = 1 by Newton steps in the plane (v = v0 + Z w, Z a basis of
 // b's orthogonal complement), each safeguarded by an Armijo backtracking line search; where the
 // reduced Hessian is not positive definite (no zeros yet, or too few), a scaled gradient step.
+// Two held elements make the plane a line, searched by minimize_phi_on_line instead.
 struct NewtonResult {
   VectorXd v;
   PhiEvaluation at_v;
-  int iterations = 0;
+  int iterations = 0;  // Newton iterations; on a line (minimize_phi_on_line), phi evaluations after the first
 };
+
+// phi is convex along the line v0 + w z, so its minimum is the root of the derivative d(w) =
+// z . grad phi: bracketed where d changes sign (steps from w = 0 that grow fourfold), then found
+// by Newton's method on d, its slope z^T H z, kept inside the bracket by bisection, until d is
+// within round-off of phi's sums of zero (minimize_phi's test) or no step is left. Not after a
+// small step: where the minimum sits on a near-tangent pair of zeros, d's slope is huge and a
+// step of 1e-12 left a residual of 4e-8 in the held equations. Newton's
+// steps on phi with backtracking (minimize_phi's) crawled where the minimum sits on a
+// near-tangent pair of zeros: phi is nearly kinked there and its Hessian tiny elsewhere, so each
+// step overshot a millionfold and was halved twenty times; 59 phi a solve in the optimizer.
+NewtonResult minimize_phi_on_line(const PhiEvaluator& phi, const VectorXd& z, NewtonResult out) {
+  const VectorXd v0 = out.v;
+  PhiEvaluation last = out.at_v;
+  double last_w = 0.0;
+  const auto derivative = [&](double w) {
+    if (w != last_w) {
+      last = phi(v0 + w * z);
+      last_w = w;
+      ++out.iterations;
+    }
+    return ValueAndSlope{z.dot(last.grad), z.dot(last.hessian * z)};
+  };
+  const ValueAndSlope at_0 = derivative(0.0);
+  // Converged: the gradient is normal to the line to within round-off of phi's sums.
+  if (std::abs(at_0.value) <= 1e-13 * out.at_v.grad.norm()) return out;
+  const double direction = at_0.value > 0.0 ? -1.0 : 1.0;
+  const double newton = at_0.slope > 0.0 ? std::abs(at_0.value / at_0.slope) : std::numeric_limits<double>::infinity();
+  double step = std::min(newton, 0.25 * v0.norm());
+  double near = 0.0, near_value = at_0.value, far = direction * step, far_value = derivative(far).value;
+  for (int growth = 0; (far_value > 0.0) == (at_0.value > 0.0) && growth < 60; ++growth) {
+    near = far;
+    near_value = far_value;
+    step *= 4.0;
+    far = direction * step;
+    far_value = derivative(far).value;
+  }
+  if ((far_value > 0.0) == (at_0.value > 0.0)) return out;  // no minimum found along the line: the caller's certificate judges
+  const RootStop stop{4.0 * std::numeric_limits<double>::epsilon(), 1e-13 * out.at_v.grad.norm()};
+  const bool ascending = near < far;
+  const double w = ascending ? bracketed_root(derivative, near, far, near_value, far_value, stop)
+                             : bracketed_root(derivative, far, near, far_value, near_value, stop);
+  derivative(w);
+  out.v = v0 + w * z;
+  out.at_v = std::move(last);
+  return out;
+}
 
 NewtonResult minimize_phi(const PhiEvaluator& phi, const VectorXd& b, VectorXd v) {
   const Eigen::Index k = b.size();
@@ -666,6 +718,10 @@ NewtonResult minimize_phi(const PhiEvaluator& phi, const VectorXd& b, VectorXd v
   const Eigen::HouseholderQR<MatrixXd> qr(b);
   const MatrixXd q = qr.householderQ() * MatrixXd::Identity(k, k);
   const MatrixXd z = q.rightCols(k - 1);
+  if (k == 2) {
+    out.v = v;
+    return minimize_phi_on_line(phi, z.col(0), std::move(out));
+  }
   constexpr int max_iterations = 100;
   for (; out.iterations < max_iterations; ++out.iterations) {
     const PhiEvaluation& now = out.at_v;
@@ -1066,7 +1122,7 @@ Solved window_peak(const ProfileSolver& solver, const SunWindow& window, ShadowM
       const ProfileSolver::Crest& best = *std::max_element(
           crests.begin(), crests.end(), [](const auto& l, const auto& r) { return l.ratio < r.ratio; });
       warm = best.dual;
-      return solve(first_at_or_above(best.sun_longitude_rad, window.lo_rad));
+      return solve(std::max(window.lo_rad, first_at_or_above(best.sun_longitude_rad, window.lo_rad)));
     }
     std::optional<Solved> best;
     // false where a solve is not ok: an unproved point could hide the peak, so it is the result.
@@ -1078,11 +1134,12 @@ Solved window_peak(const ProfileSolver& solver, const SunWindow& window, ShadowM
     for (const double end : {window.lo_rad, window.hi_rad}) {
       const auto known = std::find_if(solved_ends.begin(), solved_ends.end(),
                                       [&](const Solved& e) { return e.profile.sun_longitude_rad == end; });
+      if (known != solved_ends.end() && known->dual.size() > 0) warm = known->dual;
       if (!consider(known != solved_ends.end() ? *known : solved_ends.emplace_back(solve(end)))) return *best;
     }
     for (const ProfileSolver::Crest& crest : crests)
       for (double th = first_at_or_above(crest.sun_longitude_rad, window.lo_rad); th < window.hi_rad; th += units::pi) {
-        if (th == window.lo_rad) continue;
+        if (th <= window.lo_rad) continue;  // the end's own solve (or an ulp below it, by round-off)
         warm = crest.dual;
         if (!consider(solve(th))) return *best;
       }
@@ -1152,9 +1209,13 @@ std::vector<ProfilePeakWithGradient> peak_charge_profiles_with_gradients(const O
                                                                          ShadowModel shadow) {
   for (const SunWindow& window : windows) validate(window);
   const ProfileSolver solver(orbit, env, held, ChargeFamily::switched, shadow);
+  std::vector<Solved> peaks = window_peaks(solver, windows, shadow);
+  const bool all_ok =
+      std::all_of(peaks.begin(), peaks.end(), [](const Solved& p) { return p.profile.status == ProfileStatus::ok; });
   std::vector<ProfilePeakWithGradient> out;
-  for (Solved& peak : window_peaks(solver, windows, shadow)) {
-    std::optional<std::array<double, element_count>> gradient = solver.gradient(peak);
+  for (Solved& peak : peaks) {
+    std::optional<std::array<double, element_count>> gradient;
+    if (all_ok) gradient = solver.gradient(peak);
     out.push_back({std::move(peak.profile), gradient});
   }
   return out;

@@ -162,7 +162,8 @@ std::optional<std::array<double, element_count>> least_peak_gradient(const Orbit
 // The switched peak over each window (peak_charge_profiles) with its gradient at the peak's sun
 // longitude (Danskin's theorem: the gradient of a maximum over th is that at the maximizing th),
 // as least_peak_gradient; the windows share the orbit's rate tables, perturbed ones included,
-// and each gradient starts from its peak's own dual. gradient is nullopt where the status is not ok.
+// and each gradient starts from its peak's own dual. Every gradient is nullopt unless every
+// window's status is ok (an optimizer then differences the peaks instead).
 struct ProfilePeakWithGradient {
   ChargeProfile profile;
   std::optional<std::array<double, element_count>> gradient;

@@ -72,7 +72,7 @@ TEST_F(WorkersCli, ALimitsSweepOnTwoAndThreeWorkersWritesTheFilesOfOne) {
 TEST_F(WorkersCli, AKilledWorkerEndsALimitsSweepNamingTheValueAndWritesNothing) {
   const fs::path out = dir_ / "out";
   farm_cli::Started run({QBAL_CLI, "limits", std::string(QBAL_SOURCE_DIR) + "/problems/leo_hold_node_perigee.toml",
-                         "--sweep", "e", "--steps", "4", "--workers", "2", "--out", out.string()},
+                         "--sweep", "e", "--steps", "40", "--workers", "2", "--out", out.string()},
                         {}, dir_.path());
   ASSERT_GT(run.pid(), 0);
   std::vector<pid_t> workers;
@@ -81,7 +81,8 @@ TEST_F(WorkersCli, AKilledWorkerEndsALimitsSweepNamingTheValueAndWritesNothing) 
     workers = farm_cli::children_of(run.pid());
   }
   ASSERT_EQ(workers.size(), 2u);
-  // Killed once it has spent a fifth of a second solving (its value takes seconds): mid-value.
+  // Killed once it has spent a fifth of a second solving: mid-run (forty values of some 70 ms of
+  // CPU each, 1.5 s in all on 2 cores), and almost surely mid-value.
   const auto fifth_of_a_second = static_cast<unsigned long long>(::sysconf(_SC_CLK_TCK) / 5);
   for (int k = 0; k < 500 && farm_cli::process_stat(workers[0]).cpu_ticks < fifth_of_a_second; ++k)
     std::this_thread::sleep_for(std::chrono::milliseconds(20));

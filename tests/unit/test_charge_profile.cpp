@@ -396,7 +396,8 @@ TEST(ChargeProfile, PeaksWithGradientsAreTheGradientsAtThePeaks) {
   for (std::size_t j = 0; j < parts.size(); ++j) {
     const qbal::ChargeProfile alone = qbal::peak_charge_profile(orbit, env, held, ChargeFamily::switched, parts[j]);
     ASSERT_EQ(peaks[j].profile.status, ProfileStatus::ok);
-    EXPECT_EQ(peaks[j].profile.peak_C_kg, alone.peak_C_kg) << "part " << j;
+    // The same peak to round-off: the part alone starts its ends' solves elsewhere.
+    EXPECT_NEAR(peaks[j].profile.peak_C_kg, alone.peak_C_kg, 1e-12 * alone.peak_C_kg) << "part " << j;
     ASSERT_TRUE(peaks[j].gradient.has_value());
     const auto fresh = qbal::least_peak_gradient(orbit, env, held, peaks[j].profile.sun_longitude_rad);
     ASSERT_TRUE(fresh.has_value());
