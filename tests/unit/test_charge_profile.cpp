@@ -213,6 +213,29 @@ TEST(ChargeProfile, ShortWindowPeaksAgainstDenseSampling) {
   EXPECT_LT(crest_inside, 36);
 }
 
+// A crest the dual search misses: t*(th) of this orbit has crests at th = 129 deg (the year's
+// peak) and 174 deg with a kink between them (at 157 deg, where v . Gamma's sign pattern
+// changes), and on the dual half circle both fall in one of the 16 cells, whose sign change of
+// the ratio's derivative holds three roots; Newton's method found the 129 deg one. The window
+// [152.5, 188.7] deg peaks at the 174 deg crest, 2.3% above its higher end. Found by a check of
+// 2400 random windows against 61 solves each; the window search sees that t* rises into the
+// window from the end it would report, and searches inside.
+TEST(ChargeProfile, WindowPeakAtACrestTheDualSearchMisses) {
+  const qbal::Environment env;
+  const HeldSet held{Element::h, Element::g};
+  const qbal::Orbit orbit{26136194.074812923, 0.51446368611687243, 2.7384925392579196, 6.040131627532805,
+                          3.9126782802388127};
+  const qbal::SunWindow window{2.6616338295270756, 3.2933109986304161};
+  const qbal::ChargeProfile peak = qbal::peak_charge_profile(orbit, env, held, ChargeFamily::switched, window);
+  ASSERT_EQ(peak.status, ProfileStatus::ok);
+  const double at_hi = qbal::solve_charge_profile(orbit, env, held, ChargeFamily::switched, window.hi_rad).peak_C_kg;
+  const double at_crest =
+      qbal::solve_charge_profile(orbit, env, held, ChargeFamily::switched, deg_to_rad(174.3)).peak_C_kg;
+  ASSERT_GT(at_crest, 1.02 * at_hi) << "the crest inside no longer stands above the ends: the case tests nothing";
+  EXPECT_GE(peak.peak_C_kg, at_crest * (1.0 - 1e-12));
+  EXPECT_NEAR(rad_to_deg(peak.sun_longitude_rad), 174.3, 0.5);
+}
+
 TEST(ChargeProfile, AllFiveAreUnholdable) {
   const qbal::ChargeProfile p =
       at_worked_point({Element::a, Element::e, Element::i, Element::h, Element::g});
