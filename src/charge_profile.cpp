@@ -10,6 +10,7 @@
 #include <cstdint>
 #include <fmt/format.h>
 #include <limits>
+#include <map>
 #include <vector>
 
 #include "qbal/balance.hpp"
@@ -189,11 +190,17 @@ void harmonics_at(double ecc_anomaly, int harmonics, std::vector<double>& c, std
 void fit_coefficients(RateSeries& series) {
   const int n = series.samples, h = series.harmonics;
   const auto size = static_cast<std::size_t>(n);
-  std::vector<double> cos_table(size), sin_table(size);
-  for (int k = 0; k < n; ++k) {
-    cos_table[static_cast<std::size_t>(k)] = std::cos(units::two_pi * k / n);
-    sin_table[static_cast<std::size_t>(k)] = std::sin(units::two_pi * k / n);
+  // cos and sin of 2 pi k / n, made once per thread for each table size.
+  thread_local std::map<int, std::pair<std::vector<double>, std::vector<double>>> tables;
+  auto [table, made] = tables.try_emplace(n);
+  if (made) {
+    for (int k = 0; k < n; ++k) {
+      table->second.first.push_back(std::cos(units::two_pi * k / n));
+      table->second.second.push_back(std::sin(units::two_pi * k / n));
+    }
   }
+  const std::vector<double>& cos_table = table->second.first;
+  const std::vector<double>& sin_table = table->second.second;
   for (const Element x : all_elements) {
     series.cos_coeff[index(x)].assign(static_cast<std::size_t>(h) + 1, 0.0);
     series.sin_coeff[index(x)].assign(static_cast<std::size_t>(h) + 1, 0.0);
@@ -376,6 +383,11 @@ void keep_harmonics_above(RateSeries& series, double relative_cut, double a_m) {
 // ---------------------------------------------------------------------------------------------
 // phi(v) = <|v . y'|> over the held elements, with y' = y / scale (each held row of unit rms)
 
+// Vectors and matrices over the held elements, at most five: on the stack, not the heap (phi
+// makes several at each evaluation).
+using HeldVector = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, element_count, 1>;
+using HeldMatrix = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, 0, element_count, element_count>;
+
 struct HeldRows {
   std::vector<Element> elements;
   VectorXd scale;     // rms of y_x over the samples
@@ -389,8 +401,8 @@ struct HeldRows {
 
 struct PhiEvaluation {
   double phi = 0.0;
-  VectorXd grad;                                      // <sign(v.y') y'>, held
-  MatrixXd hessian;                                   // sum over zeros of y' y'^T / (pi |p'|)
+  HeldVector grad;                                    // <sign(v.y') y'>, held
+  HeldMatrix hessian;                                 // sum over zeros of y' y'^T / (pi |p'|)
   std::vector<double> zeros_E;                        // ascending, in [0, 2 pi)
   std::vector<double> sign_after;                     // of v.y' on the arc after each zero
   double sign_at_perigee = 1.0;
@@ -590,7 +602,8 @@ class PhiEvaluator {
       }
     };
     // The combined series p(E) = v . y'(E).
-    std::vector<double> pc, ps;
+    std::vector<double>& pc = scratch_.pc;
+    std::vector<double>& ps = scratch_.ps;
     combine(s.cos_coeff, s.sin_coeff, nh, pc, ps);
     // p with its slope and curvature, and p' with its own: what Halley's method needs for a zero of either.
     const auto p_at = [&](double ecc_anomaly) {
@@ -602,13 +615,14 @@ class PhiEvaluator {
       return ValueAndSlope{at.slope, at.curvature, at.third};
     };
     const std::size_t n = rows_.grid_samples;
-    std::vector<double> grid, grid_slope;
+    std::vector<double>& grid = scratch_.grid;
+    std::vector<double>& grid_slope = scratch_.grid_slope;
     combine(rows_.grid_values, rows_.grid_slopes, n, grid, grid_slope);
     const auto sign_of = [](double value) { return value >= 0.0 ? 1.0 : -1.0; };
 
     PhiEvaluation out;
-    out.grad = VectorXd::Zero(k);
-    out.hessian = MatrixXd::Zero(k, k);
+    out.grad = HeldVector::Zero(k);
+    out.hessian = HeldMatrix::Zero(k, k);
     out.sign_at_perigee = sign_of(grid[0]);
     const double step = units::two_pi / static_cast<double>(n);
     const auto add_zero = [&](double zero, double sign) {
@@ -640,13 +654,15 @@ class PhiEvaluator {
     }
 
     const std::size_t zc = out.zeros_E.size();
-    std::vector<SeriesAtAnomaly> at_zeros(zc);
-    std::vector<double> c, sn;
+    std::vector<SeriesAtAnomaly>& at_zeros = scratch_.at_zeros;
+    at_zeros.resize(zc);
+    std::vector<double>& c = scratch_.c;
+    std::vector<double>& sn = scratch_.sn;
     for (std::size_t z = 0; z < zc; ++z) {
       at_zeros[z] = series_at_anomaly(s, rows_.elements, out.zeros_E[z], c, sn);
       double slope = 0.0;
       for (std::size_t m = 1; m < nh; ++m) slope += static_cast<double>(m) * (ps[m] * c[m] - pc[m] * sn[m]);
-      VectorXd held_value(k);
+      HeldVector held_value(k);
       for (Eigen::Index r = 0; r < k; ++r)
         held_value[r] = at_zeros[z].value[index(rows_.elements[static_cast<std::size_t>(r)])] / rows_.scale[r];
       if (slope != 0.0) out.hessian += held_value * held_value.transpose() / (units::pi * std::abs(slope));
@@ -663,6 +679,12 @@ class PhiEvaluator {
  private:
   const RateSeries& series_;
   const HeldRows& rows_;
+  // Reused by each evaluation, so that phi allocates only what it returns.
+  struct Scratch {
+    std::vector<double> pc, ps, grid, grid_slope, c, sn;
+    std::vector<SeriesAtAnomaly> at_zeros;
+  };
+  mutable Scratch scratch_;
 };
 
 // Minimizes phi on the plane v . b = 1 by Newton steps in the plane (v = v0 + Z w, Z a basis of
