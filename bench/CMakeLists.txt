@@ -7,5 +7,7 @@ foreach(file ${files})
   target_link_libraries(${name} PRIVATE qbal benchmark::benchmark Threads::Threads fmt::fmt qbal_warnings)
   # tests/support: the seeded orbit populations that the tests of the same code draw.
   target_include_directories(${name} PRIVATE ${PROJECT_SOURCE_DIR}/tests)
+  # The bundled problems, found from any directory (__FILE__ is relative under ccache's basedir).
+  target_compile_definitions(${name} PRIVATE QBAL_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   set_target_properties(${name} PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR}/bench)
 endforeach()

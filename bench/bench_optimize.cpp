@@ -17,9 +17,9 @@
 
 namespace {
 
-// A problem file beside this source: bench/../problems.
+// A bundled problem file, problems/NAME of the source tree.
 qbal::Problem bundled_problem(const char* name) {
-  return qbal::load_problem(std::filesystem::path(__FILE__).parent_path().parent_path() / "problems" / name);
+  return qbal::load_problem(std::filesystem::path(QBAL_SOURCE_DIR) / "problems" / name);
 }
 
 void auto_solve(benchmark::State& state, const qbal::Problem& problem) {
