@@ -192,12 +192,14 @@ void fit_coefficients(RateSeries& series) {
   const auto size = static_cast<std::size_t>(n);
   // cos and sin of 2 pi k / n, made once per thread for each table size.
   thread_local std::map<int, std::pair<std::vector<double>, std::vector<double>>> tables;
-  auto [table, made] = tables.try_emplace(n);
-  if (made) {
+  auto table = tables.find(n);
+  if (table == tables.end()) {
+    std::vector<double> cos_k(size), sin_k(size);
     for (int k = 0; k < n; ++k) {
-      table->second.first.push_back(std::cos(units::two_pi * k / n));
-      table->second.second.push_back(std::sin(units::two_pi * k / n));
+      cos_k[static_cast<std::size_t>(k)] = std::cos(units::two_pi * k / n);
+      sin_k[static_cast<std::size_t>(k)] = std::sin(units::two_pi * k / n);
     }
+    table = tables.emplace(n, std::pair{std::move(cos_k), std::move(sin_k)}).first;
   }
   const std::vector<double>& cos_table = table->second.first;
   const std::vector<double>& sin_table = table->second.second;
@@ -700,12 +702,11 @@ struct NewtonResult {
 // phi is convex along the line v0 + w z, so its minimum is the root of the derivative d(w) =
 // z . grad phi: bracketed where d changes sign (steps from w = 0 that grow fourfold), then found
 // by Newton's method on d, its slope z^T H z, kept inside the bracket by bisection, until d is
-// within round-off of phi's sums of zero (minimize_phi's test) or no step is left. Not after a
-// small step: where the minimum sits on a near-tangent pair of zeros, d's slope is huge and a
-// step of 1e-12 left a residual of 4e-8 in the held equations. Newton's
-// steps on phi with backtracking (minimize_phi's) crawled where the minimum sits on a
-// near-tangent pair of zeros: phi is nearly kinked there and its Hessian tiny elsewhere, so each
-// step overshot a millionfold and was halved twenty times; 59 phi a solve in the optimizer.
+// within round-off of phi's sums of zero (minimize_phi's test) or no step is left. The minimum
+// often sits on a near-tangent pair of zeros, where phi is nearly kinked: there d's slope is
+// huge, so a stop after a small step (1e-12) left a residual of 4e-8 in the held equations; and
+// away from it phi's Hessian is tiny, so minimize_phi's backtracked Newton steps overshot a
+// millionfold and were halved twenty times each, 59 phi a solve in the optimizer.
 NewtonResult minimize_phi_on_line(const PhiEvaluator& phi, const VectorXd& z, NewtonResult out) {
   const VectorXd v0 = out.v;
   PhiEvaluation last = out.at_v;
@@ -1055,6 +1056,7 @@ class ProfileSolver {
   // dt*/dth at a solved profile: by Danskin's theorem the derivative of v . b(th) / phi(v) at the
   // maximizing v, and without a shadow b(th)' = b(th + pi/2).
   double sun_slope(const Solved& at) const {
+    if (!at.at_dual || at.dual.size() == 0) return 0.0;  // b = 0 there: t* = 0 at every th
     const ElementRates turned = secular_srp_element_rates(orbit_, env_, at.profile.sun_longitude_rad + 0.5 * units::pi,
                                                           shadow_).rates;
     double along = 0.0;
@@ -1096,8 +1098,8 @@ class ProfileSolver {
     // Newton's method. A crest and a trough between two points leave D's sign the same at both;
     // D's slopes there show it (the cubic through D and D' at the ends dips through zero,
     // may_dip_through_zero), and D at the cubic's extremum splits the cell: on 600 random orbits
-    // (seeded, half of them near-circular LEO) the screen looked 208 times and found 197 crests
-    // the sign changes alone missed. Where a kink of t* lies between two crests in one cell
+    // (seeded, half of them near-circular LEO) the screen looked 14 times and found 3 crests the
+    // sign changes alone missed. Where a kink of t* lies between two crests in one cell
     // (the sign pattern of v . Gamma changing), one of them can still be missed: window_peak
     // checks for that. Eight points, even with the screen, missed the highest crest of one of
     // the 600 by 1.4%.
@@ -1118,7 +1120,9 @@ class ProfileSolver {
         refine(psi, psi + step, lo.value, hi.value);
         continue;
       }
-      // Same sign at both ends: a dip of D through zero (from +) or a bump (from -) inside.
+      // Same sign at both ends: a dip of D through zero (from +) or a bump (from -) inside. (A
+      // change from - to + is a trough.)
+      if ((lo.value > 0.0) != (hi.value > 0.0)) continue;
       const double sign = lo.value > 0.0 ? 1.0 : -1.0;
       if (!(sign * lo.slope < 0.0 && sign * hi.slope > 0.0 &&
             may_dip_through_zero(sign * lo.value, sign * lo.slope * step, sign * hi.value, sign * hi.slope * step)))
@@ -1171,6 +1175,27 @@ namespace {
 
 using Solved = ProfileSolver::Solved;
 
+// The largest t* Brent's method finds in [lo, hi], each point a solve warm-started from the one
+// before (warm: a nearby th's dual to begin with); the best solve it made, or the first unproved
+// one, which could hide the peak.
+Solved brent_peak(const ProfileSolver& solver, double lo, double hi, VectorXd warm) {
+  std::optional<Solved> best, unproved;
+  const auto negative_peak = [&](double th) {
+    Solved at = solver.solve(th, warm);
+    if (at.dual.size() > 0) warm = at.dual;
+    const double peak = at.profile.peak_C_kg;
+    if (at.profile.status != ProfileStatus::ok) {
+      if (!unproved) unproved = std::move(at);
+    } else if (!best || peak > best->profile.peak_C_kg) {
+      best = std::move(at);
+    }
+    return -peak;
+  };
+  std::uintmax_t iterations = 100;
+  boost::math::tools::brent_find_minima(negative_peak, lo, hi, 40, iterations);
+  return unproved ? *unproved : *best;
+}
+
 // The peak over one window. `solved_ends`: the solves at window ends so far, which the parts of
 // one window share.
 Solved window_peak(const ProfileSolver& solver, const SunWindow& window, ShadowModel shadow,
@@ -1214,19 +1239,12 @@ Solved window_peak(const ProfileSolver& solver, const SunWindow& window, ShadowM
         if (!consider(solve(th))) return *best;
       }
     // An end that beats every crest inside, yet where t* rises into the window, means a crest the
-    // search missed (ShortWindowPeaksAgainstDenseSampling has one): Brent's method on t*(th) over
-    // the window finds the peak then.
+    // search missed (WindowPeakAtACrestTheDualSearchMisses has one): Brent's method on t*(th) over
+    // the window then finds a higher point, a local maximum.
     const double th_best = best->profile.sun_longitude_rad;
     const bool rises_inward = (th_best == window.lo_rad && solver.sun_slope(*best) > 0.0) ||
                               (th_best == window.hi_rad && solver.sun_slope(*best) < 0.0);
-    if (rises_inward) {
-      const auto negative_peak = [&](double th) { return -solve(th).profile.peak_C_kg; };
-      std::uintmax_t iterations = 100;
-      const double th = boost::math::tools::brent_find_minima(negative_peak, window.lo_rad, window.hi_rad, 40,
-                                                              iterations)
-                            .first;
-      consider(solve(th));
-    }
+    if (rises_inward) consider(brent_peak(solver, window.lo_rad, window.hi_rad, best->dual));
     return *best;
   }
   Solved best = solve(window.lo_rad);
@@ -1248,15 +1266,7 @@ Solved window_peak(const ProfileSolver& solver, const SunWindow& window, ShadowM
     const bool right_ok = j + 1 == theta.size() || peak[j] >= peak[j + 1];
     if (!(left_ok && right_ok)) continue;
     const double lo = theta[j == 0 ? 0 : j - 1], hi_j = theta[std::min(j + 1, theta.size() - 1)];
-    VectorXd local = warm;
-    const auto negative_peak = [&](double th) {
-      Solved at = solver.solve(th, local);
-      if (at.dual.size() > 0) local = at.dual;
-      return -at.profile.peak_C_kg;
-    };
-    std::uintmax_t iterations = 100;
-    const auto found = boost::math::tools::brent_find_minima(negative_peak, lo, hi_j, 40, iterations);
-    Solved p = solver.solve(found.first, local);
+    Solved p = brent_peak(solver, lo, hi_j, warm);
     if (p.profile.status != ProfileStatus::ok) return p;
     if (p.profile.peak_C_kg > best.profile.peak_C_kg) best = std::move(p);
   }

@@ -99,7 +99,7 @@ struct ProfileCertificate {
   // any history that holds the set; t_primal the scale of the history sign(u*.Gamma) that best
   // meets the equations in least squares.
   double duality_gap = 0.0;
-  int newton_iterations = 0;
+  int newton_iterations = 0;  // Newton steps; for two held elements, phi's evaluations on its line after the first
   int samples_per_orbit = 0;  // of the rate table the arcs are integrated on (adaptive)
 };
 
