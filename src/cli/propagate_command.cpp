@@ -24,6 +24,7 @@
 #include "qbal/charge_profile.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/objective.hpp"
+#include "qbal/optimizer.hpp"
 #include "qbal/problem.hpp"
 #include "qbal/profile_propagation.hpp"
 #include "qbal/shadow.hpp"
@@ -38,6 +39,7 @@ constexpr int picture_width_px = 1000;
 constexpr int picture_height_px = 1100;
 
 struct PropagateOptions {
+  std::string problem_file;  // empty: the flags name the orbit
   OrbitFlags orbit;
   std::string hold = "h,g";
   std::string charge = "switched";
@@ -174,12 +176,80 @@ nlohmann::json rates_json(const ElementRates& r) {
   return out;
 }
 
-void run_propagate(const CLI::App& cmd, const PropagateOptions& opt) {
-  const OrbitSetting setting = read_orbit_flags(cmd, opt.orbit);
-  if (setting.window.lo_rad != setting.window.hi_rad)
+// What the run starts from: the orbit and its setting, the charge and the shadow, from the flags
+// or from a problem file.
+struct Start {
+  OrbitSetting setting;  // window.lo_rad: the sun's longitude at the start
+  HeldSet held;
+  ChargeFamily family = ChargeFamily::switched;
+  ShadowModel shadow = ShadowModel::none;
+  std::string source;  // for people: where the orbit comes from
+};
+
+// The flags a problem file replaces.
+constexpr std::array<const char*, 12> problem_file_flags{"--preset", "--dipole",   "--a-km",      "--e",
+                                                         "--i-deg",  "--h-deg",    "--g-deg",     "--srp-accel",
+                                                         "--theta-deg", "--hold", "--charge", "--shadow"};
+
+Start start_from_flags(const CLI::App& cmd, const PropagateOptions& opt) {
+  Start out;
+  out.setting = read_orbit_flags(cmd, opt.orbit);
+  if (out.setting.window.lo_rad != out.setting.window.hi_rad)
     throw InputError("--theta-deg", opt.orbit.theta, "one sun longitude, where the sun stands at the start (deg)");
-  const auto [held, family] = read_hold_flags(opt.hold, opt.charge);
-  const ShadowModel shadow = parse_shadow_model(opt.shadow, "--shadow");
+  const HoldFlags hold = read_hold_flags(opt.hold, opt.charge);
+  out.held = hold.held;
+  out.family = hold.family;
+  out.shadow = parse_shadow_model(opt.shadow, "--shadow");
+  out.source = "the flags";
+  return out;
+}
+
+// A problem file's orbit where every element is fixed, else the optimum `qbal optimize` finds in
+// its box (a designer's next question: does it hold?); its environment, shadow and [objective]; the
+// sun from the first longitude of its window.
+Start start_from_problem(const CLI::App& cmd, const PropagateOptions& opt) {
+  for (const char* flag : problem_file_flags)
+    if (cmd.count(flag))
+      throw InputError(flag, "given with a problem file",
+                       "only without FILE: the file sets the orbit, R_c, the dipole, the sun's longitude, the held "
+                       "set, the charge and the shadow (edit it, or drop FILE and give them as flags)");
+  const Problem problem = load_problem(opt.problem_file);
+  const Objective& objective = problem.objective;
+  if (objective.larger_single_element_charge)
+    throw InputError(opt.problem_file + ": [objective] minimize", "larger_single_element_charge",
+                     "an objective that one charge history applies: hold and charge (the larger of two constant "
+                     "charges names two histories, each holding one element)");
+  Start out;
+  out.setting.env = problem.env;
+  out.setting.window = {problem.window.lo_rad, problem.window.lo_rad};
+  out.held = objective.hold;
+  out.family = objective.charge;
+  out.shadow = problem.shadow;
+  const bool fixed = std::all_of(all_elements.begin(), all_elements.end(),
+                                 [&](Element x) { return problem.range(x).fixed(); });
+  if (fixed) {
+    std::array<double, element_count> x{};
+    for (const Element el : all_elements) x[index(el)] = problem.range(el).lo;
+    out.setting.orbit = orbit_at(x);
+    out.source = fmt::format("{} (its fixed orbit)", opt.problem_file);
+    return out;
+  }
+  const Summary optimum = optimize(problem, OptimizeOptions{});
+  if (!optimum.usable)
+    throw InputError(opt.problem_file, "a box without a usable orbit",
+                     fmt::format("a problem whose optimum propagate can run (qbal optimize: {})", optimum.message));
+  out.setting.orbit = optimum.orbit;
+  out.source = fmt::format("{} (the optimum qbal optimize finds in its box, {:.6e} C/kg)", opt.problem_file,
+                           optimum.objective_value.q_C_kg.value_or(0.0));
+  return out;
+}
+
+void run_propagate(const CLI::App& cmd, const PropagateOptions& opt) {
+  const Start start = opt.problem_file.empty() ? start_from_flags(cmd, opt) : start_from_problem(cmd, opt);
+  const OrbitSetting& setting = start.setting;
+  const HeldSet& held = start.held;
+  const ChargeFamily family = start.family;
+  const ShadowModel shadow = start.shadow;
   if (opt.sun != "moving" && opt.sun != "fixed")
     throw InputError("--sun", opt.sun, "moving (one turn a year, default) or fixed (at --theta-deg all run)");
   const Objective objective = Objective::of_profile(held, family);
@@ -228,7 +298,7 @@ void run_propagate(const CLI::App& cmd, const PropagateOptions& opt) {
                           : fmt::format("sun fixed at th = {} deg", degrees_shown(setup.sun_longitude_rad));
   const std::vector<std::string> lines{
       fmt::format("qbal {} propagate: the Cartesian referee, SRP alone and SRP with the charge", QBAL_VERSION),
-      fmt::format("orbit at t = 0 (osculating, M = 0): {}", orbit_text(setting.orbit)),
+      fmt::format("orbit at t = 0 (osculating, M = 0): {}; from {}", orbit_text(setting.orbit), start.source),
       fmt::format("R_c = {} m/s^2; {}; {}", setting.env.srp_accel_m_s2, sun_text,
                   describe_model(LawSet::secular, setting.env.dipole, shadow, objective_key(objective))),
       fmt::format("{} orbits ({:.4g} days), the charge re-planned every {} orbits at the osculating elements; {} "
@@ -244,6 +314,7 @@ void run_propagate(const CLI::App& cmd, const PropagateOptions& opt) {
   nlohmann::json record{{"qbal_version", QBAL_VERSION},
                         {"command", "propagate"},
                         {"orbit", orbit_json(setting.orbit)},
+                        {"orbit_from", start.source},
                         {"law_set", to_string(LawSet::secular)},
                         {"dipole", to_string(setting.env.dipole)},
                         {"shadow", to_string(shadow)},
@@ -315,8 +386,14 @@ void register_propagate_command(CLI::App& app) {
       "elements, the sun moving. Prints the\n"
       "secular drift of a, e, i, h, g measured in each run beside the drift predicted, and writes\n"
       "osculating.csv, averaged.csv (each orbit's time average), drift.png and .svg (h, g and a against\n"
-      "time, with and without the charge) and propagate.json. Example:\n"
-      "  qbal propagate --preset leo --e 0.05 --h-deg 40.107 --g-deg 63.025 --hold h,g --orbits 30");
+      "time, with and without the charge) and propagate.json. Examples:\n"
+      "  qbal propagate --preset leo --e 0.05 --h-deg 40.107 --g-deg 63.025 --hold h,g --orbits 30\n"
+      "  qbal propagate problems/leo_hold_node_perigee.toml --orbits 30     (its optimum)");
+  cmd->add_option("problem", opt->problem_file,
+                  "a problem file (docs/problems.md) instead of the orbit flags: its orbit where every element\n"
+                  "is fixed, else the optimum qbal optimize finds in its box; its R_c, dipole, shadow,\n"
+                  "[objective] hold and charge, and the sun from its window's first longitude")
+      ->type_name("FILE");
   add_orbit_flags(*cmd, opt->orbit, "sun true longitude at the start (deg); default 0");
   cmd->add_option("--hold", opt->hold, "elements the charge holds, e.g. h,g (default)");
   cmd->add_option("--charge", opt->charge, "switched (default, any set) | constant (one element)");

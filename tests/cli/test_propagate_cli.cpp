@@ -144,4 +144,58 @@ TEST(PropagateCli, RefusalsAndFailuresWriteNothing) {
   EXPECT_TRUE(files_in(out).empty());
 }
 
+// A problem file instead of the flags: a fixed orbit is run as it stands, with the file's dipole,
+// R_c, sun and objective; a box is run at the optimum qbal optimize finds in it (the designer's
+// next question: does it hold?). The orbit flags are refused beside a file, and so is an objective
+// that no one history applies.
+TEST(PropagateCli, AProblemFileGivesTheOrbitOrItsOptimum) {
+  const ScratchDir dir;
+  write(dir / "fixed.toml",
+        "name = \"worked point\"\ndipole = \"paper\"\n[environment]\nsrp_accel_m_s2 = 9.2e-5\nsun_longitude_deg = 0\n"
+        "[orbit]\na_km = 7100\ne = 0.05\ni_deg = 45\nh_deg = 40.10704565915762\ng_deg = 63.02535746439056\n"
+        "[objective]\nhold = [\"h\", \"g\"]\ncharge = \"switched\"\n");
+  const CliRun fixed = qbal({"propagate", (dir / "fixed.toml").string(), "--orbits", "20", "--no-picture", "--out",
+                             (dir / "fixed").string()});
+  ASSERT_EQ(fixed.exit_code, 0) << fixed.err;
+  const json record = json::parse(slurp(dir / "fixed" / "propagate.json"));
+  EXPECT_NE(record.at("orbit_from").get<std::string>().find("(its fixed orbit)"), std::string::npos);
+  EXPECT_EQ(record.at("dipole"), "paper");
+  EXPECT_NEAR(record.at("orbit").at("a_km").get<double>(), 7100.0, 1e-9);
+  // The same run as the flags give it: the charge holds h and g.
+  const json& alone = record.at("measured").at("srp_alone");
+  const json& with = record.at("measured").at("srp_and_charge");
+  for (const char* held : {"h", "g"}) EXPECT_LT(std::abs(si(with, held)), 0.03 * std::abs(si(alone, held))) << held;
+  const CliRun flags = qbal(worked_point(dir / "flags", {"--orbits", "20", "--no-picture"}));
+  ASSERT_EQ(flags.exit_code, 0) << flags.err;
+  EXPECT_EQ(json::parse(slurp(dir / "flags" / "propagate.json")).at("measured"), record.at("measured"));
+
+  const std::string box = std::string(QBAL_SOURCE_DIR) + "/problems/leo_hold_node_perigee.toml";
+  const CliRun optimum = qbal({"propagate", box, "--orbits", "2", "--no-picture", "--out", (dir / "box").string()});
+  ASSERT_EQ(optimum.exit_code, 0) << optimum.err;
+  EXPECT_NE(optimum.out.find("the optimum qbal optimize finds in its box"), std::string::npos) << optimum.out;
+  const CliRun optimized = qbal({"optimize", box, "--json"});
+  ASSERT_EQ(optimized.exit_code, 0) << optimized.err;
+  const json propagated = json::parse(slurp(dir / "box" / "propagate.json")).at("orbit");
+  for (const char* key : {"a_km", "e", "i_deg", "h_deg", "g_deg"})
+    EXPECT_NEAR(propagated.at(key).get<double>(), json::parse(optimized.out).at("orbit").at(key).get<double>(),
+                1e-12 * std::max(1.0, std::abs(propagated.at(key).get<double>())))
+        << key;
+
+  for (const auto& [extra, flag] : std::vector<std::pair<std::vector<std::string>, std::string>>{
+           {{"--e", "0.1"}, "--e"}, {{"--hold", "h"}, "--hold"}, {{"--preset", "leo"}, "--preset"}}) {
+    std::vector<std::string> args{"propagate", box, "--out", (dir / "refused").string()};
+    args.insert(args.end(), extra.begin(), extra.end());
+    const CliRun r = qbal(args);
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(flag + " = given with a problem file is not allowed"), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "refused"));
+  }
+  write(dir / "larger.toml", "name = \"comparison\"\n[environment]\nsrp_accel_m_s2 = 9.2e-5\nsun_longitude_deg = 0\n[orbit]\na_km = 7100\ne = 0.05\ni_deg = 45\nh_deg = 40\ng_deg = 63\n"
+                             "[objective]\nminimize = \"larger_single_element_charge\"\n");
+  const CliRun larger = qbal({"propagate", (dir / "larger.toml").string(), "--out", (dir / "refused").string()});
+  EXPECT_EQ(larger.exit_code, 2) << larger.err;
+  EXPECT_NE(larger.err.find("larger_single_element_charge is not allowed"), std::string::npos) << larger.err;
+  EXPECT_FALSE(fs::exists(dir / "refused"));
+}
+
 }  // namespace
