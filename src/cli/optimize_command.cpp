@@ -12,6 +12,7 @@
 #include "commands.hpp"
 #include "typed_option.hpp"
 #include "output.hpp"
+#include "progress.hpp"
 #include "qbal/errors.hpp"
 #include "qbal/feasibility_remedies.hpp"
 #include "qbal/nlopt_driver.hpp"
@@ -25,8 +26,6 @@ namespace qbal::cli {
 
 namespace {
 
-// Stage lines on stderr only once a run has lasted this long: short runs print nothing.
-constexpr double progress_after_s = 1.0;
 
 struct OptimizeCommandOptions {
   std::vector<std::string> files;

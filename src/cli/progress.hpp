@@ -10,6 +10,10 @@
 
 namespace qbal::cli {
 
+// An optimizer's stage lines on stderr (OptimizeOptions::on_stage) only once a run has lasted this
+// long: short runs print nothing, as Progress does.
+inline constexpr double progress_after_s = 1.0;
+
 class Progress {
  public:
   Progress(std::string label, std::size_t total);

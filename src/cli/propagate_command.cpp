@@ -13,6 +13,7 @@
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -186,6 +187,19 @@ struct Start {
   std::string source;  // for people: where the orbit comes from
 };
 
+// A refusal of the run named where its setting was given: a flag as typed (--hold as the user
+// wrote the set), or the problem file's key (orbit.e, objective.hold); --orbits and the like are
+// flags either way.
+InputError named_where_given(const InputError& e, const PropagateOptions& opt) {
+  const std::string& field = e.field();
+  const bool orbit_key = field == "a_km" || field == "e" || field == "i_deg" || field == "h_deg" || field == "g_deg";
+  if (!opt.problem_file.empty() && (orbit_key || field == "hold"))
+    return InputError(fmt::format("{}: {}.{}", opt.problem_file, orbit_key ? "orbit" : "objective", field), e.value(),
+                      e.allowed());
+  if (field == "hold") return InputError("--hold", opt.hold, e.allowed());
+  return with_flag_names(e);
+}
+
 // The flags a problem file replaces.
 constexpr std::array<const char*, 12> problem_file_flags{"--preset", "--dipole",   "--a-km",      "--e",
                                                          "--i-deg",  "--h-deg",    "--g-deg",     "--srp-accel",
@@ -206,7 +220,8 @@ Start start_from_flags(const CLI::App& cmd, const PropagateOptions& opt) {
 
 // A problem file's orbit where every element is fixed, else the optimum `qbal optimize` finds in
 // its box (a designer's next question: does it hold?); its environment, shadow and [objective]; the
-// sun from the first longitude of its window.
+// sun from the first longitude of its window. The plans are the secular laws' whatever the file's
+// model (as with the flags): the charge profile is computed alike under every law set.
 Start start_from_problem(const CLI::App& cmd, const PropagateOptions& opt) {
   for (const char* flag : problem_file_flags)
     if (cmd.count(flag))
@@ -216,7 +231,7 @@ Start start_from_problem(const CLI::App& cmd, const PropagateOptions& opt) {
   const Problem problem = load_problem(opt.problem_file);
   const Objective& objective = problem.objective;
   if (objective.larger_single_element_charge)
-    throw InputError(opt.problem_file + ": [objective] minimize", "larger_single_element_charge",
+    throw InputError(opt.problem_file + ": objective.minimize", "larger_single_element_charge",
                      "an objective that one charge history applies: hold and charge (the larger of two constant "
                      "charges names two histories, each holding one element)");
   Start out;
@@ -234,24 +249,34 @@ Start start_from_problem(const CLI::App& cmd, const PropagateOptions& opt) {
     out.source = fmt::format("{} (its fixed orbit)", opt.problem_file);
     return out;
   }
-  const Summary optimum = optimize(problem, OptimizeOptions{});
+  OptimizeOptions options;
+  options.on_stage = [&](std::string_view stage, double elapsed_s) {
+    if (elapsed_s >= progress_after_s)
+      fmt::print(stderr, "qbal propagate: optimizing {}: {:.1f} s: {}\n", opt.problem_file, elapsed_s, stage);
+  };
+  const Summary optimum = optimize(problem, options);
+  // As qbal optimize fails: a solver's failure, not the user's input.
   if (!optimum.usable)
-    throw InputError(opt.problem_file, "a box without a usable orbit",
-                     fmt::format("a problem whose optimum propagate can run (qbal optimize: {})", optimum.message));
+    throw std::runtime_error(fmt::format("qbal optimize found no usable orbit in the box of {} to propagate: {}",
+                                         opt.problem_file, optimum.message));
   out.setting.orbit = optimum.orbit;
-  out.source = fmt::format("{} (the optimum qbal optimize finds in its box, {:.6e} C/kg)", opt.problem_file,
-                           optimum.objective_value.q_C_kg.value_or(0.0));
+  out.source = fmt::format("{} (the optimum qbal optimize finds in its box: {:.6e} C/kg, {})", opt.problem_file,
+                           optimum.objective_value.q_C_kg.value_or(0.0),
+                           optimum.feasible ? fmt::format("within q_max = {} C/kg", problem.constraints.q_max_C_kg)
+                                            : fmt::format("NOT FEASIBLE: above q_max = {} C/kg",
+                                                          problem.constraints.q_max_C_kg));
   return out;
 }
 
 void run_propagate(const CLI::App& cmd, const PropagateOptions& opt) {
+  // Before a problem file's optimizer runs: a typo costs no wait.
+  if (opt.sun != "moving" && opt.sun != "fixed")
+    throw InputError("--sun", opt.sun, "moving (one turn a year, default) or fixed (at the start's longitude all run)");
   const Start start = opt.problem_file.empty() ? start_from_flags(cmd, opt) : start_from_problem(cmd, opt);
   const OrbitSetting& setting = start.setting;
   const HeldSet& held = start.held;
   const ChargeFamily family = start.family;
   const ShadowModel shadow = start.shadow;
-  if (opt.sun != "moving" && opt.sun != "fixed")
-    throw InputError("--sun", opt.sun, "moving (one turn a year, default) or fixed (at --theta-deg all run)");
   const Objective objective = Objective::of_profile(held, family);
 
   ProfilePropagationSetup setup;
@@ -276,10 +301,9 @@ void run_propagate(const CLI::App& cmd, const PropagateOptions& opt) {
     for (Run* run : {&runs[1], &runs[0]}) {
       setup.held = run == &runs[0] ? std::nullopt : std::optional<HeldSet>(held);
       try {
-        run->result = naming_flags([&] { return propagate_with_profile(setup); });
+        run->result = propagate_with_profile(setup);
       } catch (const InputError& e) {
-        if (e.field() != "--hold") throw;
-        throw InputError("--hold", opt.hold, e.allowed());  // as typed, not as the library writes the set
+        throw named_where_given(e, opt);
       }
       run->measured = fit_secular_drift(run->result.orbit_averages());
     }
@@ -389,10 +413,11 @@ void register_propagate_command(CLI::App& app) {
       "time, with and without the charge) and propagate.json. Examples:\n"
       "  qbal propagate --preset leo --e 0.05 --h-deg 40.107 --g-deg 63.025 --hold h,g --orbits 30\n"
       "  qbal propagate problems/leo_hold_node_perigee.toml --orbits 30     (its optimum)");
-  cmd->add_option("problem", opt->problem_file,
+  cmd->add_option("FILE", opt->problem_file,
                   "a problem file (docs/problems.md) instead of the orbit flags: its orbit where every element\n"
-                  "is fixed, else the optimum qbal optimize finds in its box; its R_c, dipole, shadow,\n"
-                  "[objective] hold and charge, and the sun from its window's first longitude")
+                  "is fixed, else the optimum qbal optimize finds in its box (said to be feasible or not);\n"
+                  "its environment (R_c, the dipole, the constants), shadow, [objective] hold and charge, and\n"
+                  "the sun from its window's first longitude. The plans are secular whatever its model.")
       ->type_name("FILE");
   add_orbit_flags(*cmd, opt->orbit, "sun true longitude at the start (deg); default 0");
   cmd->add_option("--hold", opt->hold, "elements the charge holds, e.g. h,g (default)");
@@ -401,7 +426,7 @@ void register_propagate_command(CLI::App& app) {
                   "the Earth's shadow on SRP: none (default) | cylindrical | conical, in the run and in the plans");
   cmd->add_option("--sun", opt->sun,
                   "moving (default: smoothly, one turn a year; each plan's history is for the sun at the plan's\n"
-                  "middle) | fixed (at --theta-deg all run)");
+                  "middle) | fixed (at the start's longitude, --theta-deg or FILE's, all run)");
   add_integer_option(*cmd, "--orbits", opt->orbits, "orbits to run (default 30), a multiple of --orbits-per-plan", 2,
                      max_propagation_orbits);
   add_integer_option(*cmd, "--orbits-per-plan", opt->orbits_per_plan,

@@ -150,8 +150,9 @@ TEST(PropagateCli, RefusalsAndFailuresWriteNothing) {
 // that no one history applies.
 TEST(PropagateCli, AProblemFileGivesTheOrbitOrItsOptimum) {
   const ScratchDir dir;
+  // Every setting the file carries differs from the flags' defaults: R_c, the dipole, the sun.
   write(dir / "fixed.toml",
-        "name = \"worked point\"\ndipole = \"paper\"\n[environment]\nsrp_accel_m_s2 = 9.2e-5\nsun_longitude_deg = 0\n"
+        "name = \"worked point\"\ndipole = \"paper\"\n[environment]\nsrp_accel_m_s2 = 5e-5\nsun_longitude_deg = [10, 40]\n"
         "[orbit]\na_km = 7100\ne = 0.05\ni_deg = 45\nh_deg = 40.10704565915762\ng_deg = 63.02535746439056\n"
         "[objective]\nhold = [\"h\", \"g\"]\ncharge = \"switched\"\n");
   const CliRun fixed = qbal({"propagate", (dir / "fixed.toml").string(), "--orbits", "20", "--no-picture", "--out",
@@ -165,7 +166,8 @@ TEST(PropagateCli, AProblemFileGivesTheOrbitOrItsOptimum) {
   const json& alone = record.at("measured").at("srp_alone");
   const json& with = record.at("measured").at("srp_and_charge");
   for (const char* held : {"h", "g"}) EXPECT_LT(std::abs(si(with, held)), 0.03 * std::abs(si(alone, held))) << held;
-  const CliRun flags = qbal(worked_point(dir / "flags", {"--orbits", "20", "--no-picture"}));
+  const CliRun flags =
+      qbal(worked_point(dir / "flags", {"--orbits", "20", "--no-picture", "--srp-accel", "5e-5", "--theta-deg", "10"}));
   ASSERT_EQ(flags.exit_code, 0) << flags.err;
   EXPECT_EQ(json::parse(slurp(dir / "flags" / "propagate.json")).at("measured"), record.at("measured"));
 
@@ -181,10 +183,11 @@ TEST(PropagateCli, AProblemFileGivesTheOrbitOrItsOptimum) {
                 1e-12 * std::max(1.0, std::abs(propagated.at(key).get<double>())))
         << key;
 
-  for (const auto& [extra, flag] : std::vector<std::pair<std::vector<std::string>, std::string>>{
-           {{"--e", "0.1"}, "--e"}, {{"--hold", "h"}, "--hold"}, {{"--preset", "leo"}, "--preset"}}) {
-    std::vector<std::string> args{"propagate", box, "--out", (dir / "refused").string()};
-    args.insert(args.end(), extra.begin(), extra.end());
+  for (const std::string flag : {"--preset", "--dipole", "--a-km", "--e", "--i-deg", "--h-deg", "--g-deg",
+                                 "--srp-accel", "--theta-deg", "--hold", "--charge", "--shadow"}) {
+    const std::string value = flag == "--preset" ? "leo" : flag == "--dipole" ? "paper" : flag == "--hold" ? "h"
+                              : flag == "--charge" ? "constant" : flag == "--shadow" ? "none" : "1";
+    const std::vector<std::string> args{"propagate", box, flag, value, "--out", (dir / "refused").string()};
     const CliRun r = qbal(args);
     EXPECT_EQ(r.exit_code, 2) << r.err;
     EXPECT_NE(r.err.find(flag + " = given with a problem file is not allowed"), std::string::npos) << r.err;
@@ -196,6 +199,22 @@ TEST(PropagateCli, AProblemFileGivesTheOrbitOrItsOptimum) {
   EXPECT_EQ(larger.exit_code, 2) << larger.err;
   EXPECT_NE(larger.err.find("larger_single_element_charge is not allowed"), std::string::npos) << larger.err;
   EXPECT_FALSE(fs::exists(dir / "refused"));
+  // What the run refuses of a file's orbit or held set is named by the file's key, not by a flag.
+  const std::string setting = "[environment]\nsrp_accel_m_s2 = 9.2e-5\nsun_longitude_deg = 0\n";
+  write(dir / "circular.toml", "name = \"circular\"\n" + setting +
+                                   "[orbit]\na_km = 7100\ne = 0\ni_deg = 45\nh_deg = 40\ng_deg = 63\n");
+  // A constant charge has no authority over a: its Lorentz rate averages to zero.
+  write(dir / "hold_a.toml", "name = \"hold a\"\n" + setting +
+                                 "[orbit]\na_km = 7100\ne = 0.05\ni_deg = 45\nh_deg = 40\ng_deg = 63\n"
+                                 "[objective]\nhold = [\"a\"]\ncharge = \"constant\"\n");
+  for (const auto& [file, refusal] : std::vector<std::pair<std::string, std::string>>{
+           {"circular.toml", "circular.toml: orbit.e = 0 is not allowed"},
+           {"hold_a.toml", "hold_a.toml: objective.hold = a is not allowed"}}) {
+    const CliRun r = qbal({"propagate", (dir / file).string(), "--out", (dir / "refused").string()});
+    EXPECT_EQ(r.exit_code, 2) << r.err;
+    EXPECT_NE(r.err.find(refusal), std::string::npos) << r.err;
+    EXPECT_FALSE(fs::exists(dir / "refused"));
+  }
 }
 
 }  // namespace
