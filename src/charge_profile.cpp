@@ -349,13 +349,13 @@ RateSeries rate_series(const Orbit& orbit, const Environment& env) {
 // Where each rate's harmonics are cut (keep_harmonics_above): every evaluation of phi pays for
 // each harmonic kept, and at small e the coefficients fall so fast that most of the table is
 // rounding. The samples' rounding leaves every coefficient near 1e-16 of its element's largest,
-// so a cut at 1e-15 keeps 7 harmonics of 64 at e = 0.001 and 13 at e = 0.05, where one at 1e-17
-// keeps all 64. The cut changes each rate by about 1e-15 of itself, which the certificate sees
-// through the held rows' conditioning: sets whose Gram matrix has an eigenvalue ratio below
-// cut_series_conditioning take 1e-17 instead (a, i, h and g held at e = 0.0015 near GSO, nearly
-// dependent, failed its certificate with the coarser cut), which seldom drops a harmonic; where it
-// does, their samples are resampled too. The held rows' scales and Gram matrix come from the
-// samples before the cut, 1e-15 away.
+// so a cut at 1e-15 keeps 7 harmonics at e = 0.001 and 13 at e = 0.05, where one at 1e-17 kept
+// the whole table (64 harmonics of 128 samples, when the fit started there). The cut changes each
+// rate by about 1e-15 of itself, which the certificate sees through the held rows' conditioning:
+// sets whose Gram matrix has an eigenvalue ratio below cut_series_conditioning take 1e-17 instead
+// (a, i, h and g held at e = 0.0015 near GSO, nearly dependent, failed its certificate with the
+// coarser cut), which seldom drops a harmonic. phi's sign grid is made from the cut series either
+// way. The held rows' scales and Gram matrix come from the samples before the cut, 1e-15 away.
 constexpr double series_cut = 1e-15;
 constexpr double series_cut_near_dependent = 1e-17;
 constexpr double cut_series_conditioning = 1e-4;
@@ -1101,8 +1101,10 @@ class ProfileSolver {
     // (seeded, half of them near-circular LEO) the screen looked 14 times and found 3 crests the
     // sign changes alone missed. Where a kink of t* lies between two crests in one cell
     // (the sign pattern of v . Gamma changing), one of them can still be missed: window_peak
-    // checks for that. Eight points, even with the screen, missed the highest crest of one of
-    // the 600 by 1.4%.
+    // checks for that in a window shorter than half a year (t* rising into it from its reported
+    // end); over half a year or more nothing does, and the grid's 16 points are the guard (they
+    // found every year's peak of the 600 orbits against 360 solves each). Eight points, even with
+    // the screen, missed the highest crest of one of the 600 by 1.4%.
     constexpr std::size_t grid = 16;
     const double step = units::pi / grid;
     std::vector<RatioAt> at_grid;

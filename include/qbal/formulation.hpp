@@ -112,8 +112,8 @@ inline constexpr double finite_difference_step = 1e-5;
 inline constexpr double unholdable_squared_charge_C2_kg2 = 1e12;
 
 // A switched profile's peak is differentiated by the envelope theorem at its dual optimum and at
-// the sun longitude of the peak (least_peak_gradient; Danskin's theorem for the max over the
-// window); a constant profile's by central differences.
+// the sun longitude of the peak (peak_charge_profiles_with_gradients; Danskin's theorem for the
+// max over the window); a constant profile's by central differences.
 enum class GradientSource { automatic_differentiation, central_differences, envelope_theorem };
 std::string_view to_string(GradientSource source);
 

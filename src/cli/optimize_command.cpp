@@ -26,7 +26,6 @@ namespace qbal::cli {
 
 namespace {
 
-
 struct OptimizeCommandOptions {
   std::vector<std::string> files;
   std::string pipeline;
@@ -217,9 +216,7 @@ void run_optimize(const CLI::App& cmd, const OptimizeCommandOptions& opt) {
     const Problem& problem = problems[k];
     const std::string which =
         problems.size() > 1 ? fmt::format("[{}/{} {}] ", k + 1, problems.size(), problem.source) : std::string();
-    options.on_stage = [&which](std::string_view stage, double elapsed_s) {
-      if (elapsed_s >= progress_after_s) fmt::print(stderr, "qbal optimize: {}{:.1f} s: {}\n", which, elapsed_s, stage);
-    };
+    options.on_stage = stage_lines("qbal optimize: " + which);
     const Summary summary = optimize(problem, options);
     const Remedies remedies = remedies_of(problem, summary, options, !opt.no_remedies, which);
     if (opt.json) {

@@ -5,6 +5,17 @@
 
 namespace qbal::cli {
 
+std::function<void(std::string_view, double)> stage_lines(std::string head) {
+  return [head = std::move(head)](std::string_view stage, double elapsed_s) {
+    if (elapsed_s < progress_after_s) return;
+    try {
+      fmt::print(stderr, "{}{:.1f} s: {}\n", head, elapsed_s, stage);
+    } catch (...) {
+      // stderr closed or full: the run goes on without its progress line.
+    }
+  };
+}
+
 namespace {
 constexpr auto quiet_period = std::chrono::seconds(1);
 constexpr auto print_interval = std::chrono::milliseconds(200);

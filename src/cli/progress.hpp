@@ -5,14 +5,20 @@
 #include <atomic>
 #include <chrono>
 #include <cstddef>
+#include <functional>
 #include <mutex>
 #include <string>
+#include <string_view>
 
 namespace qbal::cli {
 
 // An optimizer's stage lines on stderr (OptimizeOptions::on_stage) only once a run has lasted this
 // long: short runs print nothing, as Progress does.
 inline constexpr double progress_after_s = 1.0;
+
+// An OptimizeOptions::on_stage that prints "HEAD{elapsed} s: STAGE" on stderr once a run has lasted
+// progress_after_s. It never throws: a line that cannot be printed must not stop the solver.
+std::function<void(std::string_view stage, double elapsed_s)> stage_lines(std::string head);
 
 class Progress {
  public:

@@ -184,18 +184,20 @@ struct Start {
   HeldSet held;
   ChargeFamily family = ChargeFamily::switched;
   ShadowModel shadow = ShadowModel::none;
-  std::string source;  // for people: where the orbit comes from
+  std::string source;           // for people: where the orbit comes from
+  bool orbit_is_optimum = false;  // the optimizer's, in a problem file's box
 };
 
 // A refusal of the run named where its setting was given: a flag as typed (--hold as the user
-// wrote the set), or the problem file's key (orbit.e, objective.hold); --orbits and the like are
-// flags either way.
-InputError named_where_given(const InputError& e, const PropagateOptions& opt) {
+// wrote the set), or the problem file's key (orbit.e, objective.hold; an element of its box's
+// optimum said to be that); --orbits and the like are flags either way.
+InputError named_where_given(const InputError& e, const PropagateOptions& opt, bool orbit_is_optimum) {
   const std::string& field = e.field();
   const bool orbit_key = field == "a_km" || field == "e" || field == "i_deg" || field == "h_deg" || field == "g_deg";
   if (!opt.problem_file.empty() && (orbit_key || field == "hold"))
-    return InputError(fmt::format("{}: {}.{}", opt.problem_file, orbit_key ? "orbit" : "objective", field), e.value(),
-                      e.allowed());
+    return InputError(fmt::format("{}: {}.{}{}", opt.problem_file, orbit_key ? "orbit" : "objective", field,
+                                  orbit_key && orbit_is_optimum ? " (of the optimum in its box)" : ""),
+                      e.value(), e.allowed());
   if (field == "hold") return InputError("--hold", opt.hold, e.allowed());
   return with_flag_names(e);
 }
@@ -250,16 +252,14 @@ Start start_from_problem(const CLI::App& cmd, const PropagateOptions& opt) {
     return out;
   }
   OptimizeOptions options;
-  options.on_stage = [&](std::string_view stage, double elapsed_s) {
-    if (elapsed_s >= progress_after_s)
-      fmt::print(stderr, "qbal propagate: optimizing {}: {:.1f} s: {}\n", opt.problem_file, elapsed_s, stage);
-  };
+  options.on_stage = stage_lines(fmt::format("qbal propagate: optimizing {}: ", opt.problem_file));
   const Summary optimum = optimize(problem, options);
   // As qbal optimize fails: a solver's failure, not the user's input.
   if (!optimum.usable)
     throw std::runtime_error(fmt::format("qbal optimize found no usable orbit in the box of {} to propagate: {}",
                                          opt.problem_file, optimum.message));
   out.setting.orbit = optimum.orbit;
+  out.orbit_is_optimum = true;
   out.source = fmt::format("{} (the optimum qbal optimize finds in its box: {:.6e} C/kg, {})", opt.problem_file,
                            optimum.objective_value.q_C_kg.value_or(0.0),
                            optimum.feasible ? fmt::format("within q_max = {} C/kg", problem.constraints.q_max_C_kg)
@@ -303,7 +303,7 @@ void run_propagate(const CLI::App& cmd, const PropagateOptions& opt) {
       try {
         run->result = propagate_with_profile(setup);
       } catch (const InputError& e) {
-        throw named_where_given(e, opt);
+        throw named_where_given(e, opt, start.orbit_is_optimum);
       }
       run->measured = fit_secular_drift(run->result.orbit_averages());
     }
