@@ -901,9 +901,7 @@ class ProfileSolver {
     out.srp_rates = secular_srp_element_rates(orbit_, env_, sun_longitude_rad, shadow_).rates;
     out.certificate.samples_per_orbit = series_.samples;
     const auto k = static_cast<Eigen::Index>(rows_.elements.size());
-    VectorXd b(k);  // normalized: b_x / scale_x
-    for (Eigen::Index r = 0; r < k; ++r)
-      b[r] = -out.srp_rates[rows_.elements[static_cast<std::size_t>(r)]] / rows_.scale[r];
+    const VectorXd b = held_b(out.srp_rates);
 
     std::array<double, element_count> lorentz{};
     if (family_ == ChargeFamily::constant) {
@@ -996,12 +994,7 @@ class ProfileSolver {
     if (family_ != ChargeFamily::switched || at.profile.status != ProfileStatus::ok || !at.at_dual) return std::nullopt;
     const auto k = static_cast<Eigen::Index>(rows_.elements.size());
     const double th = at.profile.sun_longitude_rad;
-    const auto b_of = [&](const Orbit& o) {
-      const ElementRates srp = secular_srp_element_rates(o, env_, th, shadow_).rates;
-      VectorXd b(k);
-      for (Eigen::Index r = 0; r < k; ++r) b[r] = -srp[rows_.elements[static_cast<std::size_t>(r)]] / rows_.scale[r];
-      return b;
-    };
+    const auto b_of = [&](const Orbit& o) { return held_b(secular_srp_element_rates(o, env_, th, shadow_).rates); };
     const VectorXd& v = at.dual;
     const PhiEvaluation& at_v = *at.at_dual;
     const double phi = at_v.phi;
@@ -1057,26 +1050,16 @@ class ProfileSolver {
   // maximizing v, and without a shadow b(th)' = b(th + pi/2).
   double sun_slope(const Solved& at) const {
     if (!at.at_dual || at.dual.size() == 0) return 0.0;  // b = 0 there: t* = 0 at every th
-    const ElementRates turned = secular_srp_element_rates(orbit_, env_, at.profile.sun_longitude_rad + 0.5 * units::pi,
-                                                          shadow_).rates;
-    double along = 0.0;
-    for (std::size_t r = 0; r < rows_.elements.size(); ++r)
-      along -= at.dual[static_cast<Eigen::Index>(r)] * turned[rows_.elements[r]] / rows_.scale[static_cast<Eigen::Index>(r)];
-    return along / at.at_dual->phi;
+    const double turned = at.profile.sun_longitude_rad + 0.5 * units::pi;
+    return at.dual.dot(held_b(secular_srp_element_rates(orbit_, env_, turned, shadow_).rates)) / at.at_dual->phi;
   }
 
   // Every crest, found once per orbit and kept for all its windows.
   const std::vector<Crest>& crests() const {
     if (crests_) return *crests_;
     const PhiEvaluator phi(series_, rows_);
-    const ElementRates at_0 = secular_srp_element_rates(orbit_, env_, 0.0, shadow_).rates;
-    const ElementRates at_90 = secular_srp_element_rates(orbit_, env_, 0.5 * units::pi, shadow_).rates;
-    Eigen::Vector2d b_cos, b_sin;
-    for (Eigen::Index r = 0; r < 2; ++r) {
-      const Element x = rows_.elements[static_cast<std::size_t>(r)];
-      b_cos[r] = -at_0[x] / rows_.scale[r];
-      b_sin[r] = -at_90[x] / rows_.scale[r];
-    }
+    const Eigen::Vector2d b_cos = held_b(secular_srp_element_rates(orbit_, env_, 0.0, shadow_).rates);
+    const Eigen::Vector2d b_sin = held_b(secular_srp_element_rates(orbit_, env_, 0.5 * units::pi, shadow_).rates);
     // The first two derivatives of log(N / phi) in psi, v = (cos psi, sin psi): N^2 = v^T S v
     // with S = C C^T + S S^T, and phi' = grad . w, phi'' = w^T H w - phi, w = dv/dpsi.
     const Eigen::Matrix2d sun_gram = b_cos * b_cos.transpose() + b_sin * b_sin.transpose();
@@ -1144,6 +1127,13 @@ class ProfileSolver {
   }
 
  private:
+  // b of the held rows, normalized as phi's rows are: -(SRP's rate of x) / scale_x.
+  VectorXd held_b(const ElementRates& srp) const {
+    VectorXd b(static_cast<Eigen::Index>(rows_.elements.size()));
+    for (Eigen::Index r = 0; r < b.size(); ++r) b[r] = -srp[rows_.elements[static_cast<std::size_t>(r)]] / rows_.scale[r];
+    return b;
+  }
+
   Orbit orbit_;
   Environment env_;
   HeldSet held_;

@@ -193,7 +193,8 @@ struct Start {
 // optimum said to be that); --orbits and the like are flags either way.
 InputError named_where_given(const InputError& e, const PropagateOptions& opt, bool orbit_is_optimum) {
   const std::string& field = e.field();
-  const bool orbit_key = field == "a_km" || field == "e" || field == "i_deg" || field == "h_deg" || field == "g_deg";
+  const bool orbit_key =
+      std::any_of(all_elements.begin(), all_elements.end(), [&](Element x) { return element_key(x) == field; });
   if (!opt.problem_file.empty() && (orbit_key || field == "hold"))
     return InputError(fmt::format("{}: {}.{}{}", opt.problem_file, orbit_key ? "orbit" : "objective", field,
                                   orbit_key && orbit_is_optimum ? " (of the optimum in its box)" : ""),
